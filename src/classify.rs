@@ -1,0 +1,347 @@
+//! The wandering-trajectory verdict (paper condition 4, numerics contract §4).
+//!
+//! A point costs at most two integrations: the reference trajectory once, keeping its
+//! observed window of `x`, then the neighbour, compared sample by sample against the
+//! kept window and stopped as soon as it has diverged. Points are classified in batches
+//! of [`LANES`] so the kernel runs in SIMD lanes; a batch stops when all its lanes are
+//! decided.
+//!
+//! [`trace`] replays one point with both trajectories side by side for recording. It uses
+//! the same step and forcing table, so its separation crosses the threshold at exactly the
+//! `t_star` of the verdict.
+
+use crate::integrate::{rk4_step, step_lanes, Forcing, TimeGrid};
+use crate::model::{Model, Point};
+
+/// Grid points advanced together by the kernel.
+pub const LANES: usize = 16;
+
+/// A state with `|x|` or `|v|` above this (or not finite) is taken as a blow-up.
+pub const BOUND: f64 = 1e6;
+
+/// How often (in samples) a batch checks whether all its lanes are decided.
+const STOP_CHECK: usize = 64;
+
+/// Settings of the classifier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wandering {
+    /// Divergence threshold as a fraction of the amplitude (`alpha` of condition 4).
+    pub alpha: f64,
+    /// Initial offset of the neighbour as a fraction of the amplitude.
+    pub delta_rel: f64,
+}
+
+/// What a point was found to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Class {
+    Regular,
+    Chaotic,
+    /// One of the trajectories left every bound (see [`BOUND`]).
+    Unbounded,
+}
+
+impl Class {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Class::Regular => "regular",
+            Class::Chaotic => "chaotic",
+            Class::Unbounded => "unbounded",
+        }
+    }
+
+    /// Numeric code used in maps: 0 regular, 1 chaotic, 2 unbounded.
+    pub fn code(self) -> u8 {
+        match self {
+            Class::Regular => 0,
+            Class::Chaotic => 1,
+            Class::Unbounded => 2,
+        }
+    }
+}
+
+/// The verdict for one grid point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    pub class: Class,
+    /// Characteristic amplitude `A` of the reference over the observed window.
+    pub amplitude: f64,
+    /// Largest `|x - x~|` over the observed window, up to and including divergence.
+    pub max_separation: f64,
+    /// First sample of the observed window where `|x - x~| > alpha A`.
+    pub k_star: Option<usize>,
+}
+
+impl Verdict {
+    pub fn threshold(&self, w: &Wandering) -> f64 {
+        w.alpha * self.amplitude
+    }
+
+    pub fn t_star(&self, tg: &TimeGrid) -> Option<f64> {
+        self.k_star.map(|k| tg.t(k))
+    }
+}
+
+/// The shared inputs of a map: model, time grid, forcing table, classifier, start state.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    pub model: Model,
+    pub time: TimeGrid,
+    pub forcing: Forcing,
+    pub wandering: Wandering,
+    pub x0: f64,
+    pub v0: f64,
+}
+
+impl Problem {
+    pub fn new(model: Model, time: TimeGrid, wandering: Wandering, x0: f64, v0: f64) -> Self {
+        let forcing = Forcing::new(model.omega, &time);
+        Problem {
+            model,
+            time,
+            forcing,
+            wandering,
+            x0,
+            v0,
+        }
+    }
+}
+
+/// Scratch memory of one worker: the reference's observed window, reused across batches
+/// so the hot loop allocates nothing.
+pub struct Workspace {
+    window: Vec<[f64; LANES]>,
+}
+
+impl Workspace {
+    pub fn new(tg: &TimeGrid) -> Self {
+        Workspace {
+            window: vec![[0.0; LANES]; tg.window_len()],
+        }
+    }
+}
+
+#[inline(always)]
+fn out_of_bounds(x: f64, v: f64) -> bool {
+    !(x.abs() <= BOUND && v.abs() <= BOUND)
+}
+
+/// Classify up to [`LANES`] points. Missing lanes are padded with the last point and
+/// their results dropped.
+pub fn classify_batch(p: &Problem, points: &[Point], ws: &mut Workspace) -> Vec<Verdict> {
+    assert!(!points.is_empty() && points.len() <= LANES);
+    let last = points[points.len() - 1];
+    let mut v_star = [last.v_star; LANES];
+    let mut gamma = [last.gamma; LANES];
+    for (l, pt) in points.iter().enumerate() {
+        v_star[l] = pt.v_star;
+        gamma[l] = pt.gamma;
+    }
+    let lanes = batch_kernel(p, &v_star, &gamma, &mut ws.window);
+    lanes.into_iter().take(points.len()).collect()
+}
+
+/// Classify one point (a batch of one).
+pub fn classify_point(p: &Problem, point: Point) -> Verdict {
+    classify_batch(p, &[point], &mut Workspace::new(&p.time))[0]
+}
+
+/// The two passes over one full batch, compiled for several instruction sets and picked
+/// at run time (the results are the same on each; only the speed differs).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512dq", "x86_64+avx2", "aarch64+neon"))]
+fn batch_kernel(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
+    window: &mut [[f64; LANES]],
+) -> [Verdict; LANES] {
+    let m = &p.model;
+    let tg = &p.time;
+    let (n, k1, h) = (tg.n_steps, tg.k_transient, tg.h);
+
+    // Pass 1: the reference, keeping x over the observed window.
+    let mut x = [p.x0; LANES];
+    let mut v = [p.v0; LANES];
+    let mut lo = [f64::INFINITY; LANES];
+    let mut hi = [f64::NEG_INFINITY; LANES];
+    let mut bad = [false; LANES];
+    for k in 0..=n {
+        for l in 0..LANES {
+            bad[l] |= out_of_bounds(x[l], v[l]);
+        }
+        if k >= k1 {
+            window[k - k1] = x;
+            for l in 0..LANES {
+                lo[l] = lo[l].min(x[l]);
+                hi[l] = hi[l].max(x[l]);
+            }
+        }
+        if k == n {
+            break;
+        }
+        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
+    }
+    let mut amp = [0.0f64; LANES];
+    let mut thr = [0.0; LANES];
+    for l in 0..LANES {
+        amp[l] = if bad[l] { 0.0 } else { 0.5 * (hi[l] - lo[l]) };
+        thr[l] = p.wandering.alpha * amp[l];
+    }
+
+    // Pass 2: the neighbour, compared against the kept window; stops when all lanes are
+    // decided. `k_star` is kept as f64 (exact for any sample index) so the loop stays in
+    // one lane type.
+    const NOT_YET: f64 = -1.0;
+    let mut x = [0.0; LANES];
+    for l in 0..LANES {
+        x[l] = p.x0 + p.wandering.delta_rel * amp[l];
+    }
+    let mut v = [p.v0; LANES];
+    let mut k_star = [NOT_YET; LANES];
+    let mut max_sep = [0.0f64; LANES];
+    let mut bad2 = bad;
+    for k in 0..=n {
+        for l in 0..LANES {
+            bad2[l] |= out_of_bounds(x[l], v[l]);
+        }
+        if k >= k1 {
+            let r = &window[k - k1];
+            for l in 0..LANES {
+                let sep = (x[l] - r[l]).abs();
+                let open = k_star[l] == NOT_YET;
+                if open {
+                    max_sep[l] = max_sep[l].max(sep);
+                }
+                if open && sep > thr[l] {
+                    k_star[l] = k as f64;
+                }
+            }
+            if (k - k1) % STOP_CHECK == 0 && (0..LANES).all(|l| k_star[l] != NOT_YET || bad2[l]) {
+                break;
+            }
+        }
+        if k == n {
+            break;
+        }
+        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
+    }
+
+    std::array::from_fn(|l| {
+        let unbounded = bad2[l];
+        Verdict {
+            class: if unbounded {
+                Class::Unbounded
+            } else if k_star[l] != NOT_YET {
+                Class::Chaotic
+            } else {
+                Class::Regular
+            },
+            amplitude: if unbounded { 0.0 } else { amp[l] },
+            max_separation: if unbounded { 0.0 } else { max_sep[l] },
+            k_star: if unbounded || k_star[l] == NOT_YET {
+                None
+            } else {
+                Some(k_star[l] as usize)
+            },
+        }
+    })
+}
+
+/// One recorded sample of a traced point: both trajectories at sample `k`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub k: usize,
+    pub t: f64,
+    pub x: f64,
+    pub v: f64,
+    pub x_n: f64,
+    pub v_n: f64,
+}
+
+/// The state of both trajectories at a stroboscopic time `t = 2 pi m / omega`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strobe {
+    pub m: usize,
+    pub t: f64,
+    pub x: f64,
+    pub v: f64,
+    pub x_n: f64,
+    pub v_n: f64,
+}
+
+/// A point replayed with both trajectories for recording.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    /// Every `decimate`-th sample from `k = 0`, and the last sample; stops at a blow-up.
+    pub samples: Vec<Sample>,
+    /// The stroboscopic (Poincaré) section after the transient.
+    pub strobes: Vec<Strobe>,
+}
+
+/// Replay `point` with its reference and neighbour side by side over the whole time
+/// span, given the amplitude its verdict found. Strobe states between two samples are
+/// reached by a partial RK4 step from the sample before, so they are as accurate as the
+/// samples themselves.
+pub fn trace(p: &Problem, point: Point, amplitude: f64, decimate: usize) -> Trace {
+    let m = &p.model;
+    let tg = &p.time;
+    let (n, h) = (tg.n_steps, tg.h);
+    let decimate = decimate.max(1);
+    let vs = [point.v_star; 2];
+    let gs = [point.gamma; 2];
+    let mut x = [p.x0, p.x0 + p.wandering.delta_rel * amplitude];
+    let mut v = [p.v0; 2];
+    let period = 2.0 * std::f64::consts::PI / m.omega;
+    let t1 = tg.t(tg.k_transient);
+    let mut strobe_m = (t1 / period).ceil() as usize;
+    let mut out = Trace::default();
+    for k in 0..=n {
+        if out_of_bounds(x[0], v[0]) || out_of_bounds(x[1], v[1]) {
+            break;
+        }
+        let t = tg.t(k);
+        if k % decimate == 0 || k == n {
+            out.samples.push(Sample {
+                k,
+                t,
+                x: x[0],
+                v: v[0],
+                x_n: x[1],
+                v_n: v[1],
+            });
+        }
+        // Strobe times in [t_k, t_{k+1}) (or exactly t_N at the end).
+        loop {
+            let ts = strobe_m as f64 * period;
+            let before_next = if k == n { ts <= t } else { ts < tg.t(k + 1) };
+            if !before_next {
+                break;
+            }
+            let dt = ts - t;
+            let (mut sx, mut sv) = (x, v);
+            if dt > 0.0 {
+                let c = [
+                    libm::cos(m.omega * t),
+                    libm::cos(m.omega * (t + 0.5 * dt)),
+                    libm::cos(m.omega * ts),
+                ];
+                for l in 0..2 {
+                    (sx[l], sv[l]) = rk4_step(m, vs[l], gs[l], x[l], v[l], dt, c);
+                }
+            }
+            out.strobes.push(Strobe {
+                m: strobe_m,
+                t: ts,
+                x: sx[0],
+                v: sv[0],
+                x_n: sx[1],
+                v_n: sv[1],
+            });
+            strobe_m += 1;
+        }
+        if k == n {
+            break;
+        }
+        step_lanes(m, &vs, &gs, &mut x, &mut v, h, p.forcing.stage(k));
+    }
+    out
+}

@@ -1,0 +1,145 @@
+//! `stickslip inspect`: what a results file holds, for people without a viewer.
+
+use crate::record::{self, RecordError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum InspectError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    Record {
+        path: PathBuf,
+        #[source]
+        source: RecordError,
+    },
+    #[error("point ({i}, {j}) is not on the {nv} x {ng} grid (1 <= i <= {nv}, 1 <= j <= {ng})")]
+    NoSuchPoint { i: usize, j: usize, nv: usize, ng: usize },
+    #[error("point ({i}, {j}) has no recorded trajectory; recorded points are listed by `stickslip inspect FILE` (field `recorded` of /stickslip/point)")]
+    NotRecorded { i: usize, j: usize },
+    #[error("writing output: {0}")]
+    Out(#[from] std::io::Error),
+}
+
+pub type Result<T, E = InspectError> = std::result::Result<T, E>;
+
+fn open(path: &Path) -> Result<(Vec<u8>, record::Recorded)> {
+    let bytes = std::fs::read(path).map_err(|source| InspectError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let rec = record::read(&bytes).map_err(|source| InspectError::Record {
+        path: path.into(),
+        source,
+    })?;
+    Ok((bytes, rec))
+}
+
+/// Topics, counts, schemas, key, engine and config.
+pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
+    let (bytes, rec) = open(path)?;
+    let summary = mcap::Summary::read(&bytes)
+        .map_err(|e| InspectError::Record {
+            path: path.into(),
+            source: e.into(),
+        })?
+        .expect("verified files have a summary");
+    writeln!(out, "file:    {} ({} bytes)", path.display(), bytes.len())?;
+    writeln!(out, "key:     {}", rec.key)?;
+    writeln!(out, "engine:  {}", rec.engine)?;
+    let mut channels: Vec<_> = summary.channels.values().collect();
+    channels.sort_by_key(|c| c.id);
+    writeln!(out, "topics:")?;
+    for c in channels {
+        let schema = c.schema.as_ref().map(|s| s.name.as_str()).unwrap_or("-");
+        let n = rec.counts.get(&c.topic).copied().unwrap_or(0);
+        writeln!(out, "  {:<24} {:>9} messages  schema {schema} ({})", c.topic, n, c.message_encoding)?;
+    }
+    let chaotic = rec.points.iter().filter(|p| p.chaotic).count();
+    let recorded: Vec<String> = rec
+        .points
+        .iter()
+        .filter(|p| p.recorded)
+        .map(|p| format!("{},{}", p.i, p.j))
+        .collect();
+    writeln!(out, "points:  {} ({chaotic} chaotic)", rec.points.len())?;
+    writeln!(out, "recorded points ({}): {}", recorded.len(), recorded.join(" "))?;
+    writeln!(out, "config:\n{}", serde_json::to_string_pretty(&rec.config).expect("config serialises"))?;
+    Ok(())
+}
+
+fn point_id(rec: &record::Recorded, (i, j): (usize, usize)) -> Result<usize> {
+    let g = rec.config.grid();
+    if i == 0 || j == 0 || i > g.v_star.n || j > g.gamma.n {
+        return Err(InspectError::NoSuchPoint {
+            i,
+            j,
+            nv: g.v_star.n,
+            ng: g.gamma.n,
+        });
+    }
+    Ok(g.id(i, j))
+}
+
+/// The verdict of one point and how much of it was recorded.
+pub fn point_summary(path: &Path, node: (usize, usize), out: &mut dyn Write) -> Result<()> {
+    let (bytes, rec) = open(path)?;
+    let id = point_id(&rec, node)?;
+    let p = &rec.points[id];
+    writeln!(out, "{}", serde_json::to_string_pretty(p).expect("point serialises"))?;
+    if p.recorded {
+        let (t, s) = record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
+            path: path.into(),
+            source,
+        })?;
+        writeln!(out, "recorded: {} trajectory samples, {} Poincaré points (use --csv)", t.len(), s.len())?;
+    } else {
+        writeln!(out, "recorded: no trajectory for this point")?;
+    }
+    Ok(())
+}
+
+/// One point's trajectory samples (or Poincaré section) as CSV.
+pub fn point_csv(path: &Path, node: (usize, usize), poincare: bool, out: &mut dyn Write) -> Result<()> {
+    let (bytes, rec) = open(path)?;
+    let id = point_id(&rec, node)?;
+    if !rec.points[id].recorded {
+        return Err(InspectError::NotRecorded { i: node.0, j: node.1 });
+    }
+    let (traj, strobes) = record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
+        path: path.into(),
+        source,
+    })?;
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(out);
+    let err = |e: csv::Error| InspectError::Out(std::io::Error::other(e));
+    if poincare {
+        w.write_record(["m", "t", "x", "v", "x_neighbour", "v_neighbour"]).map_err(err)?;
+        for s in &strobes {
+            w.write_record([s.m.to_string(), s.t.to_string(), s.x.to_string(), s.v.to_string(), s.x_neighbour.to_string(), s.v_neighbour.to_string()])
+                .map_err(err)?;
+        }
+    } else {
+        w.write_record(["k", "t", "x", "v", "x_neighbour", "v_neighbour", "separation", "threshold", "observed"]).map_err(err)?;
+        for s in &traj {
+            w.write_record([
+                s.k.to_string(),
+                s.t.to_string(),
+                s.x.to_string(),
+                s.v.to_string(),
+                s.x_neighbour.to_string(),
+                s.v_neighbour.to_string(),
+                s.separation.to_string(),
+                s.threshold.to_string(),
+                u8::from(s.observed).to_string(),
+            ])
+            .map_err(err)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}

@@ -1,0 +1,10 @@
+pub mod classify;
+pub mod grid;
+pub mod integrate;
+pub mod melnikov;
+pub mod model;
+pub mod manifest;
+pub mod record;
+pub mod run;
+pub mod report;
+pub mod inspect;

@@ -1,0 +1,198 @@
+//! The command line: parse arguments, call the library, turn errors into messages and
+//! exit statuses (0 success, 1 failure while running, 2 invalid input).
+
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use stickslip::manifest::Manifest;
+use stickslip::{inspect, report, run};
+
+#[derive(Parser)]
+#[command(
+    name = "stickslip",
+    version,
+    about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method",
+    long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
+        `run` integrates every grid point of a manifest and records the results in \
+        results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
+        reports/<name>/. Folders are relative to the current directory.\n\n\
+        Exit status: 0 success, 1 failure while running (I/O, lock, no results yet), \
+        2 invalid input (manifest, arguments, a run too large)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one exists).
+    Run {
+        /// The manifest, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
+        #[arg(long)]
+        force: bool,
+        /// Run even if the estimated time exceeds one hour.
+        #[arg(long)]
+        allow_long: bool,
+        /// Worker threads (default: every core, or RAYON_NUM_THREADS).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+    },
+    /// Write reports/<name>/{map.csv, grid.csv, <name>.svg, report.md} from results/<key>.mcap.
+    Report {
+        /// The manifest, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+        /// Folder of reports.
+        #[arg(long, default_value = "reports", value_name = "DIR")]
+        reports: PathBuf,
+    },
+    /// Print the cache key of a manifest (hex sha256 of its canonical form).
+    Key {
+        /// The manifest, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Print the canonical text that is hashed instead of the key.
+        #[arg(long)]
+        canonical: bool,
+    },
+    /// Show what a results file holds, or one point's recorded trajectories.
+    Inspect {
+        /// An MCAP file written by `stickslip run`.
+        file: PathBuf,
+        /// A grid node as I,J (1-based), e.g. 10,60.
+        #[arg(long, value_name = "I,J", value_parser = parse_node)]
+        point: Option<(usize, usize)>,
+        /// With --point: write the point's trajectory samples as CSV to stdout.
+        #[arg(long, requires = "point")]
+        csv: bool,
+        /// With --point --csv: write the Poincaré section instead of the trajectory.
+        #[arg(long, requires = "csv")]
+        poincare: bool,
+    },
+}
+
+fn parse_node(s: &str) -> Result<(usize, usize), String> {
+    let (i, j) = s.split_once(',').ok_or("expected I,J, e.g. 10,60")?;
+    let p = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("`{x}` is not a whole number"));
+    Ok((p(i)?, p(j)?))
+}
+
+fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+fn load(path: &std::path::Path) -> Result<Manifest, ExitCode> {
+    Manifest::load(path).map_err(|e| fail(2, e))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            manifest,
+            force,
+            allow_long,
+            threads,
+            results,
+        } => {
+            let m = match load(&manifest) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            if let Some(n) = threads {
+                if n == 0 {
+                    return fail(2, "--threads must be at least 1");
+                }
+                let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+            }
+            let opts = run::Options {
+                results_dir: results,
+                force,
+                allow_long,
+                progress: std::io::stderr().is_terminal(),
+            };
+            match run::run(&m, &opts, &|line| eprintln!("{line}")) {
+                Ok(run::Outcome::Cached { path }) => {
+                    println!("{}", path.display());
+                    ExitCode::SUCCESS
+                }
+                Ok(run::Outcome::Computed {
+                    path,
+                    integrated,
+                    resumed,
+                    chaotic,
+                    seconds,
+                }) => {
+                    eprintln!(
+                        "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads; {chaotic} chaotic; wrote {}",
+                        rayon::current_num_threads(),
+                        path.display()
+                    );
+                    println!("{}", path.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. })) => fail(2, e),
+                Err(e) => fail(1, e),
+            }
+        }
+        Command::Report {
+            manifest,
+            results,
+            reports,
+        } => {
+            let m = match load(&manifest) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            match report::report(&m, &results, &reports) {
+                Ok(files) => {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(1, e),
+            }
+        }
+        Command::Key { manifest, canonical } => {
+            let m = match load(&manifest) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            if canonical {
+                println!("{}", m.config.canonical());
+            } else {
+                println!("{}", m.key());
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Inspect {
+            file,
+            point,
+            csv,
+            poincare,
+        } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            let r = match (point, csv) {
+                (Some(node), true) => inspect::point_csv(&file, node, poincare, &mut out),
+                (Some(node), false) => inspect::point_summary(&file, node, &mut out),
+                (None, _) => inspect::summary(&file, &mut out),
+            };
+            match r {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e @ inspect::InspectError::NoSuchPoint { .. }) => fail(2, e),
+                Err(e) => fail(1, e),
+            }
+        }
+    }
+}

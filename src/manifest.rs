@@ -1,0 +1,573 @@
+//! Manifests: loading with JSON paths in every error, validation, defaults, the
+//! canonical form and the cache key.
+//!
+//! A manifest is parsed in one go with `serde_path_to_error`, so a type error, a missing
+//! key or an unknown key is reported with the path of the field (`grid.v_star.n`). Unknown
+//! keys are errors, never ignored. After parsing, [`Manifest::validate`] checks every value
+//! against the ranges listed in the README and `experiments/manifest.schema.json`.
+//!
+//! The key is the sha256 of the canonical form: compact JSON, keys sorted, of
+//! `{"config": <resolved config>, "engine": <engine id>}` where the resolved config is the
+//! manifest without its descriptive fields (`name`, `title`, `description`, `$schema`) and
+//! with every default filled in. Numbers go through `f64` (counts through integers), so
+//! `1`, `1.0` and `1e0` give the same key.
+
+use crate::grid::{Axis, Grid};
+use crate::model::Model;
+use serde::{Deserialize, Deserializer, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// Identifies the code that produces recorded results: crate version plus a fingerprint
+/// of the numerics and recording sources taken at build time (see `build.rs`).
+pub const ENGINE: &str = concat!(
+    "stickslip-",
+    env!("CARGO_PKG_VERSION"),
+    "+",
+    env!("STICKSLIP_ENGINE_FINGERPRINT")
+);
+
+/// What can go wrong reading a manifest. Every variant names the file; the field
+/// variants name the JSON path.
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    #[error("cannot read manifest {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path} is a directory; give the path of a manifest file such as experiments/fig3.json")]
+    IsDirectory { path: PathBuf },
+    #[error("{path} is empty; a manifest is a JSON object (see experiments/fig3.json)")]
+    Empty { path: PathBuf },
+    #[error("{path}: not valid JSON at line {line}, column {column}: {message}")]
+    Syntax {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{path}: `{field}`: {message}")]
+    Field {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+    #[error("{path}: `{field}` = {value} is out of range: {allowed}")]
+    Invalid {
+        path: PathBuf,
+        field: String,
+        value: String,
+        allowed: String,
+    },
+}
+
+pub type Result<T, E = ManifestError> = std::result::Result<T, E>;
+
+fn default_method() -> String {
+    "rk4".to_string()
+}
+fn default_alpha() -> f64 {
+    1.0 / 3.0
+}
+fn default_delta() -> f64 {
+    0.005
+}
+
+/// Counts accept any JSON number with an integral value (`100`, `100.0`, `1e2`).
+fn de_count<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<usize, D::Error> {
+    let x = f64::deserialize(d)?;
+    if x.fract() != 0.0 || !(0.0..=9.0e15).contains(&x) {
+        return Err(serde::de::Error::custom(format!(
+            "expected a whole number from 0 to 9e15, got {x}"
+        )));
+    }
+    Ok(x as usize)
+}
+
+fn de_opt_count<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<usize>, D::Error> {
+    de_count(d).map(Some)
+}
+
+/// A grid node named by its 1-based `[i, j]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub struct Node(pub usize, pub usize);
+
+impl<'de> Deserialize<'de> for Node {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Pair(
+            #[serde(deserialize_with = "de_count")] usize,
+            #[serde(deserialize_with = "de_count")] usize,
+        );
+        let Pair(i, j) = Pair::deserialize(d)?;
+        Ok(Node(i, j))
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    pub x: f64,
+    pub v: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    pub max: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub n: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    pub v_star: AxisSpec,
+    pub gamma: AxisSpec,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Integration {
+    #[serde(default = "default_method")]
+    pub method: String,
+    pub step: f64,
+    pub t_end: f64,
+    pub t_transient: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WanderingSpec {
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    #[serde(default = "default_delta")]
+    pub delta_rel: f64,
+}
+
+impl Default for WanderingSpec {
+    fn default() -> Self {
+        WanderingSpec {
+            alpha: default_alpha(),
+            delta_rel: default_delta(),
+        }
+    }
+}
+
+/// Which points get full trajectories in the MCAP, as written in the manifest.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordSpec {
+    /// Record every `stride`-th node along each axis (`[s_v, s_gamma]`; 0 turns it off).
+    #[serde(default)]
+    pub stride: Option<[Stride; 2]>,
+    /// Explicit nodes to record.
+    #[serde(default)]
+    pub points: Vec<Node>,
+    /// At most this many chaotic points that border a regular one.
+    #[serde(default, deserialize_with = "de_opt_count")]
+    pub edge_points: Option<usize>,
+    /// Keep every `decimate`-th sample of a recorded trajectory.
+    #[serde(default, deserialize_with = "de_opt_count")]
+    pub decimate: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stride(pub usize);
+
+impl<'de> Deserialize<'de> for Stride {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        de_count(d).map(Stride)
+    }
+}
+
+/// The recording settings with every default filled in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    pub stride: [usize; 2],
+    pub points: Vec<[usize; 2]>,
+    pub edge_points: usize,
+    pub decimate: usize,
+}
+
+/// Default number of edge points recorded.
+pub const DEFAULT_EDGE_POINTS: usize = 50;
+/// Default decimation of recorded trajectories (every 50th sample: 0.15 time units at h = 3e-3).
+pub const DEFAULT_DECIMATE: usize = 50;
+
+impl Record {
+    fn resolve(spec: &RecordSpec, grid: &GridSpec) -> Record {
+        let stride = match spec.stride {
+            Some([a, b]) => [a.0, b.0],
+            None => [grid.v_star.n.div_ceil(10), grid.gamma.n.div_ceil(10)],
+        };
+        Record {
+            stride,
+            points: spec.points.iter().map(|n| [n.0, n.1]).collect(),
+            edge_points: spec.edge_points.unwrap_or(DEFAULT_EDGE_POINTS),
+            decimate: spec.decimate.unwrap_or(DEFAULT_DECIMATE),
+        }
+    }
+}
+
+/// Everything that affects the recorded results. Its canonical JSON, with the engine id,
+/// is hashed into the key.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub model: Model,
+    pub initial: Initial,
+    pub grid: GridSpec,
+    pub integration: Integration,
+    pub wandering: WanderingSpec,
+    pub record: Record,
+}
+
+impl Config {
+    pub fn grid(&self) -> Grid {
+        Grid {
+            v_star: Axis {
+                max: self.grid.v_star.max,
+                n: self.grid.v_star.n,
+            },
+            gamma: Axis {
+                max: self.grid.gamma.max,
+                n: self.grid.gamma.n,
+            },
+        }
+    }
+
+    /// The canonical text hashed into the key.
+    pub fn canonical(&self) -> String {
+        let value = serde_json::json!({ "config": self, "engine": ENGINE });
+        serde_json::to_string(&value).expect("a config always serialises")
+    }
+
+    /// The hex sha256 of [`Config::canonical`].
+    pub fn key(&self) -> String {
+        let digest = Sha256::digest(self.canonical().as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// The manifest as written, before defaults.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(rename = "$schema", default)]
+    _schema: Option<String>,
+    name: String,
+    #[serde(default)]
+    title: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    model: Model,
+    initial: Initial,
+    grid: GridSpec,
+    integration: Integration,
+    #[serde(default)]
+    wandering: WanderingSpec,
+    #[serde(default)]
+    record: RecordSpec,
+}
+
+/// A loaded, validated manifest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    pub path: PathBuf,
+    /// Names the report folder `reports/<name>/`.
+    pub name: String,
+    pub title: String,
+    pub description: Option<String>,
+    pub config: Config,
+}
+
+impl Manifest {
+    /// Read, parse and validate a manifest file.
+    pub fn load(path: &Path) -> Result<Manifest> {
+        if path.is_dir() {
+            return Err(ManifestError::IsDirectory { path: path.into() });
+        }
+        let bytes = std::fs::read(path).map_err(|source| ManifestError::Io {
+            path: path.into(),
+            source,
+        })?;
+        Manifest::parse(path, &bytes)
+    }
+
+    /// Parse and validate manifest bytes; `path` is only used in messages.
+    pub fn parse(path: &Path, bytes: &[u8]) -> Result<Manifest> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let (line, column) = line_col(bytes, e.valid_up_to());
+            ManifestError::Syntax {
+                path: path.into(),
+                line,
+                column,
+                message: "the file is not UTF-8 text".into(),
+            }
+        })?;
+        if text.trim().is_empty() {
+            return Err(ManifestError::Empty { path: path.into() });
+        }
+        // Syntax first, so a broken file is reported as such and not as a type error.
+        if let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(text) {
+            if e.is_syntax() || e.is_eof() {
+                return Err(ManifestError::Syntax {
+                    path: path.into(),
+                    line: e.line(),
+                    column: e.column(),
+                    message: strip_position(&e.to_string()),
+                });
+            }
+        }
+        let mut de = serde_json::Deserializer::from_str(text);
+        let raw: Raw = serde_path_to_error::deserialize(&mut de)
+            .map_err(|e| field_error(path, e))?;
+        let record = Record::resolve(&raw.record, &raw.grid);
+        let manifest = Manifest {
+            path: path.into(),
+            title: raw.title.unwrap_or_else(|| raw.name.clone()),
+            name: raw.name,
+            description: raw.description,
+            config: Config {
+                model: raw.model,
+                initial: raw.initial,
+                grid: raw.grid,
+                integration: raw.integration,
+                wandering: raw.wandering,
+                record,
+            },
+        };
+        manifest.validate()?;
+        Ok(manifest)
+    }
+
+    pub fn key(&self) -> String {
+        self.config.key()
+    }
+
+    fn invalid(&self, field: &str, value: impl std::fmt::Display, allowed: &str) -> ManifestError {
+        ManifestError::Invalid {
+            path: self.path.clone(),
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// Check every value against its allowed range (the README lists them).
+    pub fn validate(&self) -> Result<()> {
+        let c = &self.config;
+        if self.name.is_empty()
+            || self.name.len() > 64
+            || !self
+                .name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
+        {
+            return Err(self.invalid(
+                "name",
+                format!("{:?}", self.name),
+                "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)",
+            ));
+        }
+        let m = &c.model;
+        const BIG: f64 = 1e6;
+        let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
+            if x.is_finite() && x >= lo && x <= hi {
+                Ok(())
+            } else {
+                Err(self.invalid(field, x, allowed))
+            }
+        };
+        finite("model.a", m.a, -BIG, BIG, "a finite number with |a| <= 1e6")?;
+        if !(m.b > 0.0 && m.b <= BIG) {
+            return Err(self.invalid(
+                "model.b",
+                m.b,
+                "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
+            ));
+        }
+        if !(m.a > 0.0) {
+            return Err(self.invalid(
+                "model.a",
+                m.a,
+                "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
+            ));
+        }
+        finite("model.alpha", m.alpha, -BIG, BIG, "a finite number with |alpha| <= 1e6")?;
+        finite("model.beta", m.beta, -BIG, BIG, "a finite number with |beta| <= 1e6")?;
+        finite("model.t0", m.t0, 0.0, BIG, "0 <= t0 <= 1e6")?;
+        finite("model.omega", m.omega, 1e-9, BIG, "0 < omega <= 1e6")?;
+        finite("model.epsilon", m.epsilon, 0.0, BIG, "0 <= epsilon <= 1e6")?;
+        finite("initial.x", c.initial.x, -BIG, BIG, "a finite number with |x| <= 1e6")?;
+        finite("initial.v", c.initial.v, -BIG, BIG, "a finite number with |v| <= 1e6")?;
+        for (name, axis) in [("v_star", &c.grid.v_star), ("gamma", &c.grid.gamma)] {
+            if !(axis.max > 0.0 && axis.max <= BIG) {
+                return Err(self.invalid(&format!("grid.{name}.max"), axis.max, "0 < max <= 1e6"));
+            }
+            if axis.n == 0 || axis.n > MAX_AXIS {
+                return Err(self.invalid(
+                    &format!("grid.{name}.n"),
+                    axis.n,
+                    "a whole number from 1 to 100000",
+                ));
+            }
+        }
+        let points = c.grid.v_star.n * c.grid.gamma.n;
+        if points > MAX_POINTS {
+            return Err(self.invalid(
+                "grid",
+                format!("{} x {} = {points} points", c.grid.v_star.n, c.grid.gamma.n),
+                "at most 10^8 points in all (the per-point results alone would not fit in memory)",
+            ));
+        }
+        let it = &c.integration;
+        if it.method != "rk4" {
+            return Err(self.invalid(
+                "integration.method",
+                format!("{:?}", it.method),
+                "\"rk4\" (the only method of paper mode)",
+            ));
+        }
+        finite("integration.t_end", it.t_end, 1e-12, 1e9, "0 < t_end <= 1e9")?;
+        if !(it.step > 0.0 && it.step <= it.t_end) {
+            return Err(self.invalid("integration.step", it.step, "0 < step <= t_end"));
+        }
+        let steps = (it.t_end / it.step).round();
+        if steps > MAX_STEPS {
+            return Err(self.invalid(
+                "integration.step",
+                it.step,
+                &format!(
+                    "t_end / step = {steps:.3e} steps; at most 1e9 (the observed window is kept in memory)"
+                ),
+            ));
+        }
+        if !(it.t_transient >= 0.0 && it.t_transient < it.t_end) {
+            return Err(self.invalid(
+                "integration.t_transient",
+                it.t_transient,
+                &format!("0 <= t_transient < t_end ({})", it.t_end),
+            ));
+        }
+        let w = &c.wandering;
+        if !(w.alpha > 0.0 && w.alpha < 2.0) {
+            return Err(self.invalid("wandering.alpha", w.alpha, "0 < alpha < 2 (paper §3)"));
+        }
+        if !(w.delta_rel > 0.0 && w.delta_rel <= 1.0) {
+            return Err(self.invalid("wandering.delta_rel", w.delta_rel, "0 < delta_rel <= 1"));
+        }
+        let r = &c.record;
+        if r.decimate == 0 {
+            return Err(self.invalid("record.decimate", r.decimate, "a whole number >= 1"));
+        }
+        for (k, p) in r.points.iter().enumerate() {
+            if p[0] == 0 || p[0] > c.grid.v_star.n || p[1] == 0 || p[1] > c.grid.gamma.n {
+                return Err(self.invalid(
+                    &format!("record.points[{k}]"),
+                    format!("[{}, {}]", p[0], p[1]),
+                    &format!(
+                        "1 <= i <= {} and 1 <= j <= {} (1-based grid nodes)",
+                        c.grid.v_star.n, c.grid.gamma.n
+                    ),
+                ));
+            }
+        }
+        if r.points.len() + r.edge_points > 100_000 {
+            return Err(self.invalid(
+                "record",
+                r.points.len() + r.edge_points,
+                "at most 100000 explicit and edge points in all",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Largest number of nodes on one axis.
+pub const MAX_AXIS: usize = 100_000;
+/// Largest number of grid points.
+pub const MAX_POINTS: usize = 100_000_000;
+/// Largest number of steps.
+pub const MAX_STEPS: f64 = 1e9;
+
+fn line_col(bytes: &[u8], offset: usize) -> (usize, usize) {
+    let before = &bytes[..offset.min(bytes.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let column = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+    (line, column)
+}
+
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_string(),
+        None => msg.to_string(),
+    }
+}
+
+/// Every key the manifest format knows, for "did you mean" hints.
+const KNOWN_KEYS: &[&str] = &[
+    "$schema", "name", "title", "description", "model", "initial", "grid", "integration",
+    "wandering", "record", "a", "b", "alpha", "beta", "t0", "omega", "epsilon", "x", "v",
+    "v_star", "gamma", "max", "n", "method", "step", "t_end", "t_transient", "delta_rel",
+    "stride", "points", "edge_points", "decimate",
+];
+
+fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {
+    let field = e.path().to_string();
+    let inner = e.inner();
+    let mut message = strip_position(&inner.to_string());
+    message.push_str(&format!(" (line {}, column {})", inner.line(), inner.column()));
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        if let Some(end) = rest.find('`') {
+            let unknown = &rest[..end];
+            let expected: Vec<&str> = rest[end..]
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                .collect();
+            let pool: &[&str] = if expected.is_empty() { KNOWN_KEYS } else { &expected };
+            if let Some(best) = pool
+                .iter()
+                .min_by_key(|k| strsim::levenshtein(unknown, k))
+                .filter(|k| strsim::levenshtein(unknown, k) <= 3)
+            {
+                message.push_str(&format!("; did you mean `{best}`?"));
+            }
+        }
+    }
+    let field = if field == "." { "(top level)".to_string() } else { field };
+    ManifestError::Field {
+        path: path.into(),
+        field,
+        message,
+    }
+}
+
+impl Config {
+    pub fn time_grid(&self) -> crate::integrate::TimeGrid {
+        let it = &self.integration;
+        crate::integrate::TimeGrid::new(it.step, it.t_end, it.t_transient)
+    }
+
+    pub fn wandering(&self) -> crate::classify::Wandering {
+        crate::classify::Wandering {
+            alpha: self.wandering.alpha,
+            delta_rel: self.wandering.delta_rel,
+        }
+    }
+
+    /// The numerical problem this config describes.
+    pub fn problem(&self) -> crate::classify::Problem {
+        crate::classify::Problem::new(
+            self.model,
+            self.time_grid(),
+            self.wandering(),
+            self.initial.x,
+            self.initial.v,
+        )
+    }
+}

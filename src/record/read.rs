@@ -1,0 +1,145 @@
+//! Reading a record back, after checking that it is whole.
+
+use super::schema::*;
+use super::{RecordError, Result};
+use crate::manifest::Config;
+use std::collections::BTreeMap;
+
+/// What a report needs from a record.
+#[derive(Debug, Clone)]
+pub struct Recorded {
+    pub key: String,
+    pub engine: String,
+    pub config: Config,
+    /// One message per grid point, in id order.
+    pub points: Vec<PointMsg>,
+    /// Messages per topic.
+    pub counts: BTreeMap<String, u64>,
+}
+
+const MAGIC_LEN: usize = 8;
+const FOOTER_RECORD_LEN: usize = 1 + 8 + 8 + 8 + 4;
+const DATA_END_RECORD_LEN: usize = 1 + 8 + 4;
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(b[at..at + 4].try_into().expect("4 bytes"))
+}
+
+/// Check that `bytes` is a complete MCAP file: both magics, a summary, and every CRC
+/// (data section, summary section, each chunk) as stored.
+pub fn verify(bytes: &[u8]) -> Result<()> {
+    let footer = mcap::read::footer(bytes)
+        .map_err(|e| RecordError::Incomplete(format!("no valid footer ({e}); the file was probably cut short")))?;
+    if footer.summary_start == 0 {
+        return Err(RecordError::Incomplete("no summary section".into()));
+    }
+    let summary_start = footer.summary_start as usize;
+    if summary_start < MAGIC_LEN + DATA_END_RECORD_LEN || summary_start > bytes.len() - MAGIC_LEN - FOOTER_RECORD_LEN {
+        return Err(RecordError::Incomplete("summary offset outside the file".into()));
+    }
+    // The data section runs from the start of the file to the data-end record, whose CRC
+    // covers it; the footer's CRC covers the summary section and the footer up to itself.
+    let data_end = summary_start - DATA_END_RECORD_LEN;
+    if bytes[data_end] != 0x0F {
+        return Err(RecordError::Incomplete("no data-end record before the summary".into()));
+    }
+    let stored = u32_at(bytes, summary_start - 4);
+    let computed = crc32fast::hash(&bytes[..data_end]);
+    if stored != 0 && stored != computed {
+        return Err(RecordError::Crc { what: "data section", stored, computed });
+    }
+    let crc_at = bytes.len() - MAGIC_LEN - 4;
+    let stored = footer.summary_crc;
+    let computed = crc32fast::hash(&bytes[summary_start..crc_at]);
+    if stored != 0 && stored != computed {
+        return Err(RecordError::Crc { what: "summary section", stored, computed });
+    }
+    if mcap::Summary::read(bytes)?.is_none() {
+        return Err(RecordError::Incomplete("no summary section".into()));
+    }
+    for m in mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())? {
+        m?;
+    }
+    Ok(())
+}
+
+/// The `stickslip` metadata record of a verified file.
+pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
+    let summary = mcap::Summary::read(bytes)?.ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
+    let index = summary
+        .metadata_indexes
+        .iter()
+        .find(|i| i.name == METADATA_NAME)
+        .ok_or_else(|| RecordError::Incomplete(format!("no `{METADATA_NAME}` metadata record")))?;
+    Ok(mcap::read::metadata(bytes, index)?.metadata)
+}
+
+/// Verify `bytes` and read back the key, config and per-point results.
+pub fn read(bytes: &[u8]) -> Result<Recorded> {
+    verify(bytes)?;
+    let meta = metadata(bytes)?;
+    let get = |k: &str| {
+        meta.get(k)
+            .cloned()
+            .ok_or_else(|| RecordError::Incomplete(format!("metadata has no `{k}`")))
+    };
+    let config: Config = serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
+        topic: "metadata `config`".into(),
+        source,
+    })?;
+    let mut points = Vec::new();
+    let mut counts = BTreeMap::new();
+    for m in mcap::MessageStream::new(bytes)? {
+        let m = m?;
+        *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
+        if m.channel.topic == TOPIC_POINT {
+            points.push(parse::<PointMsg>(TOPIC_POINT, &m.data)?);
+        }
+    }
+    points.sort_by_key(|p| p.point);
+    let n = config.grid.v_star.n * config.grid.gamma.n;
+    if points.len() != n || points.iter().enumerate().any(|(k, p)| p.point != k as u64) {
+        return Err(RecordError::Incomplete(format!(
+            "{} point messages for a grid of {n} points",
+            points.len()
+        )));
+    }
+    Ok(Recorded {
+        key: get("key")?,
+        engine: get("engine")?,
+        config,
+        points,
+        counts,
+    })
+}
+
+fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {
+    serde_json::from_slice(data).map_err(|source| RecordError::Json {
+        topic: topic.into(),
+        source,
+    })
+}
+
+/// The recorded trajectory samples and strobes of one point, in time order.
+pub fn point_trace(bytes: &[u8], point: u64) -> Result<(Vec<TrajectoryMsg>, Vec<PoincareMsg>)> {
+    let (mut traj, mut strobes) = (Vec::new(), Vec::new());
+    for m in mcap::MessageStream::new(bytes)? {
+        let m = m?;
+        match m.channel.topic.as_str() {
+            TOPIC_TRAJECTORY => {
+                let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, &m.data)?;
+                if t.point == point {
+                    traj.push(t);
+                }
+            }
+            TOPIC_POINCARE => {
+                let s: PoincareMsg = parse(TOPIC_POINCARE, &m.data)?;
+                if s.point == point {
+                    strobes.push(s);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok((traj, strobes))
+}

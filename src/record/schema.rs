@@ -1,0 +1,289 @@
+//! Topics, message types and their JSON Schemas.
+//!
+//! Every channel is JSON with a `jsonschema` schema that keeps to what Lichtblick's strict
+//! parser accepts: each object has `"type": "object"` and `"properties"`, each property
+//! has exactly one type, there is no `null`, no union and no array of arrays. Where a
+//! value may be absent (a regular point has no divergence time) a flag says so and the
+//! number is 0. All numbers are finite and all integers are below 2^53.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+pub const TOPIC_POINT: &str = "/stickslip/point";
+pub const TOPIC_TRAJECTORY: &str = "/stickslip/trajectory";
+pub const TOPIC_POINCARE: &str = "/stickslip/poincare";
+pub const TOPIC_MAP: &str = "/stickslip/map";
+pub const TOPIC_MELNIKOV: &str = "/stickslip/melnikov";
+
+/// Name of the metadata record that carries the key, engine and config.
+pub const METADATA_NAME: &str = "stickslip";
+/// Name of the attachment that carries the resolved config.
+pub const ATTACHMENT_NAME: &str = "manifest.json";
+/// Version of the layout of topics and messages in a file.
+pub const FORMAT_VERSION: &str = "1";
+
+/// The verdict of one grid point (`/stickslip/point`, one message per point, log time 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointMsg {
+    /// Id of the point: `(j - 1) n_v + (i - 1)`.
+    pub point: u64,
+    pub i: u64,
+    pub j: u64,
+    pub v_star: f64,
+    pub gamma: f64,
+    /// "regular", "chaotic" or "unbounded".
+    pub class: String,
+    /// 0 regular, 1 chaotic, 2 unbounded.
+    pub class_id: u64,
+    pub chaotic: bool,
+    /// Whether the neighbour diverged; `t_star` is meaningful only then.
+    pub diverged: bool,
+    pub t_star: f64,
+    pub amplitude: f64,
+    pub max_separation: f64,
+    /// `alpha * amplitude`.
+    pub threshold: f64,
+    /// Melnikov threshold gamma_c(v_star).
+    pub gamma_melnikov: f64,
+    pub above_melnikov: bool,
+    /// Whether the point has trajectories on `/stickslip/trajectory`.
+    pub recorded: bool,
+}
+
+/// One recorded sample of a point's two trajectories (`/stickslip/trajectory`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryMsg {
+    pub point: u64,
+    pub i: u64,
+    pub j: u64,
+    /// Sample index: `t = k h`.
+    pub k: u64,
+    pub t: f64,
+    pub x: f64,
+    pub v: f64,
+    pub x_neighbour: f64,
+    pub v_neighbour: f64,
+    /// `|x - x_neighbour|`.
+    pub separation: f64,
+    /// `alpha * amplitude`; the point is chaotic once `separation` exceeds it after the
+    /// transient.
+    pub threshold: f64,
+    /// Whether `t` lies in the observed window (after the transient).
+    pub observed: bool,
+}
+
+/// One stroboscopic sample, `t = 2 pi m / omega` after the transient (`/stickslip/poincare`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoincareMsg {
+    pub point: u64,
+    pub i: u64,
+    pub j: u64,
+    pub m: u64,
+    pub t: f64,
+    pub x: f64,
+    pub v: f64,
+    pub x_neighbour: f64,
+    pub v_neighbour: f64,
+}
+
+/// The Melnikov threshold curve, sampled in v_star (`/stickslip/melnikov`, one message).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MelnikovMsg {
+    pub v_star: Vec<f64>,
+    pub gamma_c: Vec<f64>,
+    /// The cusp `a / sqrt(2 b)`.
+    pub cusp_v_star: f64,
+    pub gamma_c_at_cusp: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: u64,
+    pub nsec: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Vector3,
+    pub orientation: Quaternion,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Vector2 {
+    pub x: f64,
+    pub y: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PackedElementField {
+    pub name: String,
+    pub offset: u64,
+    /// foxglove.NumericType; 7 is FLOAT32.
+    #[serde(rename = "type")]
+    pub kind: u64,
+}
+
+/// `foxglove.Grid`: the map as an image of cells in the (v_star, gamma) plane.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridMsg {
+    pub timestamp: Time,
+    pub frame_id: String,
+    pub pose: Pose,
+    pub column_count: u64,
+    pub cell_size: Vector2,
+    pub row_stride: u64,
+    pub cell_stride: u64,
+    pub fields: Vec<PackedElementField>,
+    /// Little-endian cells, base64.
+    pub data: String,
+}
+
+/// foxglove.NumericType FLOAT32.
+pub const FLOAT32: u64 = 7;
+
+fn num() -> Value {
+    json!({"type": "number"})
+}
+fn int() -> Value {
+    json!({"type": "integer", "minimum": 0})
+}
+fn boolean() -> Value {
+    json!({"type": "boolean"})
+}
+fn string() -> Value {
+    json!({"type": "string"})
+}
+fn object(title: &str, props: &[(&str, Value)]) -> Value {
+    let mut p = Map::new();
+    for (k, v) in props {
+        p.insert((*k).to_string(), v.clone());
+    }
+    let required: Vec<&str> = props.iter().map(|(k, _)| *k).collect();
+    json!({"title": title, "type": "object", "properties": p, "required": required})
+}
+fn array(items: Value) -> Value {
+    json!({"type": "array", "items": items})
+}
+
+/// `(topic, schema name, schema)` for every channel, in channel-id order.
+pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
+    let point = object(
+        "stickslip.Point",
+        &[
+            ("point", int()),
+            ("i", int()),
+            ("j", int()),
+            ("v_star", num()),
+            ("gamma", num()),
+            ("class", string()),
+            ("class_id", int()),
+            ("chaotic", boolean()),
+            ("diverged", boolean()),
+            ("t_star", num()),
+            ("amplitude", num()),
+            ("max_separation", num()),
+            ("threshold", num()),
+            ("gamma_melnikov", num()),
+            ("above_melnikov", boolean()),
+            ("recorded", boolean()),
+        ],
+    );
+    let trajectory = object(
+        "stickslip.Trajectory",
+        &[
+            ("point", int()),
+            ("i", int()),
+            ("j", int()),
+            ("k", int()),
+            ("t", num()),
+            ("x", num()),
+            ("v", num()),
+            ("x_neighbour", num()),
+            ("v_neighbour", num()),
+            ("separation", num()),
+            ("threshold", num()),
+            ("observed", boolean()),
+        ],
+    );
+    let poincare = object(
+        "stickslip.Poincare",
+        &[
+            ("point", int()),
+            ("i", int()),
+            ("j", int()),
+            ("m", int()),
+            ("t", num()),
+            ("x", num()),
+            ("v", num()),
+            ("x_neighbour", num()),
+            ("v_neighbour", num()),
+        ],
+    );
+    let melnikov = object(
+        "stickslip.Melnikov",
+        &[
+            ("v_star", array(num())),
+            ("gamma_c", array(num())),
+            ("cusp_v_star", num()),
+            ("gamma_c_at_cusp", num()),
+        ],
+    );
+    let xyz = |t: &str| object(t, &[("x", num()), ("y", num()), ("z", num())]);
+    let grid = object(
+        "foxglove.Grid",
+        &[
+            ("timestamp", object("time", &[("sec", int()), ("nsec", int())])),
+            ("frame_id", string()),
+            (
+                "pose",
+                object(
+                    "foxglove.Pose",
+                    &[
+                        ("position", xyz("foxglove.Vector3")),
+                        (
+                            "orientation",
+                            object(
+                                "foxglove.Quaternion",
+                                &[("x", num()), ("y", num()), ("z", num()), ("w", num())],
+                            ),
+                        ),
+                    ],
+                ),
+            ),
+            ("column_count", int()),
+            ("cell_size", object("foxglove.Vector2", &[("x", num()), ("y", num())])),
+            ("row_stride", int()),
+            ("cell_stride", int()),
+            (
+                "fields",
+                array(object(
+                    "foxglove.PackedElementField",
+                    &[("name", string()), ("offset", int()), ("type", int())],
+                )),
+            ),
+            ("data", json!({"type": "string", "contentEncoding": "base64"})),
+        ],
+    );
+    vec![
+        (TOPIC_POINT, "stickslip.Point", point),
+        (TOPIC_MAP, "foxglove.Grid", grid),
+        (TOPIC_MELNIKOV, "stickslip.Melnikov", melnikov),
+        (TOPIC_TRAJECTORY, "stickslip.Trajectory", trajectory),
+        (TOPIC_POINCARE, "stickslip.Poincare", poincare),
+    ]
+}

@@ -1,0 +1,115 @@
+//! Reports: CSV maps, the SVG figure and the Markdown comparison, made from a record alone.
+//!
+//! The report never runs anything: it reads `results/<key>.mcap` (verified) and writes
+//! `reports/<name>/`. All four files are built in memory first and then each is written
+//! atomically, so a failure leaves the previous report, not a mixture.
+
+pub mod csv;
+pub mod markdown;
+pub mod svg;
+
+use crate::manifest::Manifest;
+use crate::record::{schema::PointMsg, Recorded};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("no results for this manifest yet: {} does not exist; run `stickslip run {}` first (or `make fig3`)", path.display(), manifest.display())]
+    NotRun { path: PathBuf, manifest: PathBuf },
+    #[error("{} cannot be used ({source}); run `stickslip run {}` to recompute it", path.display(), manifest.display())]
+    Unusable {
+        path: PathBuf,
+        manifest: PathBuf,
+        #[source]
+        source: crate::record::RecordError,
+    },
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+pub type Result<T, E = ReportError> = std::result::Result<T, E>;
+
+/// The files of a report, by name, with their contents.
+pub fn render(manifest: &Manifest, rec: &Recorded) -> Vec<(String, Vec<u8>)> {
+    let svg_name = format!("{}.svg", manifest.name);
+    vec![
+        ("map.csv".into(), csv::map(rec)),
+        ("grid.csv".into(), csv::grid(rec)),
+        (svg_name.clone(), svg::figure(manifest, rec).into_bytes()),
+        ("report.md".into(), markdown::report(manifest, rec, &svg_name).into_bytes()),
+    ]
+}
+
+/// Read the record of `manifest` under `results_dir` and write its report under
+/// `reports_dir/<name>/`. Returns the paths written.
+pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
+    let key = manifest.key();
+    let path = crate::run::Paths::new(results_dir, &key).mcap;
+    if !path.exists() {
+        return Err(ReportError::NotRun {
+            path,
+            manifest: manifest.path.clone(),
+        });
+    }
+    let rec = crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| ReportError::Unusable {
+        path: path.clone(),
+        manifest: manifest.path.clone(),
+        source,
+    })?;
+    let files = render(manifest, &rec);
+    let dir = reports_dir.join(&manifest.name);
+    std::fs::create_dir_all(&dir).map_err(|source| ReportError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let mut written = Vec::new();
+    for (name, bytes) in files {
+        let p = dir.join(name);
+        crate::run::write_atomic(&p, &bytes).map_err(|source| ReportError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        written.push(p);
+    }
+    Ok(written)
+}
+
+/// A grid coordinate, to 12 significant digits without trailing zeros, so that
+/// `1.1 * 10 / 100` reads `0.11`.
+pub fn coord(x: f64) -> String {
+    let s = format!("{:.12}", x);
+    let s = s.trim_end_matches('0');
+    s.trim_end_matches('.').to_string()
+}
+
+/// Summary numbers shared by the Markdown report and the figure.
+pub struct Summary {
+    pub chaotic: usize,
+    pub regular: usize,
+    pub unbounded: usize,
+    pub chaotic_above: usize,
+    pub chaotic_below: usize,
+    pub regular_above: usize,
+    /// Largest v_star with a chaotic point.
+    pub max_chaotic_v_star: Option<f64>,
+}
+
+pub fn summary(points: &[PointMsg]) -> Summary {
+    let chaotic: Vec<&PointMsg> = points.iter().filter(|p| p.chaotic).collect();
+    Summary {
+        chaotic: chaotic.len(),
+        regular: points.iter().filter(|p| p.class == "regular").count(),
+        unbounded: points.iter().filter(|p| p.class == "unbounded").count(),
+        chaotic_above: chaotic.iter().filter(|p| p.above_melnikov).count(),
+        chaotic_below: chaotic.iter().filter(|p| !p.above_melnikov).count(),
+        regular_above: points
+            .iter()
+            .filter(|p| p.class == "regular" && p.above_melnikov)
+            .count(),
+        max_chaotic_v_star: chaotic.iter().map(|p| p.v_star).max_by(f64::total_cmp),
+    }
+}

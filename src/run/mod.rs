@@ -1,0 +1,327 @@
+//! Orchestration of a run: the only place that knows about the cache, files, threads and
+//! progress.
+//!
+//! A run of a manifest with key `K` owns `results/K.lock` (an advisory lock, released by
+//! the OS even on `kill -9`), checkpoints finished blocks of points under
+//! `results/K.partial/`, and finally writes `results/K.mcap` through a temporary file that
+//! is synced and renamed. A cached file is used only after [`record::read`] has verified
+//! it and its key and config match; a damaged one is kept aside with a message.
+
+pub mod checkpoint;
+
+use crate::classify::{classify_batch, trace, Class, Trace, Verdict, Workspace, LANES};
+use crate::manifest::{Config, Manifest};
+use crate::record::{self, RecordError, RunData};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Grid points per checkpoint.
+pub const BLOCK: usize = 256;
+
+/// Trajectory-steps per second per thread assumed by [`Estimate`] (measured: about
+/// 2e8 on the 2-core development machine; see the README).
+pub const STEPS_PER_SECOND: f64 = 1.5e8;
+/// A run estimated to take longer than this needs `--allow-long`.
+pub const LONG_RUN_SECONDS: f64 = 3600.0;
+/// A run estimated to need more memory than this is refused.
+pub const MAX_MEMORY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("another `stickslip run` is computing this manifest (it holds {}); wait for it to finish", path.display())]
+    Locked { path: PathBuf },
+    #[error("writing {}: {source}", path.display())]
+    Record {
+        path: PathBuf,
+        #[source]
+        source: RecordError,
+    },
+    #[error("this run is estimated at {seconds:.0} s ({steps:.2e} trajectory-steps on {threads} threads); pass --allow-long to run it anyway, or shrink grid or integration.t_end")]
+    TooLong { seconds: f64, steps: f64, threads: usize },
+    #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); shrink integration.t_end / integration.step or the grid")]
+    TooBig { gib: f64 },
+}
+
+pub type Result<T, E = RunError> = std::result::Result<T, E>;
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Cost of a run, before it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// At most two integrations per point.
+    pub trajectory_steps: f64,
+    pub seconds: f64,
+    pub memory_bytes: f64,
+}
+
+pub fn estimate(config: &Config, threads: usize) -> Estimate {
+    let tg = config.time_grid();
+    let points = (config.grid.v_star.n * config.grid.gamma.n) as f64;
+    let steps = points * 2.0 * tg.n_steps as f64;
+    let window = tg.window_len() as f64 * LANES as f64 * 8.0;
+    Estimate {
+        trajectory_steps: steps,
+        seconds: steps / (STEPS_PER_SECOND * threads as f64),
+        memory_bytes: window * threads as f64 + points * 64.0 + tg.n_steps as f64 * 24.0,
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub results_dir: PathBuf,
+    /// Recompute even if a verified result exists; drop checkpoints.
+    pub force: bool,
+    pub allow_long: bool,
+    pub progress: bool,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// A verified file was there; nothing was integrated.
+    Cached { path: PathBuf },
+    Computed {
+        path: PathBuf,
+        /// Points integrated by this run.
+        integrated: usize,
+        /// Points taken from checkpoints of an earlier, interrupted run.
+        resumed: usize,
+        chaotic: usize,
+        seconds: f64,
+    },
+}
+
+/// Write `bytes` to `path` so that `path` is either absent, unchanged, or complete.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = tmp_name(path);
+    let result = (|| {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        sync_dir(path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn tmp_name(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    path.with_file_name(name)
+}
+
+fn sync_dir(path: &Path) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// Paths of a key's files under the results folder.
+pub struct Paths {
+    pub mcap: PathBuf,
+    pub partial: PathBuf,
+    pub lock: PathBuf,
+}
+
+impl Paths {
+    pub fn new(results: &Path, key: &str) -> Paths {
+        Paths {
+            mcap: results.join(format!("{key}.mcap")),
+            partial: results.join(format!("{key}.partial")),
+            lock: results.join(format!("{key}.lock")),
+        }
+    }
+}
+
+/// Check that the file at `path` is a complete record of `config` with `key`.
+pub fn check_cached(path: &Path, config: &Config, key: &str) -> std::result::Result<record::Recorded, RecordError> {
+    let bytes = std::fs::read(path)?;
+    let rec = record::read(&bytes)?;
+    if rec.key != key {
+        return Err(RecordError::Mismatch(format!("it records key {}", rec.key)));
+    }
+    if &rec.config != config {
+        return Err(RecordError::Mismatch("its recorded config differs from the manifest".into()));
+    }
+    Ok(rec)
+}
+
+/// Run a manifest: use the verified cached result, or compute (resuming from checkpoints)
+/// and record it. `log` receives one line per notable event.
+pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let config = &manifest.config;
+    let threads = rayon::current_num_threads();
+    let est = estimate(config, threads);
+    if est.memory_bytes > MAX_MEMORY_BYTES {
+        return Err(RunError::TooBig {
+            gib: est.memory_bytes / (1u64 << 30) as f64,
+        });
+    }
+    if est.seconds > LONG_RUN_SECONDS && !opts.allow_long {
+        return Err(RunError::TooLong {
+            seconds: est.seconds,
+            steps: est.trajectory_steps,
+            threads,
+        });
+    }
+    let key = manifest.key();
+    let paths = Paths::new(&opts.results_dir, &key);
+    std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
+    let lock = File::create(&paths.lock).map_err(io(&paths.lock))?;
+    match lock.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => return Err(RunError::Locked { path: paths.lock }),
+        Err(std::fs::TryLockError::Error(e)) => return Err(io(&paths.lock)(e)),
+    }
+
+    if paths.mcap.exists() && !opts.force {
+        match check_cached(&paths.mcap, config, &key) {
+            Ok(_) => {
+                log(&format!("used {} (verified); no integration", paths.mcap.display()));
+                return Ok(Outcome::Cached { path: paths.mcap });
+            }
+            Err(e) => {
+                let aside = paths.mcap.with_extension("mcap.damaged");
+                log(&format!(
+                    "{} cannot be used ({e}); moved it to {} and recomputing",
+                    paths.mcap.display(),
+                    aside.display()
+                ));
+                std::fs::rename(&paths.mcap, &aside).map_err(io(&paths.mcap))?;
+            }
+        }
+    }
+    if opts.force && paths.partial.exists() {
+        std::fs::remove_dir_all(&paths.partial).map_err(io(&paths.partial))?;
+    }
+    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
+    std::fs::create_dir_all(&paths.partial).map_err(io(&paths.partial))?;
+
+    let start = Instant::now();
+    let grid = config.grid();
+    let n = grid.len();
+    let blocks = n.div_ceil(BLOCK);
+    let span = |b: usize| (b * BLOCK, ((b + 1) * BLOCK).min(n));
+    let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
+    let mut resumed = 0;
+    for (b, slot) in verdicts.iter_mut().enumerate() {
+        let (first, end) = span(b);
+        match checkpoint::load(&paths.partial, &key, b, first, end - first) {
+            None => {}
+            Some(Ok(v)) => {
+                resumed += v.len();
+                *slot = Some(v);
+            }
+            Some(Err(why)) => log(&format!(
+                "checkpoint {} is not usable ({why}); recomputing its points",
+                checkpoint::path(&paths.partial, b).display()
+            )),
+        }
+    }
+    if resumed > 0 {
+        log(&format!("resumed {resumed} of {n} points from {}", paths.partial.display()));
+    }
+    let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
+    let bar = progress_bar(opts.progress, (n - resumed) as u64, "integrating");
+    let problem = config.problem();
+    let computed: Vec<(usize, Vec<Verdict>)> = missing
+        .par_iter()
+        .map_init(
+            || Workspace::new(&problem.time),
+            |ws, &b| {
+                let (first, end) = span(b);
+                let mut out = Vec::with_capacity(end - first);
+                for chunk_start in (first..end).step_by(LANES) {
+                    let pts: Vec<_> = (chunk_start..(chunk_start + LANES).min(end)).map(|id| grid.point(id)).collect();
+                    out.extend(classify_batch(&problem, &pts, ws));
+                    bar.inc(pts.len() as u64);
+                }
+                checkpoint::save(&paths.partial, &key, b, first, &out)
+                    .map_err(io(&checkpoint::path(&paths.partial, b)))?;
+                Ok((b, out))
+            },
+        )
+        .collect::<Result<_>>()?;
+    bar.finish_and_clear();
+    for (b, v) in computed {
+        verdicts[b] = Some(v);
+    }
+    let verdicts: Vec<Verdict> = verdicts.into_iter().flat_map(|v| v.expect("every block done")).collect();
+
+    let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
+    let recorded = record::select::recorded_points(&grid, &config.record, &classes);
+    let traces: Vec<(usize, Trace)> = recorded
+        .par_iter()
+        .map(|&id| (id, trace(&problem, grid.point(id), verdicts[id].amplitude, config.record.decimate)))
+        .collect();
+
+    let tmp = tmp_name(&paths.mcap);
+    let write = || -> std::result::Result<(), RecordError> {
+        let file = File::create(&tmp)?;
+        let data = RunData {
+            config,
+            key: &key,
+            verdicts: &verdicts,
+            traces: &traces,
+        };
+        let w = record::write(std::io::BufWriter::new(file), &data)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, &paths.mcap)?;
+        sync_dir(&paths.mcap)?;
+        Ok(())
+    };
+    if let Err(source) = write() {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(RunError::Record {
+            path: paths.mcap,
+            source,
+        });
+    }
+    let _ = std::fs::remove_dir_all(&paths.partial);
+    let chaotic = classes.iter().filter(|&&c| c == Class::Chaotic).count();
+    Ok(Outcome::Computed {
+        path: paths.mcap,
+        integrated: n - resumed,
+        resumed,
+        chaotic,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// A progress bar on stderr; drawn only on a terminal.
+pub fn progress_bar(show: bool, len: u64, what: &str) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} points, {per_sec}, eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
