@@ -19,7 +19,12 @@ pub enum InspectError {
         source: RecordError,
     },
     #[error("point ({i}, {j}) is not on the {nv} x {ng} grid (1 <= i <= {nv}, 1 <= j <= {ng})")]
-    NoSuchPoint { i: usize, j: usize, nv: usize, ng: usize },
+    NoSuchPoint {
+        i: usize,
+        j: usize,
+        nv: usize,
+        ng: usize,
+    },
     #[error("point ({i}, {j}) has no recorded trajectory; recorded points are listed by `stickslip inspect FILE` (field `recorded` of /stickslip/point)")]
     NotRecorded { i: usize, j: usize },
     #[error("writing output: {0}")]
@@ -58,7 +63,11 @@ pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
     for c in channels {
         let schema = c.schema.as_ref().map(|s| s.name.as_str()).unwrap_or("-");
         let n = rec.counts.get(&c.topic).copied().unwrap_or(0);
-        writeln!(out, "  {:<24} {:>9} messages  schema {schema} ({})", c.topic, n, c.message_encoding)?;
+        writeln!(
+            out,
+            "  {:<24} {:>9} messages  schema {schema} ({})",
+            c.topic, n, c.message_encoding
+        )?;
     }
     let chaotic = rec.points.iter().filter(|p| p.chaotic).count();
     let recorded: Vec<String> = rec
@@ -68,8 +77,17 @@ pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
         .map(|p| format!("{},{}", p.i, p.j))
         .collect();
     writeln!(out, "points:  {} ({chaotic} chaotic)", rec.points.len())?;
-    writeln!(out, "recorded points ({}): {}", recorded.len(), recorded.join(" "))?;
-    writeln!(out, "config:\n{}", serde_json::to_string_pretty(&rec.config).expect("config serialises"))?;
+    writeln!(
+        out,
+        "recorded points ({}): {}",
+        recorded.len(),
+        recorded.join(" ")
+    )?;
+    writeln!(
+        out,
+        "config:\n{}",
+        serde_json::to_string_pretty(&rec.config).expect("config serialises")
+    )?;
     Ok(())
 }
 
@@ -91,13 +109,24 @@ pub fn point_summary(path: &Path, node: (usize, usize), out: &mut dyn Write) -> 
     let (bytes, rec) = open(path)?;
     let id = point_id(&rec, node)?;
     let p = &rec.points[id];
-    writeln!(out, "{}", serde_json::to_string_pretty(p).expect("point serialises"))?;
+    writeln!(
+        out,
+        "{}",
+        serde_json::to_string_pretty(p).expect("point serialises")
+    )?;
     if p.recorded {
-        let (t, s) = record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
-            path: path.into(),
-            source,
+        let (t, s) = record::read::point_trace(&bytes, id as u64).map_err(|source| {
+            InspectError::Record {
+                path: path.into(),
+                source,
+            }
         })?;
-        writeln!(out, "recorded: {} trajectory samples, {} Poincaré points (use --csv)", t.len(), s.len())?;
+        writeln!(
+            out,
+            "recorded: {} trajectory samples, {} Poincaré points (use --csv)",
+            t.len(),
+            s.len()
+        )?;
     } else {
         writeln!(out, "recorded: no trajectory for this point")?;
     }
@@ -105,26 +134,56 @@ pub fn point_summary(path: &Path, node: (usize, usize), out: &mut dyn Write) -> 
 }
 
 /// One point's trajectory samples (or Poincaré section) as CSV.
-pub fn point_csv(path: &Path, node: (usize, usize), poincare: bool, out: &mut dyn Write) -> Result<()> {
+pub fn point_csv(
+    path: &Path,
+    node: (usize, usize),
+    poincare: bool,
+    out: &mut dyn Write,
+) -> Result<()> {
     let (bytes, rec) = open(path)?;
     let id = point_id(&rec, node)?;
     if !rec.points[id].recorded {
-        return Err(InspectError::NotRecorded { i: node.0, j: node.1 });
+        return Err(InspectError::NotRecorded {
+            i: node.0,
+            j: node.1,
+        });
     }
-    let (traj, strobes) = record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
-        path: path.into(),
-        source,
-    })?;
-    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(out);
+    let (traj, strobes) =
+        record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
+            path: path.into(),
+            source,
+        })?;
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(out);
     let err = |e: csv::Error| InspectError::Out(std::io::Error::other(e));
     if poincare {
-        w.write_record(["m", "t", "x", "v", "x_neighbour", "v_neighbour"]).map_err(err)?;
+        w.write_record(["m", "t", "x", "v", "x_neighbour", "v_neighbour"])
+            .map_err(err)?;
         for s in &strobes {
-            w.write_record([s.m.to_string(), s.t.to_string(), s.x.to_string(), s.v.to_string(), s.x_neighbour.to_string(), s.v_neighbour.to_string()])
-                .map_err(err)?;
+            w.write_record([
+                s.m.to_string(),
+                s.t.to_string(),
+                s.x.to_string(),
+                s.v.to_string(),
+                s.x_neighbour.to_string(),
+                s.v_neighbour.to_string(),
+            ])
+            .map_err(err)?;
         }
     } else {
-        w.write_record(["k", "t", "x", "v", "x_neighbour", "v_neighbour", "separation", "threshold", "observed"]).map_err(err)?;
+        w.write_record([
+            "k",
+            "t",
+            "x",
+            "v",
+            "x_neighbour",
+            "v_neighbour",
+            "separation",
+            "threshold",
+            "observed",
+        ])
+        .map_err(err)?;
         for s in &traj {
             w.write_record([
                 s.k.to_string(),

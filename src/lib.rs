@@ -1,10 +1,10 @@
 pub mod classify;
 pub mod grid;
+pub mod inspect;
 pub mod integrate;
+pub mod manifest;
 pub mod melnikov;
 pub mod model;
-pub mod manifest;
 pub mod record;
-pub mod run;
 pub mod report;
-pub mod inspect;
+pub mod run;

@@ -81,7 +81,11 @@ enum Command {
 
 fn parse_node(s: &str) -> Result<(usize, usize), String> {
     let (i, j) = s.split_once(',').ok_or("expected I,J, e.g. 10,60")?;
-    let p = |x: &str| x.trim().parse::<usize>().map_err(|_| format!("`{x}` is not a whole number"));
+    let p = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("`{x}` is not a whole number"))
+    };
     Ok((p(i)?, p(j)?))
 }
 
@@ -112,7 +116,9 @@ fn main() -> ExitCode {
                 if n == 0 {
                     return fail(2, "--threads must be at least 1");
                 }
-                let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+                let _ = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build_global();
             }
             let opts = run::Options {
                 results_dir: results,
@@ -140,7 +146,9 @@ fn main() -> ExitCode {
                     println!("{}", path.display());
                     ExitCode::SUCCESS
                 }
-                Err(e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. })) => fail(2, e),
+                Err(e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. })) => {
+                    fail(2, e)
+                }
                 Err(e) => fail(1, e),
             }
         }
@@ -163,7 +171,10 @@ fn main() -> ExitCode {
                 Err(e) => fail(1, e),
             }
         }
-        Command::Key { manifest, canonical } => {
+        Command::Key {
+            manifest,
+            canonical,
+        } => {
             let m = match load(&manifest) {
                 Ok(m) => m,
                 Err(c) => return c,

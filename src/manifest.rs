@@ -37,7 +37,9 @@ pub enum ManifestError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{path} is a directory; give the path of a manifest file such as experiments/fig3.json")]
+    #[error(
+        "{path} is a directory; give the path of a manifest file such as experiments/fig3.json"
+    )]
     IsDirectory { path: PathBuf },
     #[error("{path} is empty; a manifest is a JSON object (see experiments/fig3.json)")]
     Empty { path: PathBuf },
@@ -323,8 +325,8 @@ impl Manifest {
             }
         }
         let mut de = serde_json::Deserializer::from_str(text);
-        let raw: Raw = serde_path_to_error::deserialize(&mut de)
-            .map_err(|e| field_error(path, e))?;
+        let raw: Raw =
+            serde_path_to_error::deserialize(&mut de).map_err(|e| field_error(path, e))?;
         let record = Record::resolve(&raw.record, &raw.grid);
         let manifest = Manifest {
             path: path.into(),
@@ -382,28 +384,51 @@ impl Manifest {
                 Err(self.invalid(field, x, allowed))
             }
         };
-        finite("model.a", m.a, -BIG, BIG, "a finite number with |a| <= 1e6")?;
-        if !(m.b > 0.0 && m.b <= BIG) {
-            return Err(self.invalid(
-                "model.b",
-                m.b,
-                "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
-            ));
-        }
-        if !(m.a > 0.0) {
-            return Err(self.invalid(
-                "model.a",
-                m.a,
-                "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
-            ));
-        }
-        finite("model.alpha", m.alpha, -BIG, BIG, "a finite number with |alpha| <= 1e6")?;
-        finite("model.beta", m.beta, -BIG, BIG, "a finite number with |beta| <= 1e6")?;
+        finite(
+            "model.a",
+            m.a,
+            f64::MIN_POSITIVE,
+            BIG,
+            "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
+        )?;
+        finite(
+            "model.b",
+            m.b,
+            f64::MIN_POSITIVE,
+            BIG,
+            "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
+        )?;
+        finite(
+            "model.alpha",
+            m.alpha,
+            -BIG,
+            BIG,
+            "a finite number with |alpha| <= 1e6",
+        )?;
+        finite(
+            "model.beta",
+            m.beta,
+            -BIG,
+            BIG,
+            "a finite number with |beta| <= 1e6",
+        )?;
         finite("model.t0", m.t0, 0.0, BIG, "0 <= t0 <= 1e6")?;
         finite("model.omega", m.omega, 1e-9, BIG, "0 < omega <= 1e6")?;
         finite("model.epsilon", m.epsilon, 0.0, BIG, "0 <= epsilon <= 1e6")?;
-        finite("initial.x", c.initial.x, -BIG, BIG, "a finite number with |x| <= 1e6")?;
-        finite("initial.v", c.initial.v, -BIG, BIG, "a finite number with |v| <= 1e6")?;
+        finite(
+            "initial.x",
+            c.initial.x,
+            -BIG,
+            BIG,
+            "a finite number with |x| <= 1e6",
+        )?;
+        finite(
+            "initial.v",
+            c.initial.v,
+            -BIG,
+            BIG,
+            "a finite number with |v| <= 1e6",
+        )?;
         for (name, axis) in [("v_star", &c.grid.v_star), ("gamma", &c.grid.gamma)] {
             if !(axis.max > 0.0 && axis.max <= BIG) {
                 return Err(self.invalid(&format!("grid.{name}.max"), axis.max, "0 < max <= 1e6"));
@@ -432,7 +457,13 @@ impl Manifest {
                 "\"rk4\" (the only method of paper mode)",
             ));
         }
-        finite("integration.t_end", it.t_end, 1e-12, 1e9, "0 < t_end <= 1e9")?;
+        finite(
+            "integration.t_end",
+            it.t_end,
+            1e-12,
+            1e9,
+            "0 < t_end <= 1e9",
+        )?;
         if !(it.step > 0.0 && it.step <= it.t_end) {
             return Err(self.invalid("integration.step", it.step, "0 < step <= t_end"));
         }
@@ -510,26 +541,58 @@ fn strip_position(msg: &str) -> String {
 
 /// Every key the manifest format knows, for "did you mean" hints.
 const KNOWN_KEYS: &[&str] = &[
-    "$schema", "name", "title", "description", "model", "initial", "grid", "integration",
-    "wandering", "record", "a", "b", "alpha", "beta", "t0", "omega", "epsilon", "x", "v",
-    "v_star", "gamma", "max", "n", "method", "step", "t_end", "t_transient", "delta_rel",
-    "stride", "points", "edge_points", "decimate",
+    "$schema",
+    "name",
+    "title",
+    "description",
+    "model",
+    "initial",
+    "grid",
+    "integration",
+    "wandering",
+    "record",
+    "a",
+    "b",
+    "alpha",
+    "beta",
+    "t0",
+    "omega",
+    "epsilon",
+    "x",
+    "v",
+    "v_star",
+    "gamma",
+    "max",
+    "n",
+    "method",
+    "step",
+    "t_end",
+    "t_transient",
+    "delta_rel",
+    "stride",
+    "points",
+    "edge_points",
+    "decimate",
 ];
 
 fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {
     let field = e.path().to_string();
     let inner = e.inner();
     let mut message = strip_position(&inner.to_string());
-    message.push_str(&format!(" (line {}, column {})", inner.line(), inner.column()));
+    message.push_str(&format!(
+        " (line {}, column {})",
+        inner.line(),
+        inner.column()
+    ));
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some(end) = rest.find('`') {
             let unknown = &rest[..end];
-            let expected: Vec<&str> = rest[end..]
-                .split('`')
-                .skip(1)
-                .step_by(2)
-                .collect();
-            let pool: &[&str] = if expected.is_empty() { KNOWN_KEYS } else { &expected };
+            let expected: Vec<&str> = rest[end..].split('`').skip(1).step_by(2).collect();
+            let pool: &[&str] = if expected.is_empty() {
+                KNOWN_KEYS
+            } else {
+                &expected
+            };
             if let Some(best) = pool
                 .iter()
                 .min_by_key(|k| strsim::levenshtein(unknown, k))
@@ -539,7 +602,11 @@ fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) ->
             }
         }
     }
-    let field = if field == "." { "(top level)".to_string() } else { field };
+    let field = if field == "." {
+        "(top level)".to_string()
+    } else {
+        field
+    };
     ManifestError::Field {
         path: path.into(),
         field,

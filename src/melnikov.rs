@@ -12,7 +12,8 @@ use crate::model::Model;
 /// The forcing integral `F = omega sqrt(2/b) pi sech(pi omega / (2 sqrt a))`.
 pub fn forcing_integral(m: &Model) -> f64 {
     let sa = m.a.sqrt();
-    m.omega * (2.0 / m.b).sqrt() * std::f64::consts::PI / (std::f64::consts::PI * m.omega / (2.0 * sa)).cosh()
+    m.omega * (2.0 / m.b).sqrt() * std::f64::consts::PI
+        / (std::f64::consts::PI * m.omega / (2.0 * sa)).cosh()
 }
 
 /// The belt speed at the cusp, `a / sqrt(2b)`: the largest speed on the homoclinic orbit.

@@ -23,7 +23,9 @@ pub enum RecordError {
     Io(#[from] std::io::Error),
     #[error("incomplete file: {0}")]
     Incomplete(String),
-    #[error("{what} CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is damaged")]
+    #[error(
+        "{what} CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is damaged"
+    )]
     Crc {
         what: &'static str,
         stored: u32,

@@ -28,36 +28,55 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
 /// Check that `bytes` is a complete MCAP file: both magics, a summary, and every CRC
 /// (data section, summary section, each chunk) as stored.
 pub fn verify(bytes: &[u8]) -> Result<()> {
-    let footer = mcap::read::footer(bytes)
-        .map_err(|e| RecordError::Incomplete(format!("no valid footer ({e}); the file was probably cut short")))?;
+    let footer = mcap::read::footer(bytes).map_err(|e| {
+        RecordError::Incomplete(format!(
+            "no valid footer ({e}); the file was probably cut short"
+        ))
+    })?;
     if footer.summary_start == 0 {
         return Err(RecordError::Incomplete("no summary section".into()));
     }
     let summary_start = footer.summary_start as usize;
-    if summary_start < MAGIC_LEN + DATA_END_RECORD_LEN || summary_start > bytes.len() - MAGIC_LEN - FOOTER_RECORD_LEN {
-        return Err(RecordError::Incomplete("summary offset outside the file".into()));
+    if summary_start < MAGIC_LEN + DATA_END_RECORD_LEN
+        || summary_start > bytes.len() - MAGIC_LEN - FOOTER_RECORD_LEN
+    {
+        return Err(RecordError::Incomplete(
+            "summary offset outside the file".into(),
+        ));
     }
     // The data section runs from the start of the file to the data-end record, whose CRC
     // covers it; the footer's CRC covers the summary section and the footer up to itself.
     let data_end = summary_start - DATA_END_RECORD_LEN;
     if bytes[data_end] != 0x0F {
-        return Err(RecordError::Incomplete("no data-end record before the summary".into()));
+        return Err(RecordError::Incomplete(
+            "no data-end record before the summary".into(),
+        ));
     }
     let stored = u32_at(bytes, summary_start - 4);
     let computed = crc32fast::hash(&bytes[..data_end]);
     if stored != 0 && stored != computed {
-        return Err(RecordError::Crc { what: "data section", stored, computed });
+        return Err(RecordError::Crc {
+            what: "data section",
+            stored,
+            computed,
+        });
     }
     let crc_at = bytes.len() - MAGIC_LEN - 4;
     let stored = footer.summary_crc;
     let computed = crc32fast::hash(&bytes[summary_start..crc_at]);
     if stored != 0 && stored != computed {
-        return Err(RecordError::Crc { what: "summary section", stored, computed });
+        return Err(RecordError::Crc {
+            what: "summary section",
+            stored,
+            computed,
+        });
     }
     if mcap::Summary::read(bytes)?.is_none() {
         return Err(RecordError::Incomplete("no summary section".into()));
     }
-    for m in mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())? {
+    for m in
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())?
+    {
         m?;
     }
     Ok(())
@@ -65,7 +84,8 @@ pub fn verify(bytes: &[u8]) -> Result<()> {
 
 /// The `stickslip` metadata record of a verified file.
 pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
-    let summary = mcap::Summary::read(bytes)?.ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
+    let summary = mcap::Summary::read(bytes)?
+        .ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
     let index = summary
         .metadata_indexes
         .iter()
@@ -83,10 +103,11 @@ pub fn read(bytes: &[u8]) -> Result<Recorded> {
             .cloned()
             .ok_or_else(|| RecordError::Incomplete(format!("metadata has no `{k}`")))
     };
-    let config: Config = serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
-        topic: "metadata `config`".into(),
-        source,
-    })?;
+    let config: Config =
+        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
+            topic: "metadata `config`".into(),
+            source,
+        })?;
     let mut points = Vec::new();
     let mut counts = BTreeMap::new();
     for m in mcap::MessageStream::new(bytes)? {

@@ -247,7 +247,10 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
     let grid = object(
         "foxglove.Grid",
         &[
-            ("timestamp", object("time", &[("sec", int()), ("nsec", int())])),
+            (
+                "timestamp",
+                object("time", &[("sec", int()), ("nsec", int())]),
+            ),
             ("frame_id", string()),
             (
                 "pose",
@@ -266,7 +269,10 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
                 ),
             ),
             ("column_count", int()),
-            ("cell_size", object("foxglove.Vector2", &[("x", num()), ("y", num())])),
+            (
+                "cell_size",
+                object("foxglove.Vector2", &[("x", num()), ("y", num())]),
+            ),
             ("row_stride", int()),
             ("cell_stride", int()),
             (
@@ -276,7 +282,10 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
                     &[("name", string()), ("offset", int()), ("type", int())],
                 )),
             ),
-            ("data", json!({"type": "string", "contentEncoding": "base64"})),
+            (
+                "data",
+                json!({"type": "string", "contentEncoding": "base64"}),
+            ),
         ],
     );
     vec![

@@ -142,12 +142,20 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
 
     let mut ids = BTreeMap::new();
     for (topic, name, schema) in channels() {
-        let schema_id = out.add_schema(name, "jsonschema", &serde_json::to_vec(&schema).expect("schema"))?;
+        let schema_id = out.add_schema(
+            name,
+            "jsonschema",
+            &serde_json::to_vec(&schema).expect("schema"),
+        )?;
         let channel_id = out.add_channel(schema_id, topic, "json", &BTreeMap::new())?;
         ids.insert(topic, channel_id);
     }
     let mut seq: BTreeMap<&str, u32> = BTreeMap::new();
-    let mut put = |out: &mut mcap::Writer<W>, topic: &'static str, log_time: u64, bytes: &[u8]| -> Result<()> {
+    let mut put = |out: &mut mcap::Writer<W>,
+                   topic: &'static str,
+                   log_time: u64,
+                   bytes: &[u8]|
+     -> Result<()> {
         let s = seq.entry(topic).or_insert(0);
         let header = MessageHeader {
             channel_id: ids[topic],
@@ -160,20 +168,41 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         Ok(())
     };
 
-    let recorded: std::collections::BTreeSet<usize> = data.traces.iter().map(|(id, _)| *id).collect();
+    let recorded: std::collections::BTreeSet<usize> =
+        data.traces.iter().map(|(id, _)| *id).collect();
     for (id, v) in data.verdicts.iter().enumerate() {
         let msg = point_msg(config, id, v, recorded.contains(&id));
         put(&mut out, TOPIC_POINT, 0, &to_json(TOPIC_POINT, &msg)?)?;
     }
-    put(&mut out, TOPIC_MAP, 0, &to_json(TOPIC_MAP, &map_msg(config, data.verdicts))?)?;
-    put(&mut out, TOPIC_MELNIKOV, 0, &to_json(TOPIC_MELNIKOV, &melnikov_msg(config))?)?;
+    put(
+        &mut out,
+        TOPIC_MAP,
+        0,
+        &to_json(TOPIC_MAP, &map_msg(config, data.verdicts))?,
+    )?;
+    put(
+        &mut out,
+        TOPIC_MELNIKOV,
+        0,
+        &to_json(TOPIC_MELNIKOV, &melnikov_msg(config))?,
+    )?;
 
     // Trajectories and strobes of all recorded points, merged by log time so that time
     // never runs backwards within a channel; ties go by point id.
     let mut order: Vec<(u64, u8, u32, u32)> = Vec::new();
     for (n, (_, tr)) in data.traces.iter().enumerate() {
-        order.extend(tr.samples.iter().enumerate().map(|(s, x)| (nanos(x.t), 0, n as u32, s as u32)));
-        order.extend(tr.strobes.iter().enumerate().map(|(s, x)| (nanos(x.t), 1, n as u32, s as u32)));
+        order.extend(
+            tr.samples
+                .iter()
+                .enumerate()
+                .map(|(s, x)| (nanos(x.t), 0, n as u32, s as u32)),
+        );
+        order.extend(
+            tr.strobes
+                .iter()
+                .enumerate()
+                .map(|(s, x)| (nanos(x.t), 1, n as u32, s as u32)),
+        );
     }
     order.sort_unstable();
     let grid = config.grid();
@@ -197,7 +226,12 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
                 threshold: alpha * amplitude,
                 observed: x.k >= tg.k_transient,
             };
-            put(&mut out, TOPIC_TRAJECTORY, log_time, &to_json(TOPIC_TRAJECTORY, &msg)?)?;
+            put(
+                &mut out,
+                TOPIC_TRAJECTORY,
+                log_time,
+                &to_json(TOPIC_TRAJECTORY, &msg)?,
+            )?;
         } else {
             let x = &tr.strobes[s as usize];
             let msg = PoincareMsg {
@@ -211,7 +245,12 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
                 x_neighbour: x.x_n,
                 v_neighbour: x.v_n,
             };
-            put(&mut out, TOPIC_POINCARE, log_time, &to_json(TOPIC_POINCARE, &msg)?)?;
+            put(
+                &mut out,
+                TOPIC_POINCARE,
+                log_time,
+                &to_json(TOPIC_POINCARE, &msg)?,
+            )?;
         }
     }
 

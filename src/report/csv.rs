@@ -4,15 +4,27 @@ use super::coord;
 use crate::record::Recorded;
 
 fn writer() -> ::csv::Writer<Vec<u8>> {
-    ::csv::WriterBuilder::new().terminator(::csv::Terminator::Any(b'\n')).from_writer(Vec::new())
+    ::csv::WriterBuilder::new()
+        .terminator(::csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new())
 }
 
 /// `map.csv`: one row per grid point in id order (gamma-major, then v_star).
 pub fn map(rec: &Recorded) -> Vec<u8> {
     let mut w = writer();
     w.write_record([
-        "i", "j", "v_star", "gamma", "amplitude", "t_star", "chaotic", "gamma_melnikov", "class",
-        "max_separation", "threshold", "above_melnikov",
+        "i",
+        "j",
+        "v_star",
+        "gamma",
+        "amplitude",
+        "t_star",
+        "chaotic",
+        "gamma_melnikov",
+        "class",
+        "max_separation",
+        "threshold",
+        "above_melnikov",
     ])
     .expect("in-memory csv");
     for p in &rec.points {
@@ -22,7 +34,11 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
             coord(p.v_star),
             coord(p.gamma),
             p.amplitude.to_string(),
-            if p.diverged { p.t_star.to_string() } else { String::new() },
+            if p.diverged {
+                p.t_star.to_string()
+            } else {
+                String::new()
+            },
             u8::from(p.chaotic).to_string(),
             p.gamma_melnikov.to_string(),
             p.class.clone(),

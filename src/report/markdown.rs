@@ -27,12 +27,51 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
     let _ = writeln!(o, "## Settings\n");
     let _ = writeln!(o, "| setting | value |\n|---|---|");
     let rows = [
-        ("model", format!("a = {}, b = {}, alpha = {}, beta = {}, T0 = {}, omega = {}, eps = {}", m.a, m.b, m.alpha, m.beta, m.t0, m.omega, m.epsilon)),
-        ("initial state", format!("x(0) = {}, v(0) = {}", cfg.initial.x, cfg.initial.v)),
-        ("grid", format!("v* in (0, {}] x {} nodes, gamma in (0, {}] x {} nodes", g.v_star.max, g.v_star.n, g.gamma.max, g.gamma.n)),
-        ("integration", format!("{}, h = {}, t_end = {}, transient = {}", cfg.integration.method, cfg.integration.step, cfg.integration.t_end, cfg.integration.t_transient)),
-        ("classifier", format!("alpha = {}, delta_rel = {}", cfg.wandering.alpha, cfg.wandering.delta_rel)),
-        ("recording", format!("stride {:?}, {} listed points, up to {} edge points, every {}th sample", cfg.record.stride, cfg.record.points.len(), cfg.record.edge_points, cfg.record.decimate)),
+        (
+            "model",
+            format!(
+                "a = {}, b = {}, alpha = {}, beta = {}, T0 = {}, omega = {}, eps = {}",
+                m.a, m.b, m.alpha, m.beta, m.t0, m.omega, m.epsilon
+            ),
+        ),
+        (
+            "initial state",
+            format!("x(0) = {}, v(0) = {}", cfg.initial.x, cfg.initial.v),
+        ),
+        (
+            "grid",
+            format!(
+                "v* in (0, {}] x {} nodes, gamma in (0, {}] x {} nodes",
+                g.v_star.max, g.v_star.n, g.gamma.max, g.gamma.n
+            ),
+        ),
+        (
+            "integration",
+            format!(
+                "{}, h = {}, t_end = {}, transient = {}",
+                cfg.integration.method,
+                cfg.integration.step,
+                cfg.integration.t_end,
+                cfg.integration.t_transient
+            ),
+        ),
+        (
+            "classifier",
+            format!(
+                "alpha = {}, delta_rel = {}",
+                cfg.wandering.alpha, cfg.wandering.delta_rel
+            ),
+        ),
+        (
+            "recording",
+            format!(
+                "stride {:?}, {} listed points, up to {} edge points, every {}th sample",
+                cfg.record.stride,
+                cfg.record.points.len(),
+                cfg.record.edge_points,
+                cfg.record.decimate
+            ),
+        ),
         ("key", format!("`{}`", rec.key)),
         ("engine", format!("`{}`", rec.engine)),
     ];
@@ -42,11 +81,24 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
     let _ = writeln!(o, "\n## Counts\n");
     let _ = writeln!(o, "| | points |\n|---|---|");
     let _ = writeln!(o, "| grid points | {total} |");
-    let _ = writeln!(o, "| chaotic | {} ({:.1}%) |", s.chaotic, 100.0 * s.chaotic as f64 / total as f64);
+    let _ = writeln!(
+        o,
+        "| chaotic | {} ({:.1}%) |",
+        s.chaotic,
+        100.0 * s.chaotic as f64 / total as f64
+    );
     let _ = writeln!(o, "| regular | {} |", s.regular);
     let _ = writeln!(o, "| unbounded (left every bound) | {} |", s.unbounded);
-    let _ = writeln!(o, "| chaotic above the Melnikov threshold | {} |", s.chaotic_above);
-    let _ = writeln!(o, "| chaotic on or below the threshold | {} |", s.chaotic_below);
+    let _ = writeln!(
+        o,
+        "| chaotic above the Melnikov threshold | {} |",
+        s.chaotic_above
+    );
+    let _ = writeln!(
+        o,
+        "| chaotic on or below the threshold | {} |",
+        s.chaotic_below
+    );
     let _ = writeln!(o, "| regular above the threshold | {} |", s.regular_above);
 
     let cusp = melnikov::cusp(m);
@@ -62,7 +114,10 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
             );
         }
         None => {
-            let _ = writeln!(o, "No point is chaotic. The cusp is at a/sqrt(2b) = {cusp:.4}.");
+            let _ = writeln!(
+                o,
+                "No point is chaotic. The cusp is at a/sqrt(2b) = {cusp:.4}."
+            );
         }
     }
 
@@ -73,10 +128,17 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
         "Every {} v* column: the Melnikov threshold gamma_c and the lowest chaotic gamma found (`-` when the column has no chaotic point).\n",
         if every == 1 { "".to_string() } else { format!("{every}th") }
     );
-    let _ = writeln!(o, "| i | v* | gamma_c | lowest chaotic gamma | chaotic points |\n|---|---|---|---|---|");
+    let _ = writeln!(
+        o,
+        "| i | v* | gamma_c | lowest chaotic gamma | chaotic points |\n|---|---|---|---|---|"
+    );
     for i in (every..=g.v_star.n).step_by(every) {
         let col: Vec<_> = (1..=g.gamma.n).map(|j| &rec.points[g.id(i, j)]).collect();
-        let lowest = col.iter().filter(|p| p.chaotic).map(|p| p.gamma).min_by(f64::total_cmp);
+        let lowest = col
+            .iter()
+            .filter(|p| p.chaotic)
+            .map(|p| p.gamma)
+            .min_by(f64::total_cmp);
         let _ = writeln!(
             o,
             "| {i} | {} | {:.4} | {} | {} |",
@@ -88,8 +150,15 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
     }
     let _ = writeln!(o, "\n## Files\n");
     let _ = writeln!(o, "- `map.csv`: one row per grid point (i, j, v_star, gamma, amplitude, t_star, chaotic, gamma_melnikov, ...)");
-    let _ = writeln!(o, "- `grid.csv`: the map as a matrix, gamma from high to low, one column per v*");
+    let _ = writeln!(
+        o,
+        "- `grid.csv`: the map as a matrix, gamma from high to low, one column per v*"
+    );
     let _ = writeln!(o, "- `{svg_name}`: the figure");
-    let _ = writeln!(o, "- source: `results/{}.mcap` (trajectories viewable in Foxglove or Lichtblick)", rec.key);
+    let _ = writeln!(
+        o,
+        "- source: `results/{}.mcap` (trajectories viewable in Foxglove or Lichtblick)",
+        rec.key
+    );
     o
 }

@@ -40,7 +40,10 @@ pub fn render(manifest: &Manifest, rec: &Recorded) -> Vec<(String, Vec<u8>)> {
         ("map.csv".into(), csv::map(rec)),
         ("grid.csv".into(), csv::grid(rec)),
         (svg_name.clone(), svg::figure(manifest, rec).into_bytes()),
-        ("report.md".into(), markdown::report(manifest, rec, &svg_name).into_bytes()),
+        (
+            "report.md".into(),
+            markdown::report(manifest, rec, &svg_name).into_bytes(),
+        ),
     ]
 }
 
@@ -55,10 +58,12 @@ pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Re
             manifest: manifest.path.clone(),
         });
     }
-    let rec = crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| ReportError::Unusable {
-        path: path.clone(),
-        manifest: manifest.path.clone(),
-        source,
+    let rec = crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| {
+        ReportError::Unusable {
+            path: path.clone(),
+            manifest: manifest.path.clone(),
+            source,
+        }
     })?;
     let files = render(manifest, &rec);
     let dir = reports_dir.join(&manifest.name);

@@ -35,7 +35,9 @@ fn tick_step(max: f64) -> f64 {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
@@ -62,11 +64,31 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
         o,
         r##"<text x="{}" y="44" text-anchor="middle" font-size="11" fill="#444">a={} b={} alpha={} beta={} T0={} omega={} eps={} (eps: project reconstruction), x(0)={} v(0)={}; {} x {} grid, {} chaotic</text>"##,
         px(W / 2.0),
-        cfg.model.a, cfg.model.b, cfg.model.alpha, cfg.model.beta, cfg.model.t0, cfg.model.omega, cfg.model.epsilon,
-        cfg.initial.x, cfg.initial.v, g.v_star.n, g.gamma.n, s.chaotic
+        cfg.model.a,
+        cfg.model.b,
+        cfg.model.alpha,
+        cfg.model.beta,
+        cfg.model.t0,
+        cfg.model.omega,
+        cfg.model.epsilon,
+        cfg.initial.x,
+        cfg.initial.v,
+        g.v_star.n,
+        g.gamma.n,
+        s.chaotic
     );
-    let _ = writeln!(o, r#"<defs><clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#, px(pw), px(ph));
-    let _ = writeln!(o, r##"<rect x="{LEFT}" y="{TOP}" width="{}" height="{}" fill="none" stroke="#000"/>"##, px(pw), px(ph));
+    let _ = writeln!(
+        o,
+        r#"<defs><clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
+        px(pw),
+        px(ph)
+    );
+    let _ = writeln!(
+        o,
+        r##"<rect x="{LEFT}" y="{TOP}" width="{}" height="{}" fill="none" stroke="#000"/>"##,
+        px(pw),
+        px(ph)
+    );
 
     // Ticks and labels.
     for (axis_max, is_x) in [(vmax, true), (gmax, false)] {
@@ -79,30 +101,73 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
             }
             if is_x {
                 let x = px(sx(val));
-                let _ = writeln!(o, r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/>"##, px(TOP + ph), px(TOP + ph + 5.0));
-                let _ = writeln!(o, r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#, px(TOP + ph + 20.0), coord(val));
+                let _ = writeln!(
+                    o,
+                    r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/>"##,
+                    px(TOP + ph),
+                    px(TOP + ph + 5.0)
+                );
+                let _ = writeln!(
+                    o,
+                    r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#,
+                    px(TOP + ph + 20.0),
+                    coord(val)
+                );
             } else {
                 let y = px(sy(val));
-                let _ = writeln!(o, r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/>"##, px(LEFT - 5.0));
-                let _ = writeln!(o, r#"<text x="{}" y="{}" text-anchor="end">{}</text>"#, px(LEFT - 8.0), px(sy(val) + 4.0), coord(val));
+                let _ = writeln!(
+                    o,
+                    r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/>"##,
+                    px(LEFT - 5.0)
+                );
+                let _ = writeln!(
+                    o,
+                    r#"<text x="{}" y="{}" text-anchor="end">{}</text>"#,
+                    px(LEFT - 8.0),
+                    px(sy(val) + 4.0),
+                    coord(val)
+                );
             }
             k += 1;
         }
     }
-    let _ = writeln!(o, r#"<text x="{}" y="{}" text-anchor="middle" font-size="15">v*</text>"#, px(LEFT + pw / 2.0), px(H - 25.0));
-    let _ = writeln!(o, r#"<text x="22" y="{}" text-anchor="middle" font-size="15" transform="rotate(-90 22 {})">γ</text>"#, px(TOP + ph / 2.0), px(TOP + ph / 2.0));
+    let _ = writeln!(
+        o,
+        r#"<text x="{}" y="{}" text-anchor="middle" font-size="15">v*</text>"#,
+        px(LEFT + pw / 2.0),
+        px(H - 25.0)
+    );
+    let _ = writeln!(
+        o,
+        r#"<text x="22" y="{}" text-anchor="middle" font-size="15" transform="rotate(-90 22 {})">γ</text>"#,
+        px(TOP + ph / 2.0),
+        px(TOP + ph / 2.0)
+    );
 
     // Points.
     let r = (0.28 * pw / g.v_star.n as f64).clamp(0.8, 4.0);
     let _ = writeln!(o, r##"<g clip-path="url(#plot)" fill="#1f4fd6">"##);
     for p in rec.points.iter().filter(|p| p.chaotic) {
-        let _ = writeln!(o, r#"<circle cx="{}" cy="{}" r="{}"/>"#, px(sx(p.v_star)), px(sy(p.gamma)), px(r));
+        let _ = writeln!(
+            o,
+            r#"<circle cx="{}" cy="{}" r="{}"/>"#,
+            px(sx(p.v_star)),
+            px(sy(p.gamma)),
+            px(r)
+        );
     }
     let _ = writeln!(o, "</g>");
     if s.unbounded > 0 {
         let _ = writeln!(o, r##"<g clip-path="url(#plot)" fill="#999">"##);
         for p in rec.points.iter().filter(|p| p.class == "unbounded") {
-            let _ = writeln!(o, r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#, px(sx(p.v_star) - r), px(sy(p.gamma) - r), px(2.0 * r), px(2.0 * r));
+            let _ = writeln!(
+                o,
+                r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
+                px(sx(p.v_star) - r),
+                px(sy(p.gamma) - r),
+                px(2.0 * r),
+                px(2.0 * r)
+            );
         }
         let _ = writeln!(o, "</g>");
     }
@@ -110,7 +175,9 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
     // Melnikov threshold, sampled finely and with the cusp itself.
     let cusp = melnikov::cusp(&cfg.model);
     let samples = 600;
-    let mut vs: Vec<f64> = (1..=samples).map(|k| vmax * k as f64 / samples as f64).collect();
+    let mut vs: Vec<f64> = (1..=samples)
+        .map(|k| vmax * k as f64 / samples as f64)
+        .collect();
     if cusp < vmax {
         vs.push(cusp);
         vs.sort_by(f64::total_cmp);
@@ -119,19 +186,55 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
         .iter()
         .map(|&v| format!("{},{}", px(sx(v)), px(sy(melnikov::gamma_c(&cfg.model, v)))))
         .collect();
-    let _ = writeln!(o, r##"<polyline clip-path="url(#plot)" fill="none" stroke="#d62728" stroke-width="2" points="{}"/>"##, pts.join(" "));
+    let _ = writeln!(
+        o,
+        r##"<polyline clip-path="url(#plot)" fill="none" stroke="#d62728" stroke-width="2" points="{}"/>"##,
+        pts.join(" ")
+    );
     if cusp < vmax {
         let x = px(sx(cusp));
-        let _ = writeln!(o, r##"<line x1="{x}" y1="{TOP}" x2="{x}" y2="{}" stroke="#555" stroke-dasharray="5,4"/>"##, px(TOP + ph));
-        let _ = writeln!(o, r##"<text x="{}" y="{}" font-size="12" fill="#333">cusp v* = a/√(2b) ≈ {:.3}</text>"##, px(sx(cusp) + 5.0), px(TOP + 16.0), cusp);
+        let _ = writeln!(
+            o,
+            r##"<line x1="{x}" y1="{TOP}" x2="{x}" y2="{}" stroke="#555" stroke-dasharray="5,4"/>"##,
+            px(TOP + ph)
+        );
+        let _ = writeln!(
+            o,
+            r##"<text x="{}" y="{}" font-size="12" fill="#333">cusp v* = a/√(2b) ≈ {:.3}</text>"##,
+            px(sx(cusp) + 5.0),
+            px(TOP + 16.0),
+            cusp
+        );
     }
 
     // Legend.
-    let lx = LEFT + 12.0;
-    let ly = TOP + ph - 48.0;
-    let _ = writeln!(o, r##"<rect x="{}" y="{}" width="250" height="40" fill="white" fill-opacity="0.85" stroke="#999"/>"##, px(lx - 6.0), px(ly - 14.0));
-    let _ = writeln!(o, r##"<circle cx="{}" cy="{}" r="3" fill="#1f4fd6"/><text x="{}" y="{}">chaotic (wandering trajectories)</text>"##, px(lx + 4.0), px(ly - 4.0), px(lx + 14.0), px(ly));
-    let _ = writeln!(o, r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#d62728" stroke-width="2"/><text x="{}" y="{}">Melnikov threshold γc(v*)</text>"##, px(lx - 2.0), px(ly + 14.0), px(lx + 10.0), px(ly + 14.0), px(lx + 14.0), px(ly + 18.0));
+    // Bottom right: below the threshold and past the cusp, where the paper's map is empty.
+    let lx = LEFT + pw - 250.0;
+    let ly = TOP + ph - 34.0;
+    let _ = writeln!(
+        o,
+        r##"<rect x="{}" y="{}" width="250" height="40" fill="white" fill-opacity="0.85" stroke="#999"/>"##,
+        px(lx - 6.0),
+        px(ly - 14.0)
+    );
+    let _ = writeln!(
+        o,
+        r##"<circle cx="{}" cy="{}" r="3" fill="#1f4fd6"/><text x="{}" y="{}">chaotic (wandering trajectories)</text>"##,
+        px(lx + 4.0),
+        px(ly - 4.0),
+        px(lx + 14.0),
+        px(ly)
+    );
+    let _ = writeln!(
+        o,
+        r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#d62728" stroke-width="2"/><text x="{}" y="{}">Melnikov threshold γc(v*)</text>"##,
+        px(lx - 2.0),
+        px(ly + 14.0),
+        px(lx + 10.0),
+        px(ly + 14.0),
+        px(lx + 14.0),
+        px(ly + 18.0)
+    );
     let _ = writeln!(o, "</svg>");
     o
 }

@@ -21,7 +21,13 @@ pub fn path(dir: &Path, block: usize) -> PathBuf {
 }
 
 /// Write the checkpoint of `block` atomically.
-pub fn save(dir: &Path, key: &str, block: usize, first: usize, verdicts: &[Verdict]) -> std::io::Result<()> {
+pub fn save(
+    dir: &Path,
+    key: &str,
+    block: usize,
+    first: usize,
+    verdicts: &[Verdict],
+) -> std::io::Result<()> {
     let stored = Stored {
         key: key.into(),
         block,
@@ -60,7 +66,13 @@ pub fn load(
     Some(parse(&bytes, key, block, first, len))
 }
 
-fn parse(bytes: &[u8], key: &str, block: usize, first: usize, len: usize) -> Result<Vec<Verdict>, String> {
+fn parse(
+    bytes: &[u8],
+    key: &str,
+    block: usize,
+    first: usize,
+    len: usize,
+) -> Result<Vec<Verdict>, String> {
     let s: Stored = serde_json::from_slice(bytes).map_err(|e| format!("not a checkpoint: {e}"))?;
     if s.key != key || s.block != block || s.first != first || s.verdicts.len() != len {
         return Err("written for another key or block".into());

@@ -47,7 +47,11 @@ pub enum RunError {
         source: RecordError,
     },
     #[error("this run is estimated at {seconds:.0} s ({steps:.2e} trajectory-steps on {threads} threads); pass --allow-long to run it anyway, or shrink grid or integration.t_end")]
-    TooLong { seconds: f64, steps: f64, threads: usize },
+    TooLong {
+        seconds: f64,
+        steps: f64,
+        threads: usize,
+    },
     #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); shrink integration.t_end / integration.step or the grid")]
     TooBig { gib: f64 },
 }
@@ -156,14 +160,20 @@ impl Paths {
 }
 
 /// Check that the file at `path` is a complete record of `config` with `key`.
-pub fn check_cached(path: &Path, config: &Config, key: &str) -> std::result::Result<record::Recorded, RecordError> {
+pub fn check_cached(
+    path: &Path,
+    config: &Config,
+    key: &str,
+) -> std::result::Result<record::Recorded, RecordError> {
     let bytes = std::fs::read(path)?;
     let rec = record::read(&bytes)?;
     if rec.key != key {
         return Err(RecordError::Mismatch(format!("it records key {}", rec.key)));
     }
     if &rec.config != config {
-        return Err(RecordError::Mismatch("its recorded config differs from the manifest".into()));
+        return Err(RecordError::Mismatch(
+            "its recorded config differs from the manifest".into(),
+        ));
     }
     Ok(rec)
 }
@@ -192,14 +202,19 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     let lock = File::create(&paths.lock).map_err(io(&paths.lock))?;
     match lock.try_lock() {
         Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => return Err(RunError::Locked { path: paths.lock }),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(RunError::Locked { path: paths.lock })
+        }
         Err(std::fs::TryLockError::Error(e)) => return Err(io(&paths.lock)(e)),
     }
 
     if paths.mcap.exists() && !opts.force {
         match check_cached(&paths.mcap, config, &key) {
             Ok(_) => {
-                log(&format!("used {} (verified); no integration", paths.mcap.display()));
+                log(&format!(
+                    "used {} (verified); no integration",
+                    paths.mcap.display()
+                ));
                 return Ok(Outcome::Cached { path: paths.mcap });
             }
             Err(e) => {
@@ -241,7 +256,10 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
         }
     }
     if resumed > 0 {
-        log(&format!("resumed {resumed} of {n} points from {}", paths.partial.display()));
+        log(&format!(
+            "resumed {resumed} of {n} points from {}",
+            paths.partial.display()
+        ));
     }
     let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
     let bar = progress_bar(opts.progress, (n - resumed) as u64, "integrating");
@@ -254,7 +272,9 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
                 let (first, end) = span(b);
                 let mut out = Vec::with_capacity(end - first);
                 for chunk_start in (first..end).step_by(LANES) {
-                    let pts: Vec<_> = (chunk_start..(chunk_start + LANES).min(end)).map(|id| grid.point(id)).collect();
+                    let pts: Vec<_> = (chunk_start..(chunk_start + LANES).min(end))
+                        .map(|id| grid.point(id))
+                        .collect();
                     out.extend(classify_batch(&problem, &pts, ws));
                     bar.inc(pts.len() as u64);
                 }
@@ -268,13 +288,26 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     for (b, v) in computed {
         verdicts[b] = Some(v);
     }
-    let verdicts: Vec<Verdict> = verdicts.into_iter().flat_map(|v| v.expect("every block done")).collect();
+    let verdicts: Vec<Verdict> = verdicts
+        .into_iter()
+        .flat_map(|v| v.expect("every block done"))
+        .collect();
 
     let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
     let recorded = record::select::recorded_points(&grid, &config.record, &classes);
     let traces: Vec<(usize, Trace)> = recorded
         .par_iter()
-        .map(|&id| (id, trace(&problem, grid.point(id), verdicts[id].amplitude, config.record.decimate)))
+        .map(|&id| {
+            (
+                id,
+                trace(
+                    &problem,
+                    grid.point(id),
+                    verdicts[id].amplitude,
+                    config.record.decimate,
+                ),
+            )
+        })
         .collect();
 
     let tmp = tmp_name(&paths.mcap);

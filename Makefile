@@ -1,0 +1,30 @@
+# stickslip: `make fig3` regenerates Fig. 3, `make test` runs every test.
+CARGO ?= cargo
+BIN := target/release/stickslip
+MANIFESTS := $(wildcard experiments/*.json)
+
+.PHONY: all build fig3 test bench lint clean
+
+all: fig3
+
+build:
+	$(CARGO) build --release --locked
+
+# Runs (or reuses the verified cached result of) experiments/fig3.json, then writes reports/fig3/.
+fig3: build
+	$(BIN) run experiments/fig3.json
+	$(BIN) report experiments/fig3.json
+
+test:
+	$(CARGO) test --release --locked --all-targets
+	$(CARGO) test --release --locked --doc
+
+bench:
+	$(CARGO) bench --locked --bench kernel
+
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --release --locked --all-targets -- -D warnings
+
+clean:
+	rm -rf results

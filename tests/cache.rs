@@ -1,0 +1,295 @@
+//! The cache: keys, reruns that cost nothing, byte-identical outputs, verification of
+//! cached files, resumption after `kill -9`, and the lock.
+
+mod common;
+use common::*;
+use std::time::{Duration, Instant};
+
+#[test]
+fn key_ignores_spelling_order_and_descriptions_but_not_parameters() {
+    let d = Dir::new();
+    let base = small_manifest(4, 3, 30.0);
+    d.write("a.json", &base);
+    let k = d.key("a.json");
+    // Same content: compact, keys reordered, numbers spelled differently, other title.
+    let mut v: serde_json::Value = serde_json::from_str(&base).unwrap();
+    v["title"] = "something else".into();
+    v["description"] = "a note".into();
+    v["name"] = "renamed".into();
+    let text = serde_json::to_string(&v)
+        .unwrap()
+        .replace("\"a\":1.0", "\"a\":1")
+        .replace("\"b\":1.0", "\"b\":1e0")
+        .replace("\"omega\":2.0", "\"omega\":2.000")
+        .replace("\"n\":4", "\"n\":4.0");
+    assert!(text.contains("\"b\":1e0"), "{text}");
+    d.write("b.json", &text);
+    assert_eq!(d.key("b.json"), k);
+    // The defaults are part of the key: leaving out a defaulted key changes nothing.
+    let mut w = v.clone();
+    w["integration"].as_object_mut().unwrap().remove("method");
+    d.write("c.json", &w.to_string());
+    assert_eq!(d.key("c.json"), k);
+
+    let changes: &[(&[&str], serde_json::Value)] = &[
+        (&["model", "a"], 1.0000001.into()),
+        (&["model", "epsilon"], 0.5.into()),
+        (&["initial", "v"], 0.41.into()),
+        (&["grid", "v_star", "n"], 5.into()),
+        (&["grid", "gamma", "max"], 1.4.into()),
+        (&["integration", "step"], 0.002.into()),
+        (&["integration", "t_transient"], 10.0.into()),
+        (&["wandering", "alpha"], 0.5.into()),
+        (&["wandering", "delta_rel"], 0.01.into()),
+        (&["record", "decimate"], 10.into()),
+        (&["record", "edge_points"], 0.into()),
+    ];
+    let mut seen = std::collections::BTreeSet::new();
+    for (path, value) in changes {
+        let mut w = v.clone();
+        let mut at = &mut w;
+        for p in *path {
+            at = &mut at[*p];
+        }
+        *at = value.clone();
+        d.write("d.json", &w.to_string());
+        let k2 = d.key("d.json");
+        assert_ne!(k2, k, "changing {path:?} must change the key");
+        assert!(seen.insert(k2));
+    }
+    let o = d.run(&["key", "a.json", "--canonical"]);
+    let canon = stdout(&o);
+    assert!(canon.starts_with("{\"config\":{"), "{canon}");
+    assert!(canon.contains("\"engine\":\"stickslip-"));
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(canon.trim_end().as_bytes());
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    assert_eq!(hex, k, "the key is the sha256 of the canonical text");
+}
+
+#[test]
+fn rerun_does_no_integration_and_force_recomputes() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 3, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let file = format!("results/{}.mcap", d.key("m.json"));
+    let before = d.read(&file);
+    let o = d.run(&["run", "m.json"]);
+    assert!(o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("no integration") && !e.contains("integrated"),
+        "{e}"
+    );
+    assert_eq!(d.read(&file), before);
+    let o = d.run(&["run", "m.json", "--force"]);
+    assert!(
+        stderr(&o).contains("integrated 12 points"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        d.read(&file),
+        before,
+        "a forced rerun writes the same bytes"
+    );
+}
+
+#[test]
+fn outputs_are_byte_identical_across_thread_counts() {
+    let mut outputs = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let d = Dir::new();
+        d.write("m.json", &small_manifest(7, 5, 45.0));
+        let o = d.run_env(&["run", "m.json"], "RAYON_NUM_THREADS", threads);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = d.run(&["report", "m.json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let key = d.key("m.json");
+        let files: Vec<Vec<u8>> = [
+            format!("results/{key}.mcap"),
+            "reports/small/map.csv".into(),
+            "reports/small/grid.csv".into(),
+            "reports/small/small.svg".into(),
+            "reports/small/report.md".into(),
+        ]
+        .iter()
+        .map(|f| d.read(f))
+        .collect();
+        outputs.push(files);
+    }
+    assert!(outputs.windows(2).all(|w| w[0] == w[1]));
+}
+
+fn damage_and_rerun(damage: impl Fn(&mut Vec<u8>)) {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 3, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let file = format!("results/{}.mcap", d.key("m.json"));
+    let good = d.read(&file);
+    let mut bad = good.clone();
+    damage(&mut bad);
+    std::fs::write(d.path().join(&file), &bad).unwrap();
+    // A report refuses the damaged file.
+    let o = d.run(&["report", "m.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cannot be used"), "{}", stderr(&o));
+    let o = d.run(&["run", "m.json"]);
+    assert!(o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("cannot be used") && e.contains(".damaged") && e.contains("integrated 12"),
+        "{e}"
+    );
+    assert_eq!(d.read(&file), good, "recomputed");
+    assert_eq!(
+        d.read(&format!("{file}.damaged")),
+        bad,
+        "the damaged file is kept, not deleted"
+    );
+}
+
+#[test]
+fn a_truncated_cached_file_is_reported_and_recomputed() {
+    damage_and_rerun(|b| b.truncate(b.len() * 2 / 3));
+}
+
+#[test]
+fn a_corrupted_cached_file_is_reported_and_recomputed() {
+    damage_and_rerun(|b| {
+        let at = b.len() / 2;
+        b[at] ^= 0x40;
+    });
+}
+
+#[test]
+fn a_corrupted_summary_is_reported_and_recomputed() {
+    damage_and_rerun(|b| {
+        let at = b.len() - 60;
+        b[at] ^= 0x01;
+    });
+}
+
+#[test]
+fn a_file_of_another_config_under_this_key_is_not_used() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 3, 30.0));
+    d.write("n.json", &small_manifest(4, 3, 36.0));
+    assert!(d.run(&["run", "n.json"]).status.success());
+    let other = d.read(&format!("results/{}.mcap", d.key("n.json")));
+    std::fs::create_dir_all(d.path().join("results")).unwrap();
+    std::fs::write(
+        d.path().join(format!("results/{}.mcap", d.key("m.json"))),
+        other,
+    )
+    .unwrap();
+    let o = d.run(&["run", "m.json"]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("does not belong to this manifest") && e.contains("integrated 12"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_killed_run_resumes_from_checkpoints_to_the_same_bytes() {
+    let manifest = small_manifest(40, 40, 150.0);
+    let reference = Dir::new();
+    reference.write("m.json", &manifest);
+    assert!(reference.run(&["run", "m.json"]).status.success());
+    let key = reference.key("m.json");
+    let want = reference.read(&format!("results/{key}.mcap"));
+
+    let d = Dir::new();
+    d.write("m.json", &manifest);
+    let partial = d.path().join(format!("results/{key}.partial"));
+    let mut child = d
+        .cmd(&["run", "m.json"])
+        .env("RAYON_NUM_THREADS", "1")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        let blocks = std::fs::read_dir(&partial)
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if blocks >= 2 {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run finished before it could be killed"
+        );
+        assert!(start.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !d.path().join(format!("results/{key}.mcap")).exists(),
+        "no final file after a kill"
+    );
+
+    let o = d.run_env(&["run", "m.json"], "RAYON_NUM_THREADS", "2");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    let resumed: usize = e
+        .split("resumed ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no resume line in {e}"));
+    assert!((512..1600).contains(&resumed), "resumed {resumed}");
+    assert_eq!(
+        d.read(&format!("results/{key}.mcap")),
+        want,
+        "resumed run differs from an uninterrupted one"
+    );
+    assert!(
+        !partial.exists(),
+        "checkpoints are removed once the file is complete"
+    );
+}
+
+#[test]
+fn a_damaged_checkpoint_is_reported_and_recomputed() {
+    let manifest = small_manifest(20, 20, 30.0);
+    let d = Dir::new();
+    d.write("m.json", &manifest);
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let key = d.key("m.json");
+    let want = d.read(&format!("results/{key}.mcap"));
+    std::fs::remove_file(d.path().join(format!("results/{key}.mcap"))).unwrap();
+    let partial = d.path().join(format!("results/{key}.partial"));
+    std::fs::create_dir_all(&partial).unwrap();
+    std::fs::write(partial.join("block-000000.json"), b"{\"key\": \"trunc").unwrap();
+    let o = d.run(&["run", "m.json"]);
+    let e = stderr(&o);
+    assert!(e.contains("block-000000.json is not usable"), "{e}");
+    assert_eq!(d.read(&format!("results/{key}.mcap")), want);
+}
+
+#[test]
+fn a_second_run_of_the_same_manifest_is_refused_while_the_first_holds_the_lock() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(3, 3, 30.0));
+    let key = d.key("m.json");
+    std::fs::create_dir_all(d.path().join("results")).unwrap();
+    let lock = std::fs::File::create(d.path().join(format!("results/{key}.lock"))).unwrap();
+    lock.lock().unwrap();
+    let o = d.run(&["run", "m.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("another `stickslip run`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.path().join(format!("results/{key}.mcap")).exists());
+    drop(lock);
+    assert!(d.run(&["run", "m.json"]).status.success());
+}

@@ -1,0 +1,107 @@
+//! Helpers shared by the end-to-end tests: small manifests and the binary run in a
+//! temporary folder.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_stickslip");
+
+/// A small manifest: `nv x ng` grid over the Fig. 3 plane, short times.
+pub fn small_manifest(nv: usize, ng: usize, t_end: f64) -> String {
+    format!(
+        r#"{{
+  "name": "small",
+  "title": "A small map",
+  "model": {{ "a": 1.0, "b": 1.0, "alpha": 0.3, "beta": 0.3, "t0": 0.3, "omega": 2.0, "epsilon": 1.0 }},
+  "initial": {{ "x": 1.0, "v": 0.4 }},
+  "grid": {{ "v_star": {{ "max": 1.1, "n": {nv} }}, "gamma": {{ "max": 1.5, "n": {ng} }} }},
+  "integration": {{ "method": "rk4", "step": 0.003, "t_end": {t_end:?}, "t_transient": {half:?} }},
+  "wandering": {{ "alpha": 0.3333333333333333, "delta_rel": 0.005 }},
+  "record": {{ "stride": [2, 2], "points": [[1, 1]], "edge_points": 4, "decimate": 20 }}
+}}"#,
+        half = t_end / 2.0
+    )
+}
+
+pub struct Dir {
+    pub tmp: tempfile::TempDir,
+}
+
+impl Dir {
+    pub fn new() -> Dir {
+        Dir {
+            tmp: tempfile::tempdir().expect("temp dir"),
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path().join(name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent).unwrap();
+        }
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    pub fn cmd(&self, args: &[&str]) -> Command {
+        let mut c = Command::new(BIN);
+        c.args(args).current_dir(self.path());
+        c
+    }
+
+    pub fn run(&self, args: &[&str]) -> Output {
+        self.cmd(args).output().expect("run stickslip")
+    }
+
+    pub fn run_env(&self, args: &[&str], key: &str, value: &str) -> Output {
+        self.cmd(args)
+            .env(key, value)
+            .output()
+            .expect("run stickslip")
+    }
+
+    pub fn read(&self, name: &str) -> Vec<u8> {
+        std::fs::read(self.path().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    }
+
+    /// Every file under the folder, relative, sorted.
+    pub fn files(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        walk(self.path(), self.path(), &mut out);
+        out.sort();
+        out
+    }
+
+    pub fn key(&self, manifest: &str) -> String {
+        let o = self.run(&["key", manifest]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap().trim().to_string()
+    }
+}
+
+fn walk(root: &Path, dir: &Path, out: &mut Vec<String>) {
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.push(format!("{}/", p.strip_prefix(root).unwrap().display()));
+                walk(root, &p, out);
+            } else {
+                out.push(p.strip_prefix(root).unwrap().display().to_string());
+            }
+        }
+    }
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}

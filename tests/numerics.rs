@@ -1,0 +1,328 @@
+//! The numerics against references: RK4 order and energy, Melnikov closed form against
+//! quadrature, the classifier on Fig. 3 points, and the SIMD batch against a scalar
+//! reference model written here from the contract alone.
+
+use stickslip::classify::*;
+use stickslip::grid::{Axis, Grid};
+use stickslip::integrate::{rk4_step, Forcing, TimeGrid};
+use stickslip::melnikov;
+use stickslip::model::{Model, Point};
+
+fn fig3_problem() -> Problem {
+    Problem::new(
+        Model::FIG3,
+        TimeGrid::new(0.003, 300.0, 150.0),
+        Wandering {
+            alpha: 1.0 / 3.0,
+            delta_rel: 0.005,
+        },
+        1.0,
+        0.4,
+    )
+}
+
+fn fig3_grid() -> Grid {
+    Grid {
+        v_star: Axis { max: 1.1, n: 100 },
+        gamma: Axis { max: 1.5, n: 100 },
+    }
+}
+
+/// Integrate from (x0, v0) to t_end with step h using the crate's step and forcing table.
+fn solve(m: &Model, p: Point, x0: f64, v0: f64, h: f64, t_end: f64) -> (f64, f64) {
+    let tg = TimeGrid::new(h, t_end, 0.0);
+    let f = Forcing::new(m.omega, &tg);
+    let (mut x, mut v) = (x0, v0);
+    for k in 0..tg.n_steps {
+        (x, v) = rk4_step(m, p.v_star, p.gamma, x, v, h, f.stage(k));
+    }
+    (x, v)
+}
+
+#[test]
+fn rk4_converges_at_fourth_order_on_a_smooth_forced_case() {
+    // Smooth: no Coulomb term and the belt far from the velocities reached, so T is a
+    // polynomial; forcing on.
+    let m = Model {
+        t0: 0.0,
+        epsilon: 0.2,
+        ..Model::FIG3
+    };
+    let p = Point {
+        v_star: 0.0,
+        gamma: 0.5,
+    };
+    let (xr, vr) = solve(&m, p, 1.0, 0.4, 1e-4, 10.0);
+    let err = |h: f64| {
+        let (x, v) = solve(&m, p, 1.0, 0.4, h, 10.0);
+        ((x - xr).powi(2) + (v - vr).powi(2)).sqrt()
+    };
+    let (e1, e2, e3) = (err(0.02), err(0.01), err(0.005));
+    for ratio in [e1 / e2, e2 / e3] {
+        let order = ratio.log2();
+        assert!(
+            (3.7..4.3).contains(&order),
+            "observed order {order} (errors {e1:e} {e2:e} {e3:e})"
+        );
+    }
+}
+
+#[test]
+fn energy_is_conserved_to_fourth_order_without_perturbation() {
+    let m = Model {
+        epsilon: 0.0,
+        ..Model::FIG3
+    };
+    let p = Point {
+        v_star: 0.3,
+        gamma: 1.0,
+    };
+    let e0 = m.energy(1.0, 0.4);
+    let drift = |h: f64| {
+        let (x, v) = solve(&m, p, 1.0, 0.4, h, 50.0);
+        (m.energy(x, v) - e0).abs()
+    };
+    let (d1, d2) = (drift(0.02), drift(0.01));
+    assert!(d2 < 1e-7, "drift {d2:e} at h = 0.01");
+    let order = (d1 / d2).log2();
+    // Fourth order at least (the drift of this orbit falls slightly faster, about h^4.8).
+    assert!(
+        (3.7..5.5).contains(&order),
+        "energy drift order {order} ({d1:e}, {d2:e})"
+    );
+    // At the step of the contract the drift is at round-off level.
+    assert!(drift(0.003) < 1e-9);
+}
+
+#[test]
+fn melnikov_closed_form_matches_quadrature() {
+    for (a, b) in [(1.0, 1.0), (2.0, 0.5)] {
+        let m = Model {
+            a,
+            b,
+            ..Model::FIG3
+        };
+        let cusp = melnikov::cusp(&m);
+        for v_star in [0.05, 0.3, 0.6 * cusp, 0.95 * cusp, 1.2 * cusp, 2.0] {
+            let (f, j) = melnikov::quadrature(&m, v_star, 40.0, 2_000_000);
+            let fc = melnikov::forcing_integral(&m);
+            let jc = melnikov::friction_integral(&m, v_star);
+            assert!(
+                (f - fc).abs() < 1e-6 * fc,
+                "a={a} b={b} v*={v_star}: F {f} vs {fc}"
+            );
+            assert!(
+                (j - jc).abs() < 2e-5 * jc.abs().max(1.0),
+                "a={a} b={b} v*={v_star}: J {j} vs {jc}"
+            );
+        }
+    }
+}
+
+#[test]
+fn melnikov_threshold_has_the_contract_values_for_fig3() {
+    let m = Model::FIG3;
+    let g = |v: f64| melnikov::gamma_c(&m, v);
+    assert!((g(1e-12) - 0.764).abs() < 5e-4, "{}", g(1e-12));
+    assert!((g(0.5) - 0.648).abs() < 5e-4, "{}", g(0.5));
+    assert!(
+        (g(1.0 / 2f64.sqrt()) - 0.440).abs() < 5e-4,
+        "{}",
+        g(1.0 / 2f64.sqrt())
+    );
+    assert!((g(1.1) - 1.551).abs() < 5e-4, "{}", g(1.1));
+    // eq. (2) as printed, divided by sqrt(2/b), for a = 1.
+    let printed = |v: f64| {
+        let (a, b, al, be, t0, w) = (1.0f64, 1.0f64, 0.3, 0.3, 0.3, 2.0f64);
+        let s = (0.25 - b / (2.0 * a * a) * v * v).sqrt();
+        let rhs = 16.0 / 35.0 * be * a.powi(4) / (b * (2.0 * a * b).sqrt())
+            - 4.0 / 3.0 * (al - 3.0 * be * v * v) * a * a / (2.0 * a * b).sqrt()
+            + 2.0 * t0 * a * ((0.5 + s).sqrt() - (0.5 - s).sqrt());
+        rhs / (std::f64::consts::PI * w / (std::f64::consts::PI * w / 2.0).cosh())
+    };
+    for v in [0.1, 0.4, 0.7] {
+        assert!(
+            (g(v) - printed(v)).abs() < 1e-12,
+            "v*={v}: {} vs printed {}",
+            g(v),
+            printed(v)
+        );
+    }
+}
+
+#[test]
+fn fig3_points_classify_as_the_issue_states() {
+    let p = fig3_problem();
+    let g = fig3_grid();
+    let at = |i, j| classify_point(&p, g.point(g.id(i, j)));
+    assert_eq!(at(10, 60).class, Class::Chaotic);
+    let r = at(80, 20);
+    assert_eq!(r.class, Class::Regular);
+    assert!((r.amplitude - 0.188128).abs() < 1e-6, "{}", r.amplitude);
+    let r = at(50, 30);
+    assert_eq!(r.class, Class::Regular);
+    assert!((r.amplitude - 0.280506).abs() < 1e-6, "{}", r.amplitude);
+}
+
+/// The contract implemented as plainly as possible: cos at every stage, three
+/// integrations (reference for A, then reference and neighbour together), no batching.
+fn reference_verdict(p: &Problem, pt: Point) -> (Class, f64, Option<usize>) {
+    let m = &p.model;
+    let tg = &p.time;
+    let h = tg.h;
+    let step = |x: f64, v: f64, t: f64| {
+        let f = |x: f64, v: f64, t: f64| {
+            let y = v - pt.v_star;
+            let sgn = if y > 0.0 {
+                1.0
+            } else if y < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            m.a * x - m.b * x * x * x
+                + m.epsilon
+                    * (pt.gamma * libm::cos(m.omega * t)
+                        - (m.t0 * sgn - m.alpha * y + m.beta * y * y * y))
+        };
+        let k1 = (v, f(x, v, t));
+        let k2 = (
+            v + h / 2.0 * k1.1,
+            f(x + h / 2.0 * k1.0, v + h / 2.0 * k1.1, t + 0.5 * h),
+        );
+        let k3 = (
+            v + h / 2.0 * k2.1,
+            f(x + h / 2.0 * k2.0, v + h / 2.0 * k2.1, t + 0.5 * h),
+        );
+        let k4 = (v + h * k3.1, f(x + h * k3.0, v + h * k3.1, t + h));
+        (
+            x + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+            v + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+        )
+    };
+    let (mut x, mut v) = (p.x0, p.v0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..=tg.n_steps {
+        if k >= tg.k_transient {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        if k < tg.n_steps {
+            (x, v) = step(x, v, k as f64 * h);
+        }
+    }
+    let a = (hi - lo) / 2.0;
+    let (mut x, mut v) = (p.x0, p.v0);
+    let (mut xn, mut vn) = (p.x0 + p.wandering.delta_rel * a, p.v0);
+    for k in 0..=tg.n_steps {
+        if k >= tg.k_transient && (x - xn).abs() > p.wandering.alpha * a {
+            return (Class::Chaotic, a, Some(k));
+        }
+        if k < tg.n_steps {
+            let t = k as f64 * h;
+            (x, v) = step(x, v, t);
+            (xn, vn) = step(xn, vn, t);
+        }
+    }
+    (Class::Regular, a, None)
+}
+
+#[test]
+fn batched_kernel_agrees_with_the_scalar_reference_model() {
+    let p = Problem {
+        time: TimeGrid::new(0.003, 120.0, 60.0),
+        ..fig3_problem()
+    };
+    let p = Problem::new(p.model, p.time, p.wandering, p.x0, p.v0);
+    let g = fig3_grid();
+    let nodes = [
+        (10, 60),
+        (80, 20),
+        (50, 30),
+        (30, 70),
+        (5, 90),
+        (45, 10),
+        (25, 55),
+        (95, 95),
+    ];
+    let pts: Vec<Point> = nodes.iter().map(|&(i, j)| g.point(g.id(i, j))).collect();
+    let batch = classify_batch(&p, &pts, &mut Workspace::new(&p.time));
+    for (n, pt) in pts.iter().enumerate() {
+        let (class, a, k) = reference_verdict(&p, *pt);
+        assert_eq!(batch[n].class, class, "node {:?}", nodes[n]);
+        assert_eq!(batch[n].amplitude, a, "node {:?}", nodes[n]);
+        assert_eq!(batch[n].k_star, k, "node {:?}", nodes[n]);
+    }
+}
+
+#[test]
+fn a_point_gets_the_same_verdict_in_any_lane_and_batch() {
+    let p = Problem::new(
+        Model::FIG3,
+        TimeGrid::new(0.003, 90.0, 45.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    let g = fig3_grid();
+    let pts: Vec<Point> = (0..LANES)
+        .map(|l| g.point(g.id(5 + 5 * l % 100, 10 + 3 * l)))
+        .collect();
+    let mut ws = Workspace::new(&p.time);
+    let full = classify_batch(&p, &pts, &mut ws);
+    let mut reversed: Vec<Point> = pts.clone();
+    reversed.reverse();
+    let back = classify_batch(&p, &reversed, &mut ws);
+    for l in 0..LANES {
+        assert_eq!(full[l], back[LANES - 1 - l]);
+        assert_eq!(full[l], classify_batch(&p, &pts[l..=l], &mut ws)[0]);
+    }
+}
+
+#[test]
+fn trace_crosses_the_threshold_exactly_at_t_star() {
+    let p = fig3_problem();
+    let g = fig3_grid();
+    let pt = g.point(g.id(10, 60));
+    let v = classify_point(&p, pt);
+    let k_star = v.k_star.expect("chaotic");
+    let tr = trace(&p, pt, v.amplitude, 1);
+    assert_eq!(tr.samples.len(), p.time.n_steps + 1);
+    let thr = v.threshold(&p.wandering);
+    let first = tr
+        .samples
+        .iter()
+        .find(|s| s.k >= p.time.k_transient && (s.x - s.x_n).abs() > thr)
+        .expect("diverges");
+    assert_eq!(first.k, k_star);
+    // Poincaré section: one strobe per forcing period after the transient.
+    let period = std::f64::consts::PI;
+    let expected = ((300.0 / period).floor() - (150.0 / period).ceil()) as usize + 1;
+    assert_eq!(tr.strobes.len(), expected);
+    assert!(tr.strobes.iter().all(|s| s.t >= 150.0 && s.t <= 300.0));
+}
+
+#[test]
+fn a_blow_up_is_unbounded_not_chaotic() {
+    // b < 0 is refused by manifests, but the kernel must still flag a diverging state.
+    let m = Model {
+        b: -1.0,
+        ..Model::FIG3
+    };
+    let p = Problem::new(
+        m,
+        TimeGrid::new(0.003, 30.0, 15.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    let v = classify_point(
+        &p,
+        Point {
+            v_star: 0.1,
+            gamma: 0.5,
+        },
+    );
+    assert_eq!(v.class, Class::Unbounded);
+    assert!(v.amplitude.is_finite() && v.k_star.is_none());
+}
