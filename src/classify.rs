@@ -10,11 +10,11 @@
 //! the same step and forcing table, so its separation crosses the threshold at exactly the
 //! `t_star` of the verdict.
 
-use crate::integrate::{rk4_step, step_lanes, Forcing, TimeGrid};
+use crate::integrate::{step_lanes, Forcing, TimeGrid};
 use crate::model::{Model, Point};
 
 /// Grid points advanced together by the kernel.
-pub const LANES: usize = 16;
+pub const LANES: usize = 32;
 
 /// A state with `|x|` or `|v|` above this (or not finite) is taken as a blow-up.
 pub const BOUND: f64 = 1e6;
@@ -277,37 +277,71 @@ pub struct Trace {
     pub strobes: Vec<Strobe>,
 }
 
+/// Points replayed together by [`trace_batch`]: each takes two lanes.
+pub const TRACE_POINTS: usize = LANES / 2;
+
 /// Replay `point` with its reference and neighbour side by side over the whole time
-/// span, given the amplitude its verdict found. Strobe states between two samples are
-/// reached by a partial RK4 step from the sample before, so they are as accurate as the
-/// samples themselves.
+/// span, given the amplitude its verdict found.
 pub fn trace(p: &Problem, point: Point, amplitude: f64, decimate: usize) -> Trace {
+    trace_batch(p, &[(point, amplitude)], decimate).remove(0)
+}
+
+/// Replay up to [`TRACE_POINTS`] points (each with the amplitude its verdict found): lane
+/// `l` carries the reference of point `l`, lane `l + TRACE_POINTS` its neighbour. Strobe
+/// states between two samples are reached by a partial RK4 step from the sample before,
+/// so they are as accurate as the samples themselves.
+pub fn trace_batch(p: &Problem, items: &[(Point, f64)], decimate: usize) -> Vec<Trace> {
+    assert!(!items.is_empty() && items.len() <= TRACE_POINTS);
+    let last = items[items.len() - 1];
+    let mut v_star = [0.0; LANES];
+    let mut gamma = [0.0; LANES];
+    let mut x = [p.x0; LANES];
+    for l in 0..TRACE_POINTS {
+        let (pt, amp) = items.get(l).copied().unwrap_or(last);
+        v_star[l] = pt.v_star;
+        v_star[l + TRACE_POINTS] = pt.v_star;
+        gamma[l] = pt.gamma;
+        gamma[l + TRACE_POINTS] = pt.gamma;
+        x[l + TRACE_POINTS] = p.x0 + p.wandering.delta_rel * amp;
+    }
+    let mut out = trace_kernel(p, &v_star, &gamma, x, decimate.max(1));
+    out.truncate(items.len());
+    out
+}
+
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512dq", "x86_64+avx2", "aarch64+neon"))]
+fn trace_kernel(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
+    mut x: [f64; LANES],
+    decimate: usize,
+) -> Vec<Trace> {
+    const H: usize = TRACE_POINTS;
     let m = &p.model;
     let tg = &p.time;
     let (n, h) = (tg.n_steps, tg.h);
-    let decimate = decimate.max(1);
-    let vs = [point.v_star; 2];
-    let gs = [point.gamma; 2];
-    let mut x = [p.x0, p.x0 + p.wandering.delta_rel * amplitude];
-    let mut v = [p.v0; 2];
+    let mut v = [p.v0; LANES];
     let period = 2.0 * std::f64::consts::PI / m.omega;
-    let t1 = tg.t(tg.k_transient);
-    let mut strobe_m = (t1 / period).ceil() as usize;
-    let mut out = Trace::default();
+    let mut strobe_m = (tg.t(tg.k_transient) / period).ceil() as usize;
+    let mut out = vec![Trace::default(); H];
+    let mut alive = [true; H];
     for k in 0..=n {
-        if out_of_bounds(x[0], v[0]) || out_of_bounds(x[1], v[1]) {
-            break;
+        for l in 0..H {
+            alive[l] &= !(out_of_bounds(x[l], v[l]) || out_of_bounds(x[l + H], v[l + H]));
         }
         let t = tg.t(k);
         if k % decimate == 0 || k == n {
-            out.samples.push(Sample {
-                k,
-                t,
-                x: x[0],
-                v: v[0],
-                x_n: x[1],
-                v_n: v[1],
-            });
+            for l in (0..H).filter(|&l| alive[l]) {
+                out[l].samples.push(Sample {
+                    k,
+                    t,
+                    x: x[l],
+                    v: v[l],
+                    x_n: x[l + H],
+                    v_n: v[l + H],
+                });
+            }
         }
         // Strobe times in [t_k, t_{k+1}) (or exactly t_N at the end).
         loop {
@@ -324,24 +358,24 @@ pub fn trace(p: &Problem, point: Point, amplitude: f64, decimate: usize) -> Trac
                     libm::cos(m.omega * (t + 0.5 * dt)),
                     libm::cos(m.omega * ts),
                 ];
-                for l in 0..2 {
-                    (sx[l], sv[l]) = rk4_step(m, vs[l], gs[l], x[l], v[l], dt, c);
-                }
+                step_lanes(m, v_star, gamma, &mut sx, &mut sv, dt, c);
             }
-            out.strobes.push(Strobe {
-                m: strobe_m,
-                t: ts,
-                x: sx[0],
-                v: sv[0],
-                x_n: sx[1],
-                v_n: sv[1],
-            });
+            for l in (0..H).filter(|&l| alive[l]) {
+                out[l].strobes.push(Strobe {
+                    m: strobe_m,
+                    t: ts,
+                    x: sx[l],
+                    v: sv[l],
+                    x_n: sx[l + H],
+                    v_n: sv[l + H],
+                });
+            }
             strobe_m += 1;
         }
-        if k == n {
+        if k == n || !alive.iter().any(|&a| a) {
             break;
         }
-        step_lanes(m, &vs, &gs, &mut x, &mut v, h, p.forcing.stage(k));
+        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
     }
     out
 }

@@ -136,11 +136,13 @@ fn main() -> ExitCode {
                     integrated,
                     resumed,
                     chaotic,
+                    integrate_seconds,
                     seconds,
                 }) => {
                     eprintln!(
-                        "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads; {chaotic} chaotic; wrote {}",
+                        "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads ({integrate_seconds:.2} s grid, {:.2} s recording); {chaotic} chaotic; wrote {}",
                         rayon::current_num_threads(),
+                        seconds - integrate_seconds,
                         path.display()
                     );
                     println!("{}", path.display());

@@ -41,18 +41,19 @@ impl Model {
 
     /// Friction force `T(y)` for relative velocity `y = v - v_star`.
     ///
-    /// Written with selects rather than `f64::signum` (which maps 0 to 1) so that it
-    /// follows the contract's `sgn(0) = 0` and vectorises without branches.
+    /// The Coulomb part `T0 sgn(y)` is a select between `T0`, `-T0` and `0` rather than a
+    /// product with `f64::signum` (which maps 0 to 1): it follows the contract's
+    /// `sgn(0) = 0`, vectorises without branches, and gives the same bits as `T0 * sgn(y)`.
     #[inline(always)]
     pub fn friction(&self, y: f64) -> f64 {
-        let s = if y > 0.0 {
-            1.0
+        let coulomb = if y > 0.0 {
+            self.t0
         } else if y < 0.0 {
-            -1.0
+            -self.t0
         } else {
             0.0
         };
-        self.t0 * s - self.alpha * y + self.beta * y * y * y
+        coulomb - self.alpha * y + self.beta * y * y * y
     }
 
     /// Acceleration `v'` at position `x`, velocity `v`, for one grid point

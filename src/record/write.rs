@@ -8,9 +8,13 @@ use crate::melnikov;
 use base64::Engine as _;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions};
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
+
+/// Messages serialised in parallel before they are written in order.
+const ENCODE_WINDOW: usize = 1 << 16;
 
 /// Samples of the Melnikov curve written to `/stickslip/melnikov`.
 const MELNIKOV_SAMPLES: usize = 1000;
@@ -137,6 +141,7 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         .library(format!("stickslip {ENGINE}"))
         .profile("")
         .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
         .compression_threads(0);
     let mut out = opts.create(w)?;
 
@@ -206,51 +211,48 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     }
     order.sort_unstable();
     let grid = config.grid();
-    for (log_time, kind, n, s) in order {
-        let (id, tr) = &data.traces[n as usize];
-        let (i, j) = grid.ij(*id);
-        let amplitude = data.verdicts[*id].amplitude;
-        if kind == 0 {
-            let x = &tr.samples[s as usize];
-            let msg = TrajectoryMsg {
-                point: *id as u64,
-                i: i as u64,
-                j: j as u64,
-                k: x.k as u64,
-                t: x.t,
-                x: x.x,
-                v: x.v,
-                x_neighbour: x.x_n,
-                v_neighbour: x.v_n,
-                separation: (x.x - x.x_n).abs(),
-                threshold: alpha * amplitude,
-                observed: x.k >= tg.k_transient,
-            };
-            put(
-                &mut out,
-                TOPIC_TRAJECTORY,
-                log_time,
-                &to_json(TOPIC_TRAJECTORY, &msg)?,
-            )?;
-        } else {
-            let x = &tr.strobes[s as usize];
-            let msg = PoincareMsg {
-                point: *id as u64,
-                i: i as u64,
-                j: j as u64,
-                m: x.m as u64,
-                t: x.t,
-                x: x.x,
-                v: x.v,
-                x_neighbour: x.x_n,
-                v_neighbour: x.v_n,
-            };
-            put(
-                &mut out,
-                TOPIC_POINCARE,
-                log_time,
-                &to_json(TOPIC_POINCARE, &msg)?,
-            )?;
+    let encode =
+        |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<(&'static str, u64, Vec<u8>)> {
+            let (id, tr) = &data.traces[n as usize];
+            let (i, j) = grid.ij(*id);
+            if kind == 0 {
+                let x = &tr.samples[s as usize];
+                let msg = TrajectoryMsg {
+                    point: *id as u64,
+                    i: i as u64,
+                    j: j as u64,
+                    k: x.k as u64,
+                    t: x.t,
+                    x: x.x,
+                    v: x.v,
+                    x_neighbour: x.x_n,
+                    v_neighbour: x.v_n,
+                    separation: (x.x - x.x_n).abs(),
+                    threshold: alpha * data.verdicts[*id].amplitude,
+                    observed: x.k >= tg.k_transient,
+                };
+                Ok((TOPIC_TRAJECTORY, log_time, to_json(TOPIC_TRAJECTORY, &msg)?))
+            } else {
+                let x = &tr.strobes[s as usize];
+                let msg = PoincareMsg {
+                    point: *id as u64,
+                    i: i as u64,
+                    j: j as u64,
+                    m: x.m as u64,
+                    t: x.t,
+                    x: x.x,
+                    v: x.v,
+                    x_neighbour: x.x_n,
+                    v_neighbour: x.v_n,
+                };
+                Ok((TOPIC_POINCARE, log_time, to_json(TOPIC_POINCARE, &msg)?))
+            }
+        };
+    // Serialise in parallel, a window at a time (memory stays bounded), write in order.
+    for window in order.chunks(ENCODE_WINDOW) {
+        let encoded: Vec<_> = window.par_iter().map(encode).collect::<Result<_>>()?;
+        for (topic, log_time, bytes) in encoded {
+            put(&mut out, topic, log_time, &bytes)?;
         }
     }
 

@@ -9,7 +9,9 @@
 
 pub mod checkpoint;
 
-use crate::classify::{classify_batch, trace, Class, Trace, Verdict, Workspace, LANES};
+use crate::classify::{
+    classify_batch, trace_batch, Class, Trace, Verdict, Workspace, LANES, TRACE_POINTS,
+};
 use crate::manifest::{Config, Manifest};
 use crate::record::{self, RecordError, RunData};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -107,6 +109,9 @@ pub enum Outcome {
         /// Points taken from checkpoints of an earlier, interrupted run.
         resumed: usize,
         chaotic: usize,
+        /// Wall time of the integration of the grid.
+        integrate_seconds: f64,
+        /// Wall time of the whole run (integration, traces, writing).
         seconds: f64,
     },
 }
@@ -293,20 +298,19 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
         .flat_map(|v| v.expect("every block done"))
         .collect();
 
+    let integrate_seconds = start.elapsed().as_secs_f64();
     let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
     let recorded = record::select::recorded_points(&grid, &config.record, &classes);
     let traces: Vec<(usize, Trace)> = recorded
-        .par_iter()
-        .map(|&id| {
-            (
-                id,
-                trace(
-                    &problem,
-                    grid.point(id),
-                    verdicts[id].amplitude,
-                    config.record.decimate,
-                ),
-            )
+        .par_chunks(TRACE_POINTS)
+        .flat_map_iter(|ids| {
+            let items: Vec<_> = ids
+                .iter()
+                .map(|&id| (grid.point(id), verdicts[id].amplitude))
+                .collect();
+            ids.iter()
+                .copied()
+                .zip(trace_batch(&problem, &items, config.record.decimate))
         })
         .collect();
 
@@ -340,6 +344,7 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
         integrated: n - resumed,
         resumed,
         chaotic,
+        integrate_seconds,
         seconds: start.elapsed().as_secs_f64(),
     })
 }
