@@ -244,7 +244,7 @@ fn a_killed_run_resumes_from_checkpoints_to_the_same_bytes() {
         .and_then(|s| s.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no resume line in {e}"));
-    assert!((512..1600).contains(&resumed), "resumed {resumed}");
+    assert!((64..1600).contains(&resumed), "resumed {resumed}");
     assert_eq!(
         d.read(&format!("results/{key}.mcap")),
         want,

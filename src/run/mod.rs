@@ -21,8 +21,13 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Grid points per checkpoint.
-pub const BLOCK: usize = 256;
+/// Grid points per checkpoint block: about 64 blocks per grid (so two or more cores stay
+/// busy to the end), a whole number of SIMD batches, at most 1024 points. It depends on the
+/// grid alone, so a resumed run finds the blocks of the interrupted one whatever its
+/// thread count.
+pub fn block_size(points: usize) -> usize {
+    (points.div_ceil(64).div_ceil(LANES) * LANES).clamp(LANES, 1024)
+}
 
 /// Trajectory-steps per second per thread assumed by [`Estimate`] (measured: about
 /// 2e8 on the 2-core development machine; see the README).
@@ -242,8 +247,9 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     let start = Instant::now();
     let grid = config.grid();
     let n = grid.len();
-    let blocks = n.div_ceil(BLOCK);
-    let span = |b: usize| (b * BLOCK, ((b + 1) * BLOCK).min(n));
+    let block = block_size(n);
+    let blocks = n.div_ceil(block);
+    let span = |b: usize| (b * block, ((b + 1) * block).min(n));
     let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
     let mut resumed = 0;
     for (b, slot) in verdicts.iter_mut().enumerate() {
