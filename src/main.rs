@@ -203,6 +203,12 @@ fn main() -> ExitCode {
             };
             match r {
                 Ok(()) => ExitCode::SUCCESS,
+                // `inspect ... | head` closes the pipe early; that is not a failure.
+                Err(inspect::InspectError::Out(e))
+                    if e.kind() == std::io::ErrorKind::BrokenPipe =>
+                {
+                    ExitCode::SUCCESS
+                }
                 Err(e @ inspect::InspectError::NoSuchPoint { .. }) => fail(2, e),
                 Err(e) => fail(1, e),
             }

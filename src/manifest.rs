@@ -576,36 +576,37 @@ const KNOWN_KEYS: &[&str] = &[
 ];
 
 fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {
-    let field = e.path().to_string();
+    let at = e.path().to_string();
     let inner = e.inner();
     let mut message = strip_position(&inner.to_string());
-    message.push_str(&format!(
-        " (line {}, column {})",
-        inner.line(),
-        inner.column()
-    ));
-    if let Some(rest) = message.strip_prefix("unknown field `") {
-        if let Some(end) = rest.find('`') {
-            let unknown = &rest[..end];
-            let expected: Vec<&str> = rest[end..].split('`').skip(1).step_by(2).collect();
-            let pool: &[&str] = if expected.is_empty() {
-                KNOWN_KEYS
-            } else {
-                &expected
-            };
-            if let Some(best) = pool
-                .iter()
-                .min_by_key(|k| strsim::levenshtein(unknown, k))
-                .filter(|k| strsim::levenshtein(unknown, k) <= 3)
-            {
-                message.push_str(&format!("; did you mean `{best}`?"));
-            }
-        }
-    }
-    let field = if field == "." {
-        "(top level)".to_string()
-    } else {
-        field
+    let position = format!(" (line {}, column {})", inner.line(), inner.column());
+    let hint = message.strip_prefix("unknown field `").and_then(|rest| {
+        let (unknown, tail) = rest.split_once('`')?;
+        // serde lists the expected keys as "`a`, `b`"; every other piece is a name.
+        let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+        let pool: &[&str] = if expected.is_empty() {
+            KNOWN_KEYS
+        } else {
+            &expected
+        };
+        pool.iter()
+            .map(|k| (strsim::levenshtein(unknown, k), *k))
+            .min()
+            .filter(|(d, _)| *d <= 3)
+            .map(|(_, k)| format!("; did you mean `{k}`?"))
+    });
+    message.push_str(&position);
+    message.push_str(&hint.unwrap_or_default());
+    // A missing key is named by its own path, not by the object that lacks it.
+    let missing = message
+        .strip_prefix("missing field `")
+        .and_then(|r| r.split('`').next())
+        .map(str::to_string);
+    let field = match (missing, at.as_str()) {
+        (Some(name), ".") => name,
+        (Some(name), _) => format!("{at}.{name}"),
+        (None, ".") => "(top level)".to_string(),
+        (None, _) => at,
     };
     ManifestError::Field {
         path: path.into(),

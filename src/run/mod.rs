@@ -29,9 +29,10 @@ pub fn block_size(points: usize) -> usize {
     (points.div_ceil(64).div_ceil(LANES) * LANES).clamp(LANES, 1024)
 }
 
-/// Trajectory-steps per second per thread assumed by [`Estimate`] (measured: about
-/// 2e8 on the 2-core development machine; see the README).
-pub const STEPS_PER_SECOND: f64 = 1.5e8;
+/// Trajectory-steps per second per thread assumed by [`Estimate`] (`make bench` measures
+/// about 3.2e8 with AVX-512 on the development machine; this leaves room for machines
+/// without it).
+pub const STEPS_PER_SECOND: f64 = 2e8;
 /// A run estimated to take longer than this needs `--allow-long`.
 pub const LONG_RUN_SECONDS: f64 = 3600.0;
 /// A run estimated to need more memory than this is refused.
