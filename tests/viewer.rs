@@ -1,0 +1,218 @@
+//! The record as viewers see it: every message valid against its channel's schema, every
+//! schema within Lichtblick's strict rules, time never running backwards, the map as a
+//! proper foxglove.Grid, and a layout file whose message paths exist. Checked on the full
+//! Fig. 3 record, the file people open.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+use stickslip::record::schema::*;
+
+/// Lichtblick's parser: every object has `"type": "object"` and `"properties"`; every
+/// property has exactly one type, never `null`; no unions; no arrays of arrays.
+fn lichtblick_rules(schema: &Value, at: &str) -> Result<(), String> {
+    let obj = schema.as_object().ok_or(format!("{at}: not an object"))?;
+    for union in ["oneOf", "anyOf", "allOf", "not"] {
+        if obj.contains_key(union) {
+            return Err(format!("{at}: has {union}"));
+        }
+    }
+    let ty = obj.get("type").and_then(Value::as_str).ok_or(format!("{at}: needs exactly one type"))?;
+    match ty {
+        "object" => {
+            let props = obj.get("properties").and_then(Value::as_object).ok_or(format!("{at}: object without properties"))?;
+            for (k, p) in props {
+                lichtblick_rules(p, &format!("{at}.{k}"))?;
+            }
+        }
+        "array" => {
+            let items = obj.get("items").ok_or(format!("{at}: array without items"))?;
+            if items.get("type").and_then(Value::as_str) == Some("array") {
+                return Err(format!("{at}: array of arrays"));
+            }
+            lichtblick_rules(items, &format!("{at}[]"))?;
+        }
+        "number" | "integer" | "string" | "boolean" => {}
+        other => return Err(format!("{at}: type {other}")),
+    }
+    Ok(())
+}
+
+fn integers_below_2_53(v: &Value, at: &str) -> Result<(), String> {
+    match v {
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                if u >= 1 << 53 {
+                    return Err(format!("{at}: {u} >= 2^53"));
+                }
+            }
+            if n.as_f64().is_some_and(|x| !x.is_finite()) {
+                return Err(format!("{at}: not finite"));
+            }
+            Ok(())
+        }
+        Value::Null => Err(format!("{at}: null")),
+        Value::Array(a) => a.iter().try_for_each(|x| integers_below_2_53(x, at)),
+        Value::Object(m) => m.iter().try_for_each(|(k, x)| integers_below_2_53(x, &format!("{at}.{k}"))),
+        _ => Ok(()),
+    }
+}
+
+#[test]
+fn schema_rules_reject_what_lichtblick_rejects() {
+    assert!(lichtblick_rules(&serde_json::json!({"type": "object", "properties": {"a": {"type": ["number", "null"]}}}), "x").is_err());
+    assert!(lichtblick_rules(&serde_json::json!({"type": "object"}), "x").is_err());
+    assert!(lichtblick_rules(&serde_json::json!({"type": "object", "properties": {"a": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}}}}), "x").is_err());
+    for (_, _, s) in channels() {
+        lichtblick_rules(&s, "schema").unwrap();
+    }
+}
+
+#[test]
+fn the_fig3_record_is_valid_for_viewers() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = Dir::new();
+    d.write("experiments/fig3.json", &std::fs::read_to_string(root.join("experiments/fig3.json")).unwrap());
+    let o = d.run(&["run", "experiments/fig3.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let path = d.path().join(stdout(&o).trim());
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(bytes.len() < 64 << 20, "{} bytes", bytes.len());
+
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut validators = BTreeMap::new();
+    for c in summary.channels.values() {
+        let s = c.schema.as_ref().unwrap();
+        assert_eq!(s.encoding, "jsonschema");
+        assert_eq!(c.message_encoding, "json");
+        let schema: Value = serde_json::from_slice(&s.data).unwrap();
+        lichtblick_rules(&schema, &c.topic).unwrap();
+        validators.insert(c.topic.clone(), jsonschema::validator_for(&schema).unwrap());
+    }
+    let topics: BTreeSet<&str> = validators.keys().map(String::as_str).collect();
+    assert_eq!(topics, BTreeSet::from([TOPIC_POINT, TOPIC_MAP, TOPIC_MELNIKOV, TOPIC_TRAJECTORY, TOPIC_POINCARE]));
+
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut last: BTreeMap<String, u64> = BTreeMap::new();
+    let mut recorded = BTreeSet::new();
+    let mut traced = BTreeSet::new();
+    let mut grid: Option<GridMsg> = None;
+    let mut points = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let t = m.channel.topic.clone();
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let errors: Vec<String> = validators[&t].iter_errors(&v).map(|e| e.to_string()).collect();
+        assert!(errors.is_empty(), "{t}: {errors:?} in {v}");
+        integers_below_2_53(&v, &t).unwrap();
+        assert!(m.log_time >= *last.get(&t).unwrap_or(&0), "log time goes back on {t}");
+        last.insert(t.clone(), m.log_time);
+        *counts.entry(t.clone()).or_default() += 1;
+        match t.as_str() {
+            TOPIC_POINT => {
+                let p: PointMsg = serde_json::from_value(v).unwrap();
+                assert_eq!(p.diverged, p.t_star > 0.0);
+                if p.recorded {
+                    recorded.insert(p.point);
+                }
+                points.push(p);
+            }
+            TOPIC_TRAJECTORY => {
+                let s: TrajectoryMsg = serde_json::from_value(v).unwrap();
+                assert_eq!(m.log_time, (s.t * 1e9).round() as u64, "log time is simulation time");
+                traced.insert(s.point);
+            }
+            TOPIC_MAP => grid = Some(serde_json::from_value(v).unwrap()),
+            _ => {}
+        }
+    }
+    assert_eq!(counts[TOPIC_POINT], 10_000);
+    assert_eq!(counts[TOPIC_MAP], 1);
+    assert_eq!(counts[TOPIC_MELNIKOV], 1);
+    assert_eq!(recorded, traced);
+    // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.
+    assert!(recorded.len() >= 101 && recorded.len() <= 153, "{} recorded", recorded.len());
+    assert!(recorded.contains(&5909), "(10, 60), the layout's default point, is recorded");
+    // The grid: 100 x 100 cells of 3 float32 fields, class matching the point messages.
+    let g = grid.unwrap();
+    assert_eq!((g.column_count, g.cell_stride, g.row_stride), (100, 12, 1200));
+    use base64::Engine as _;
+    let data = base64::engine::general_purpose::STANDARD.decode(&g.data).unwrap();
+    assert_eq!(data.len(), 100 * 1200);
+    for p in &points {
+        let at = p.point as usize * 12;
+        let class = f32::from_le_bytes(data[at..at + 4].try_into().unwrap());
+        assert_eq!(class as u64, p.class_id);
+    }
+    let attachments: Vec<&str> = summary.attachment_indexes.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(attachments, [ATTACHMENT_NAME]);
+    let meta = stickslip::record::read::metadata(&bytes).unwrap();
+    for k in ["key", "engine", "config"] {
+        assert!(meta.contains_key(k), "metadata has {k}");
+    }
+}
+
+/// Topic and field names a message path like `/a/b{point==$point}.c` refers to.
+fn path_parts(p: &str) -> (String, Vec<String>) {
+    let topic_end = p[1..].find(['{', '.']).map(|i| i + 1).unwrap_or(p.len());
+    let topic = p[..topic_end].to_string();
+    let mut fields = Vec::new();
+    let mut rest = &p[topic_end..];
+    while let Some(open) = rest.find('{') {
+        let close = rest.find('}').unwrap();
+        let filter = &rest[open + 1..close];
+        fields.push(filter.split("==").next().unwrap().to_string());
+        rest = &rest[close + 1..];
+    }
+    if let Some(f) = rest.strip_prefix('.') {
+        fields.push(f.to_string());
+    }
+    (topic, fields)
+}
+
+#[test]
+fn the_layout_refers_only_to_topics_and_fields_that_exist() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let layout: Value = serde_json::from_slice(&std::fs::read(root.join("viewer/stickslip-layout.json")).unwrap()).unwrap();
+    let schemas: BTreeMap<&str, Value> = channels().into_iter().map(|(t, _, s)| (t, s)).collect();
+    let mut paths = Vec::new();
+    fn collect(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::String(s) if s.starts_with("/stickslip/") => out.push(s.clone()),
+            Value::Array(a) => a.iter().for_each(|x| collect(x, out)),
+            Value::Object(m) => m.values().for_each(|x| collect(x, out)),
+            _ => {}
+        }
+    }
+    collect(&layout["configById"], &mut paths);
+    assert!(paths.len() >= 10, "{paths:?}");
+    for p in &paths {
+        let (topic, fields) = path_parts(p);
+        let schema = schemas.get(topic.as_str()).unwrap_or_else(|| panic!("{p}: no topic {topic}"));
+        for f in fields {
+            assert!(schema["properties"].get(&f).is_some(), "{p}: {topic} has no field {f}");
+        }
+    }
+    // Every panel in the tree is configured, and the point variable is set.
+    let mut ids = Vec::new();
+    fn panels(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::String(s) => out.push(s.clone()),
+            Value::Object(m) => {
+                panels(&m["first"], out);
+                panels(&m["second"], out);
+            }
+            _ => panic!("bad layout node {v}"),
+        }
+    }
+    panels(&layout["layout"], &mut ids);
+    for id in &ids {
+        assert!(layout["configById"].get(id).is_some(), "{id} has no config");
+    }
+    for needed in ["Plot!separation", "Plot!phase", "Plot!poincare", "3D!map"] {
+        assert!(ids.iter().any(|i| i == needed), "{needed} in the layout");
+    }
+    assert!(layout["globalVariables"]["point"].is_u64());
+}
