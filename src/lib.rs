@@ -1,3 +1,40 @@
+//! Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.
+//!
+//! The pipeline follows the data: a [`manifest`] names the parameters; [`grid`] numbers the
+//! points of the (v_star, gamma) plane; [`integrate`] holds the one RK4 step of the
+//! [`model`]; [`classify`] turns two trajectories into a verdict; [`melnikov`] gives the
+//! analytical threshold; [`run`] orchestrates threads, checkpoints and the cache;
+//! [`record`] writes and verifies the MCAP file; [`report`] makes CSV, SVG and Markdown
+//! from a verified record only; [`inspect`] shows what a record holds.
+//!
+//! Design choices:
+//! - The numerics (`model`, `grid`, `integrate`, `classify`, `melnikov`) are pure functions
+//!   over plain numbers: no files, clocks or threads. They are what the cache key
+//!   fingerprints (see `build.rs`).
+//! - Results are reproducible bit for bit: the forcing is tabulated with `libm`, no fused
+//!   multiply-add is used, and SIMD lanes do the scalar formula's operations in order, so
+//!   thread count, batch position and CPU do not change a verdict.
+//! - Each module boundary has its own error enum (`thiserror`); only `main.rs` turns them
+//!   into messages and exit statuses.
+//!
+//! ```
+//! use stickslip::classify::{classify_point, Class, Problem, Wandering};
+//! use stickslip::integrate::TimeGrid;
+//! use stickslip::model::{Model, Point};
+//!
+//! let problem = Problem::new(
+//!     Model::FIG3,
+//!     TimeGrid::new(0.003, 300.0, 150.0),
+//!     Wandering { alpha: 1.0 / 3.0, delta_rel: 0.005 },
+//!     1.0,
+//!     0.4,
+//! );
+//! // Fig. 3, node (80, 20): a regular stick-slip cycle.
+//! let v = classify_point(&problem, Point { v_star: 0.88, gamma: 0.3 });
+//! assert_eq!(v.class, Class::Regular);
+//! assert!((v.amplitude - 0.188128).abs() < 1e-6);
+//! ```
+
 pub mod classify;
 pub mod grid;
 pub mod inspect;
