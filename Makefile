@@ -15,9 +15,9 @@ fig3: build
 	$(BIN) run experiments/fig3.json
 	$(BIN) report experiments/fig3.json
 
+# Unit, integration and doc tests (benches are run by `make bench` only).
 test:
-	$(CARGO) test --release --locked --all-targets
-	$(CARGO) test --release --locked --doc
+	$(CARGO) test --release --locked
 
 bench:
 	$(CARGO) bench --locked --bench kernel

@@ -2,19 +2,22 @@
 //! straightforward scalar baseline written here, the Fig. 3 run end to end against the
 //! same baseline over the whole grid, and a scaling series in grid size and t_end.
 //!
-//! The baseline is what issue 5 describes: one point at a time, `cos` evaluated at every
-//! RK4 stage, three integrations per point (the reference for A, then reference and
-//! neighbour again, stopping at divergence), parallel over points with rayon.
+//! The baseline is the tests' reference model (`tests/common/reference.rs`), the
+//! straightforward version issue 5 describes: one point at a time, `cos` evaluated at every
+//! RK4 stage, three integrations per point, here run in parallel over points with rayon.
 //!
 //! Set `STICKSLIP_BENCH_SKIP_BASELINE=1` to skip the (about a minute long) full-grid
 //! baseline.
+
+#[path = "../tests/common/reference.rs"]
+mod reference;
 
 use criterion::{BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-use stickslip::classify::{classify_batch, Class, Problem, Workspace, LANES};
+use stickslip::classify::{classify_batch, Class, Workspace, LANES};
 use stickslip::manifest::Manifest;
 use stickslip::model::Point;
 
@@ -32,70 +35,6 @@ fn with(m: &Manifest, n: usize, t_end: f64) -> Manifest {
     m.config.record.stride = [n.div_ceil(10), n.div_ceil(10)];
     m.config.record.points.clear();
     m
-}
-
-/// The straightforward implementation: returns (chaotic, amplitude, steps taken).
-fn baseline_point(p: &Problem, pt: Point) -> (bool, f64, u64) {
-    let m = &p.model;
-    let tg = &p.time;
-    let h = tg.h;
-    let f = |x: f64, v: f64, t: f64| {
-        let y = v - pt.v_star;
-        let sgn = if y > 0.0 {
-            1.0
-        } else if y < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
-        m.a * x - m.b * x * x * x
-            + m.epsilon
-                * (pt.gamma * libm::cos(m.omega * t)
-                    - (m.t0 * sgn - m.alpha * y + m.beta * y * y * y))
-    };
-    let step = |x: f64, v: f64, t: f64| {
-        let k1 = (v, f(x, v, t));
-        let k2 = (
-            v + h / 2.0 * k1.1,
-            f(x + h / 2.0 * k1.0, v + h / 2.0 * k1.1, t + 0.5 * h),
-        );
-        let k3 = (
-            v + h / 2.0 * k2.1,
-            f(x + h / 2.0 * k2.0, v + h / 2.0 * k2.1, t + 0.5 * h),
-        );
-        let k4 = (v + h * k3.1, f(x + h * k3.0, v + h * k3.1, t + h));
-        (
-            x + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-            v + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-        )
-    };
-    let (mut x, mut v) = (p.x0, p.v0);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..=tg.n_steps {
-        if k >= tg.k_transient {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        if k < tg.n_steps {
-            (x, v) = step(x, v, k as f64 * h);
-        }
-    }
-    let a = (hi - lo) / 2.0;
-    let mut steps = tg.n_steps as u64;
-    let (mut x, mut v) = (p.x0, p.v0);
-    let (mut xn, mut vn) = (p.x0 + p.wandering.delta_rel * a, p.v0);
-    for k in 0..=tg.n_steps {
-        if k >= tg.k_transient && (x - xn).abs() > p.wandering.alpha * a {
-            return (true, a, steps);
-        }
-        if k < tg.n_steps {
-            let t = k as f64 * h;
-            (x, v) = step(x, v, t);
-            (xn, vn) = step(xn, vn, t);
-            steps += 2;
-        }
-    }
-    (false, a, steps)
 }
 
 fn kernel_benches(c: &mut Criterion) {
@@ -122,7 +61,7 @@ fn kernel_benches(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 for &pt in &pts {
-                    black_box(baseline_point(&problem, black_box(pt)));
+                    black_box(reference::reference_verdict(&problem, black_box(pt)));
                 }
             })
         },
@@ -171,16 +110,16 @@ fn end_to_end() {
                 .collect()
         };
         let start = Instant::now();
-        let base: Vec<(bool, f64, u64)> = (0..grid.len())
+        let base: Vec<reference::Reference> = (0..grid.len())
             .into_par_iter()
-            .map(|id| baseline_point(&p, grid.point(id)))
+            .map(|id| reference::reference_verdict(&p, grid.point(id)))
             .collect();
         let t = start.elapsed().as_secs_f64();
-        let steps: u64 = base.iter().map(|b| b.2).sum();
+        let steps: u64 = base.iter().map(|b| b.steps).sum();
         let agree = base
             .iter()
             .zip(&ours)
-            .filter(|(b, o)| b.0 == (**o == Class::Chaotic))
+            .filter(|(b, o)| b.chaotic == (**o == Class::Chaotic))
             .count();
         println!(
             "baseline (scalar, cos per stage, 3 integrations, {threads} threads): {t:.2} s, {:.3e} trajectory-steps/s",

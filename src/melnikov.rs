@@ -42,6 +42,21 @@ pub fn gamma_c(m: &Model, v_star: f64) -> f64 {
     friction_integral(m, v_star).abs() / forcing_integral(m)
 }
 
+/// `samples` belt speeds evenly over `(0, v_max]`, with the cusp added when it lies
+/// inside, so a drawn threshold shows its sharp minimum.
+pub fn curve_speeds(m: &Model, v_max: f64, samples: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = (1..=samples)
+        .map(|k| v_max * k as f64 / samples as f64)
+        .collect();
+    let c = cusp(m);
+    if c < v_max {
+        v.push(c);
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+    }
+    v
+}
+
 /// `(F, J)` by composite Simpson quadrature along the homoclinic orbit on
 /// `|t| <= span / sqrt(a)` with `intervals` (even) sub-intervals. `F` is taken as
 /// `|integral of v_h sin(omega t) dt|`, the amplitude of the forcing term of `M`.

@@ -2,6 +2,10 @@
 //! quadrature, the classifier on Fig. 3 points, and the SIMD batch against a scalar
 //! reference model written here from the contract alone.
 
+#[path = "common/reference.rs"]
+mod reference;
+
+use reference::reference_verdict;
 use stickslip::classify::*;
 use stickslip::grid::{Axis, Grid};
 use stickslip::integrate::{rk4_step, Forcing, TimeGrid};
@@ -164,69 +168,6 @@ fn fig3_points_classify_as_the_issue_states() {
     assert!((r.amplitude - 0.280506).abs() < 1e-6, "{}", r.amplitude);
 }
 
-/// The contract implemented as plainly as possible: cos at every stage, three
-/// integrations (reference for A, then reference and neighbour together), no batching.
-fn reference_verdict(p: &Problem, pt: Point) -> (Class, f64, Option<usize>) {
-    let m = &p.model;
-    let tg = &p.time;
-    let h = tg.h;
-    let step = |x: f64, v: f64, t: f64| {
-        let f = |x: f64, v: f64, t: f64| {
-            let y = v - pt.v_star;
-            let sgn = if y > 0.0 {
-                1.0
-            } else if y < 0.0 {
-                -1.0
-            } else {
-                0.0
-            };
-            m.a * x - m.b * x * x * x
-                + m.epsilon
-                    * (pt.gamma * libm::cos(m.omega * t)
-                        - (m.t0 * sgn - m.alpha * y + m.beta * y * y * y))
-        };
-        let k1 = (v, f(x, v, t));
-        let k2 = (
-            v + h / 2.0 * k1.1,
-            f(x + h / 2.0 * k1.0, v + h / 2.0 * k1.1, t + 0.5 * h),
-        );
-        let k3 = (
-            v + h / 2.0 * k2.1,
-            f(x + h / 2.0 * k2.0, v + h / 2.0 * k2.1, t + 0.5 * h),
-        );
-        let k4 = (v + h * k3.1, f(x + h * k3.0, v + h * k3.1, t + h));
-        (
-            x + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-            v + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-        )
-    };
-    let (mut x, mut v) = (p.x0, p.v0);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..=tg.n_steps {
-        if k >= tg.k_transient {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        if k < tg.n_steps {
-            (x, v) = step(x, v, k as f64 * h);
-        }
-    }
-    let a = (hi - lo) / 2.0;
-    let (mut x, mut v) = (p.x0, p.v0);
-    let (mut xn, mut vn) = (p.x0 + p.wandering.delta_rel * a, p.v0);
-    for k in 0..=tg.n_steps {
-        if k >= tg.k_transient && (x - xn).abs() > p.wandering.alpha * a {
-            return (Class::Chaotic, a, Some(k));
-        }
-        if k < tg.n_steps {
-            let t = k as f64 * h;
-            (x, v) = step(x, v, t);
-            (xn, vn) = step(xn, vn, t);
-        }
-    }
-    (Class::Regular, a, None)
-}
-
 #[test]
 fn batched_kernel_agrees_with_the_scalar_reference_model() {
     let p = Problem {
@@ -248,10 +189,15 @@ fn batched_kernel_agrees_with_the_scalar_reference_model() {
     let pts: Vec<Point> = nodes.iter().map(|&(i, j)| g.point(g.id(i, j))).collect();
     let batch = classify_batch(&p, &pts, &mut Workspace::new(&p.time));
     for (n, pt) in pts.iter().enumerate() {
-        let (class, a, k) = reference_verdict(&p, *pt);
-        assert_eq!(batch[n].class, class, "node {:?}", nodes[n]);
-        assert_eq!(batch[n].amplitude, a, "node {:?}", nodes[n]);
-        assert_eq!(batch[n].k_star, k, "node {:?}", nodes[n]);
+        let r = reference_verdict(&p, *pt);
+        assert_eq!(
+            batch[n].class == Class::Chaotic,
+            r.chaotic,
+            "node {:?}",
+            nodes[n]
+        );
+        assert_eq!(batch[n].amplitude, r.amplitude, "node {:?}", nodes[n]);
+        assert_eq!(batch[n].k_star, r.k_star, "node {:?}", nodes[n]);
     }
 }
 

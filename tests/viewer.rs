@@ -19,16 +19,24 @@ fn lichtblick_rules(schema: &Value, at: &str) -> Result<(), String> {
             return Err(format!("{at}: has {union}"));
         }
     }
-    let ty = obj.get("type").and_then(Value::as_str).ok_or(format!("{at}: needs exactly one type"))?;
+    let ty = obj
+        .get("type")
+        .and_then(Value::as_str)
+        .ok_or(format!("{at}: needs exactly one type"))?;
     match ty {
         "object" => {
-            let props = obj.get("properties").and_then(Value::as_object).ok_or(format!("{at}: object without properties"))?;
+            let props = obj
+                .get("properties")
+                .and_then(Value::as_object)
+                .ok_or(format!("{at}: object without properties"))?;
             for (k, p) in props {
                 lichtblick_rules(p, &format!("{at}.{k}"))?;
             }
         }
         "array" => {
-            let items = obj.get("items").ok_or(format!("{at}: array without items"))?;
+            let items = obj
+                .get("items")
+                .ok_or(format!("{at}: array without items"))?;
             if items.get("type").and_then(Value::as_str) == Some("array") {
                 return Err(format!("{at}: array of arrays"));
             }
@@ -55,14 +63,20 @@ fn integers_below_2_53(v: &Value, at: &str) -> Result<(), String> {
         }
         Value::Null => Err(format!("{at}: null")),
         Value::Array(a) => a.iter().try_for_each(|x| integers_below_2_53(x, at)),
-        Value::Object(m) => m.iter().try_for_each(|(k, x)| integers_below_2_53(x, &format!("{at}.{k}"))),
+        Value::Object(m) => m
+            .iter()
+            .try_for_each(|(k, x)| integers_below_2_53(x, &format!("{at}.{k}"))),
         _ => Ok(()),
     }
 }
 
 #[test]
 fn schema_rules_reject_what_lichtblick_rejects() {
-    assert!(lichtblick_rules(&serde_json::json!({"type": "object", "properties": {"a": {"type": ["number", "null"]}}}), "x").is_err());
+    assert!(lichtblick_rules(
+        &serde_json::json!({"type": "object", "properties": {"a": {"type": ["number", "null"]}}}),
+        "x"
+    )
+    .is_err());
     assert!(lichtblick_rules(&serde_json::json!({"type": "object"}), "x").is_err());
     assert!(lichtblick_rules(&serde_json::json!({"type": "object", "properties": {"a": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}}}}), "x").is_err());
     for (_, _, s) in channels() {
@@ -74,7 +88,10 @@ fn schema_rules_reject_what_lichtblick_rejects() {
 fn the_fig3_record_is_valid_for_viewers() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let d = Dir::new();
-    d.write("experiments/fig3.json", &std::fs::read_to_string(root.join("experiments/fig3.json")).unwrap());
+    d.write(
+        "experiments/fig3.json",
+        &std::fs::read_to_string(root.join("experiments/fig3.json")).unwrap(),
+    );
     let o = d.run(&["run", "experiments/fig3.json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let path = d.path().join(stdout(&o).trim());
@@ -92,7 +109,16 @@ fn the_fig3_record_is_valid_for_viewers() {
         validators.insert(c.topic.clone(), jsonschema::validator_for(&schema).unwrap());
     }
     let topics: BTreeSet<&str> = validators.keys().map(String::as_str).collect();
-    assert_eq!(topics, BTreeSet::from([TOPIC_POINT, TOPIC_MAP, TOPIC_MELNIKOV, TOPIC_TRAJECTORY, TOPIC_POINCARE]));
+    assert_eq!(
+        topics,
+        BTreeSet::from([
+            TOPIC_POINT,
+            TOPIC_MAP,
+            TOPIC_MELNIKOV,
+            TOPIC_TRAJECTORY,
+            TOPIC_POINCARE
+        ])
+    );
 
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut last: BTreeMap<String, u64> = BTreeMap::new();
@@ -104,10 +130,16 @@ fn the_fig3_record_is_valid_for_viewers() {
         let m = m.unwrap();
         let t = m.channel.topic.clone();
         let v: Value = serde_json::from_slice(&m.data).unwrap();
-        let errors: Vec<String> = validators[&t].iter_errors(&v).map(|e| e.to_string()).collect();
+        let errors: Vec<String> = validators[&t]
+            .iter_errors(&v)
+            .map(|e| e.to_string())
+            .collect();
         assert!(errors.is_empty(), "{t}: {errors:?} in {v}");
         integers_below_2_53(&v, &t).unwrap();
-        assert!(m.log_time >= *last.get(&t).unwrap_or(&0), "log time goes back on {t}");
+        assert!(
+            m.log_time >= *last.get(&t).unwrap_or(&0),
+            "log time goes back on {t}"
+        );
         last.insert(t.clone(), m.log_time);
         *counts.entry(t.clone()).or_default() += 1;
         match t.as_str() {
@@ -121,7 +153,11 @@ fn the_fig3_record_is_valid_for_viewers() {
             }
             TOPIC_TRAJECTORY => {
                 let s: TrajectoryMsg = serde_json::from_value(v).unwrap();
-                assert_eq!(m.log_time, (s.t * 1e9).round() as u64, "log time is simulation time");
+                assert_eq!(
+                    m.log_time,
+                    (s.t * 1e9).round() as u64,
+                    "log time is simulation time"
+                );
                 traced.insert(s.point);
             }
             TOPIC_MAP => grid = Some(serde_json::from_value(v).unwrap()),
@@ -133,20 +169,36 @@ fn the_fig3_record_is_valid_for_viewers() {
     assert_eq!(counts[TOPIC_MELNIKOV], 1);
     assert_eq!(recorded, traced);
     // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.
-    assert!(recorded.len() >= 101 && recorded.len() <= 153, "{} recorded", recorded.len());
-    assert!(recorded.contains(&5909), "(10, 60), the layout's default point, is recorded");
+    assert!(
+        recorded.len() >= 101 && recorded.len() <= 153,
+        "{} recorded",
+        recorded.len()
+    );
+    assert!(
+        recorded.contains(&5909),
+        "(10, 60), the layout's default point, is recorded"
+    );
     // The grid: 100 x 100 cells of 3 float32 fields, class matching the point messages.
     let g = grid.unwrap();
-    assert_eq!((g.column_count, g.cell_stride, g.row_stride), (100, 12, 1200));
+    assert_eq!(
+        (g.column_count, g.cell_stride, g.row_stride),
+        (100, 12, 1200)
+    );
     use base64::Engine as _;
-    let data = base64::engine::general_purpose::STANDARD.decode(&g.data).unwrap();
+    let data = base64::engine::general_purpose::STANDARD
+        .decode(&g.data)
+        .unwrap();
     assert_eq!(data.len(), 100 * 1200);
     for p in &points {
         let at = p.point as usize * 12;
         let class = f32::from_le_bytes(data[at..at + 4].try_into().unwrap());
         assert_eq!(class as u64, p.class_id);
     }
-    let attachments: Vec<&str> = summary.attachment_indexes.iter().map(|a| a.name.as_str()).collect();
+    let attachments: Vec<&str> = summary
+        .attachment_indexes
+        .iter()
+        .map(|a| a.name.as_str())
+        .collect();
     assert_eq!(attachments, [ATTACHMENT_NAME]);
     let meta = stickslip::record::read::metadata(&bytes).unwrap();
     for k in ["key", "engine", "config"] {
@@ -175,7 +227,9 @@ fn path_parts(p: &str) -> (String, Vec<String>) {
 #[test]
 fn the_layout_refers_only_to_topics_and_fields_that_exist() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let layout: Value = serde_json::from_slice(&std::fs::read(root.join("viewer/stickslip-layout.json")).unwrap()).unwrap();
+    let layout: Value =
+        serde_json::from_slice(&std::fs::read(root.join("viewer/stickslip-layout.json")).unwrap())
+            .unwrap();
     let schemas: BTreeMap<&str, Value> = channels().into_iter().map(|(t, _, s)| (t, s)).collect();
     let mut paths = Vec::new();
     fn collect(v: &Value, out: &mut Vec<String>) {
@@ -190,9 +244,14 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
     assert!(paths.len() >= 10, "{paths:?}");
     for p in &paths {
         let (topic, fields) = path_parts(p);
-        let schema = schemas.get(topic.as_str()).unwrap_or_else(|| panic!("{p}: no topic {topic}"));
+        let schema = schemas
+            .get(topic.as_str())
+            .unwrap_or_else(|| panic!("{p}: no topic {topic}"));
         for f in fields {
-            assert!(schema["properties"].get(&f).is_some(), "{p}: {topic} has no field {f}");
+            assert!(
+                schema["properties"].get(&f).is_some(),
+                "{p}: {topic} has no field {f}"
+            );
         }
     }
     // Every panel in the tree is configured, and the point variable is set.

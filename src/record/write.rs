@@ -109,14 +109,7 @@ fn melnikov_msg(config: &Config) -> MelnikovMsg {
     let m = &config.model;
     let v_max = config.grid.v_star.max;
     let cusp = melnikov::cusp(m);
-    let mut v_star: Vec<f64> = (1..=MELNIKOV_SAMPLES)
-        .map(|k| v_max * k as f64 / MELNIKOV_SAMPLES as f64)
-        .collect();
-    if cusp < v_max {
-        v_star.push(cusp);
-        v_star.sort_by(f64::total_cmp);
-        v_star.dedup();
-    }
+    let v_star = melnikov::curve_speeds(m, v_max, MELNIKOV_SAMPLES);
     MelnikovMsg {
         gamma_c: v_star.iter().map(|&v| melnikov::gamma_c(m, v)).collect(),
         v_star,

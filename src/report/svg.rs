@@ -174,14 +174,7 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
 
     // Melnikov threshold, sampled finely and with the cusp itself.
     let cusp = melnikov::cusp(&cfg.model);
-    let samples = 600;
-    let mut vs: Vec<f64> = (1..=samples)
-        .map(|k| vmax * k as f64 / samples as f64)
-        .collect();
-    if cusp < vmax {
-        vs.push(cusp);
-        vs.sort_by(f64::total_cmp);
-    }
+    let vs = melnikov::curve_speeds(&cfg.model, vmax, 600);
     let pts: Vec<String> = vs
         .iter()
         .map(|&v| format!("{},{}", px(sx(v)), px(sy(melnikov::gamma_c(&cfg.model, v)))))
