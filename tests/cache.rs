@@ -293,3 +293,17 @@ fn a_second_run_of_the_same_manifest_is_refused_while_the_first_holds_the_lock()
     drop(lock);
     assert!(d.run(&["run", "m.json"]).status.success());
 }
+
+#[test]
+fn a_second_damaged_file_does_not_overwrite_the_first() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(3, 3, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let file = format!("results/{}.mcap", d.key("m.json"));
+    for n in 0..2u8 {
+        std::fs::write(d.path().join(&file), [b'x', n]).unwrap();
+        assert!(d.run(&["run", "m.json"]).status.success());
+    }
+    assert_eq!(d.read(&format!("{file}.damaged")), [b'x', 0]);
+    assert_eq!(d.read(&format!("{file}.damaged.1")), [b'x', 1]);
+}

@@ -2,7 +2,7 @@
 //!
 //! The report never runs anything: it reads `results/<key>.mcap` (verified) and writes
 //! `reports/<name>/`. All four files are built in memory first and then each is written
-//! atomically, so a failure leaves the previous report, not a mixture.
+//! atomically (temporary name, sync, rename), so no file is ever left half written.
 
 pub mod csv;
 pub mod markdown;

@@ -138,6 +138,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// `<file>.damaged`, or `<file>.damaged.N` for the first N not taken, so that no earlier
+/// damaged file is overwritten.
+fn aside_name(path: &Path) -> PathBuf {
+    let base = path.with_extension("mcap.damaged");
+    std::iter::once(base.clone())
+        .chain((1..).map(|n| base.with_extension(format!("damaged.{n}"))))
+        .find(|p| !p.exists())
+        .expect("an unused name exists")
+}
+
 fn tmp_name(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".tmp");
@@ -229,7 +239,7 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
                 return Ok(Outcome::Cached { path: paths.mcap });
             }
             Err(e) => {
-                let aside = paths.mcap.with_extension("mcap.damaged");
+                let aside = aside_name(&paths.mcap);
                 log(&format!(
                     "{} cannot be used ({e}); moved it to {} and recomputing",
                     paths.mcap.display(),
