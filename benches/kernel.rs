@@ -32,8 +32,11 @@ fn with(m: &Manifest, n: usize, t_end: f64) -> Manifest {
     m.config.grid.gamma.n = n;
     m.config.integration.t_end = t_end;
     m.config.integration.t_transient = t_end / 2.0;
-    m.config.record.stride = [n.div_ceil(10), n.div_ceil(10)];
-    m.config.record.points.clear();
+    // One recorded point, so the series measures the grid and not the recording (whose
+    // cost follows the number of recorded points; see the Fig. 3 line for both together).
+    m.config.record.stride = [0, 0];
+    m.config.record.points = vec![[1, 1]];
+    m.config.record.edge_points = 0;
     m
 }
 
@@ -135,7 +138,7 @@ fn end_to_end() {
         );
     }
 
-    println!("\n== scaling ({threads} threads; t_transient = t_end / 2; recording included)");
+    println!("\n== scaling ({threads} threads; t_transient = t_end / 2; one recorded point)");
     println!("| grid | t_end | points | wall s | us per point per 1000 steps |");
     println!("|---|---|---|---|---|");
     for (n, t_end) in [
