@@ -200,8 +200,10 @@ fn batch_kernel(
     let mut max_sep = [0.0f64; LANES];
     let mut bad2 = bad;
     for k in 0..=n {
+        // Only undecided lanes can still blow up: a lane that diverged keeps being
+        // stepped while its batch-mates run on, and that must not change its verdict.
         for l in 0..LANES {
-            bad2[l] |= out_of_bounds(x[l], v[l]);
+            bad2[l] |= k_star[l] == NOT_YET && out_of_bounds(x[l], v[l]);
         }
         if k >= k1 {
             let r = &window[k - k1];

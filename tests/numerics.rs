@@ -272,3 +272,30 @@ fn a_blow_up_is_unbounded_not_chaotic() {
     assert_eq!(v.class, Class::Unbounded);
     assert!(v.amplitude.is_finite() && v.k_star.is_none());
 }
+
+#[test]
+fn verdicts_with_blow_ups_do_not_depend_on_the_batch() {
+    // beta < 0 pumps energy in, so some points blow up. Each point's
+    // verdict alone must equal its verdict inside a batch of longer-running points.
+    let m = Model {
+        beta: -0.3,
+        ..Model::FIG3
+    };
+    let p = Problem::new(
+        m,
+        TimeGrid::new(0.003, 60.0, 1.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    let g = fig3_grid();
+    let pts: Vec<Point> = (0..LANES)
+        .map(|l| g.point(g.id(1 + 3 * l, 5 + 2 * l)))
+        .collect();
+    let batch = classify_batch(&p, &pts, &mut Workspace::new(&p.time));
+    let classes: std::collections::BTreeSet<_> = batch.iter().map(|v| v.class.as_str()).collect();
+    for (l, pt) in pts.iter().enumerate() {
+        assert_eq!(batch[l], classify_point(&p, *pt), "lane {l}");
+    }
+    assert!(classes.len() >= 2, "the case mixes verdicts: {classes:?}");
+}
