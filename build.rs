@@ -27,8 +27,18 @@ fn add(hasher: &mut Sha256, path: &Path) {
             add(hasher, &e);
         }
     } else if let Ok(bytes) = std::fs::read(path) {
-        // Normalise line endings so a checkout with CRLF gets the same key.
+        // Normalise line endings so a checkout with CRLF gets the same key, and leave out
+        // whole-line comments in Rust sources so that editing documentation does not
+        // invalidate results.
         let text = String::from_utf8_lossy(&bytes).replace("\r\n", "\n");
+        let text: String = if path.extension().is_some_and(|e| e == "rs") {
+            text.lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .map(|l| format!("{l}\n"))
+                .collect()
+        } else {
+            text
+        };
         hasher.update(path.to_string_lossy().replace('\\', "/").as_bytes());
         hasher.update([0]);
         hasher.update(text.as_bytes());

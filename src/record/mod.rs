@@ -1,8 +1,8 @@
 //! The MCAP record of a run: the only module that knows the file format.
 //!
-//! [`write`] turns verdicts and traces into a file whose bytes depend on nothing but its
+//! [`write()`] turns verdicts and traces into a file whose bytes depend on nothing but its
 //! inputs (fixed library string, single-threaded zstd, zero create times, messages in a
-//! fixed order). [`read`] verifies a file completely (magic, summary, data-section,
+//! fixed order). [`read()`] verifies a file completely (magic, summary, data-section,
 //! summary and chunk CRCs) before anything in it is believed, and gives back what a report
 //! needs.
 

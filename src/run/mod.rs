@@ -4,7 +4,7 @@
 //! A run of a manifest with key `K` owns `results/K.lock` (an advisory lock, released by
 //! the OS even on `kill -9`), checkpoints finished blocks of points under
 //! `results/K.partial/`, and finally writes `results/K.mcap` through a temporary file that
-//! is synced and renamed. A cached file is used only after [`record::read`] has verified
+//! is synced and renamed. A cached file is used only after [`record::read()`] has verified
 //! it and its key and config match; a damaged one is kept aside with a message.
 
 pub mod checkpoint;
