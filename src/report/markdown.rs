@@ -100,6 +100,16 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
         s.chaotic_below
     );
     let _ = writeln!(o, "| regular above the threshold | {} |", s.regular_above);
+    let t1 = cfg.time_grid().t(cfg.time_grid().k_transient);
+    let early = rec
+        .points
+        .iter()
+        .filter(|p| p.diverged && p.t_star == t1)
+        .count();
+    let _ = writeln!(
+        o,
+        "| chaotic with t* = {t1} (apart already when the observed window opens) | {early} |"
+    );
 
     let cusp = melnikov::cusp(m);
     let _ = writeln!(o, "\n## Chaos against the cusp\n");
