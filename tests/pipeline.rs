@@ -82,6 +82,17 @@ fn report_numbers_match_the_recorded_verdicts() {
     assert_eq!(chaotic_csv, chaotic_rec);
     let md = String::from_utf8(d.read("reports/small/report.md")).unwrap();
     assert!(md.contains(&format!("| chaotic | {chaotic_rec} (")), "{md}");
+    let early = rec
+        .points
+        .iter()
+        .filter(|p| p.diverged && p.t_star == 30.0)
+        .count();
+    assert!(
+        md.contains(&format!(
+            "| chaotic with t* = 30 (apart already when the observed window opens) | {early} |"
+        )),
+        "{md}"
+    );
     // The same verdicts as the library computes directly.
     let m = stickslip::manifest::Manifest::load(&d.path().join("m.json")).unwrap();
     let p = m.config.problem();
