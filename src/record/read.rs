@@ -28,6 +28,24 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
 /// Check that `bytes` is a complete MCAP file: both magics, a summary, and every CRC
 /// (data section, summary section, each chunk) as stored.
 pub fn verify(bytes: &[u8]) -> Result<()> {
+    verify_envelope(bytes)?;
+    for m in checked_messages(bytes)? {
+        m?;
+    }
+    Ok(())
+}
+
+/// Messages with chunk CRCs checked as each chunk is decompressed.
+fn checked_messages(bytes: &[u8]) -> Result<mcap::MessageStream<'_>> {
+    Ok(mcap::MessageStream::new_with_options(
+        bytes,
+        mcap::read::Options::ValidateChunkCrcs.into(),
+    )?)
+}
+
+/// Everything [`verify`] checks except the chunk CRCs, which need a pass over the
+/// messages; [`read`] checks those in the pass that reads the points.
+fn verify_envelope(bytes: &[u8]) -> Result<()> {
     let footer = mcap::read::footer(bytes).map_err(|e| {
         RecordError::Incomplete(format!(
             "no valid footer ({e}); the file was probably cut short"
@@ -74,11 +92,6 @@ pub fn verify(bytes: &[u8]) -> Result<()> {
     if mcap::Summary::read(bytes)?.is_none() {
         return Err(RecordError::Incomplete("no summary section".into()));
     }
-    for m in
-        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())?
-    {
-        m?;
-    }
     Ok(())
 }
 
@@ -96,7 +109,7 @@ pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
 
 /// Verify `bytes` and read back the key, config and per-point results.
 pub fn read(bytes: &[u8]) -> Result<Recorded> {
-    verify(bytes)?;
+    verify_envelope(bytes)?;
     let meta = metadata(bytes)?;
     let get = |k: &str| {
         meta.get(k)
@@ -110,7 +123,7 @@ pub fn read(bytes: &[u8]) -> Result<Recorded> {
         })?;
     let mut points = Vec::new();
     let mut counts = BTreeMap::new();
-    for m in mcap::MessageStream::new(bytes)? {
+    for m in checked_messages(bytes)? {
         let m = m?;
         *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
         if m.channel.topic == TOPIC_POINT {
