@@ -8,7 +8,7 @@ use std::path::Path;
 const ENGINE_FILES: &[&str] = &[
     "Cargo.lock",
     "src/model.rs",
-    "src/integrate.rs",
+    "src/integrate",
     "src/classify.rs",
     "src/grid.rs",
     "src/melnikov.rs",

@@ -10,7 +10,8 @@
 //! the same step and forcing table, so its separation crosses the threshold at exactly the
 //! `t_star` of the verdict.
 
-use crate::integrate::{step_lanes, Forcing, TimeGrid};
+use crate::integrate::event::EventLanes;
+use crate::integrate::{Batch, Forcing, Lanes, Method, PaperLanes, TimeGrid};
 use crate::model::{Model, Point};
 
 /// Grid points advanced together by the kernel.
@@ -38,6 +39,8 @@ pub enum Class {
     Chaotic,
     /// One of the trajectories left every bound (see [`BOUND`]).
     Unbounded,
+    /// The event integrator met more than 64 events in one step (numerics §6, guard).
+    Zeno,
 }
 
 impl Class {
@@ -46,16 +49,29 @@ impl Class {
             Class::Regular => "regular",
             Class::Chaotic => "chaotic",
             Class::Unbounded => "unbounded",
+            Class::Zeno => "zeno",
         }
     }
 
-    /// Numeric code used in maps: 0 regular, 1 chaotic, 2 unbounded.
+    /// Numeric code used in maps: 0 regular, 1 chaotic, 2 unbounded, 3 zeno.
     pub fn code(self) -> u8 {
         match self {
             Class::Regular => 0,
             Class::Chaotic => 1,
             Class::Unbounded => 2,
+            Class::Zeno => 3,
         }
+    }
+
+    pub fn from_code(code: u8) -> Option<Class> {
+        [
+            Class::Regular,
+            Class::Chaotic,
+            Class::Unbounded,
+            Class::Zeno,
+        ]
+        .into_iter()
+        .find(|c| c.code() == code)
     }
 }
 
@@ -69,6 +85,12 @@ pub struct Verdict {
     pub max_separation: f64,
     /// First sample of the observed window where `|x - x~| > alpha A`.
     pub k_star: Option<usize>,
+    /// Share of the observed window the reference spends sticking (paper mode: the
+    /// share of steps over which `y` changes sign or is zero).
+    pub stick_fraction: f64,
+    /// Sticks of the reference that begin in the observed window (paper mode: runs of
+    /// steps over which `y` changes sign or is zero).
+    pub stick_episodes: u32,
 }
 
 impl Verdict {
@@ -79,12 +101,20 @@ impl Verdict {
     pub fn t_star(&self, tg: &TimeGrid) -> Option<f64> {
         self.k_star.map(|k| tg.t(k))
     }
+
+    /// Whether the reference sticks in the observed window: a chaotic point that does is
+    /// stick-slip chaos, one that does not is slip-slip chaos.
+    pub fn sticks(&self) -> bool {
+        self.stick_fraction > 0.0
+    }
 }
 
-/// The shared inputs of a map: model, time grid, forcing table, classifier, start state.
+/// The shared inputs of a map: model, method, time grid, forcing table, classifier,
+/// start state.
 #[derive(Debug, Clone)]
 pub struct Problem {
     pub model: Model,
+    pub method: Method,
     pub time: TimeGrid,
     pub forcing: Forcing,
     pub wandering: Wandering,
@@ -93,15 +123,31 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// A paper-mode (`rk4`) problem; see [`Problem::with_method`].
     pub fn new(model: Model, time: TimeGrid, wandering: Wandering, x0: f64, v0: f64) -> Self {
         let forcing = Forcing::new(model.omega, &time);
         Problem {
             model,
+            method: Method::Rk4,
             time,
             forcing,
             wandering,
             x0,
             v0,
+        }
+    }
+
+    pub fn with_method(self, method: Method) -> Self {
+        Problem { method, ..self }
+    }
+
+    fn batch<const L: usize>(&self, v_star: [f64; L], gamma: [f64; L]) -> Batch<'_, L> {
+        Batch {
+            model: &self.model,
+            time: &self.time,
+            forcing: &self.forcing,
+            v_star,
+            gamma,
         }
     }
 }
@@ -154,13 +200,27 @@ fn batch_kernel(
     gamma: &[f64; LANES],
     window: &mut [[f64; LANES]],
 ) -> [Verdict; LANES] {
-    let m = &p.model;
+    match p.method {
+        Method::Rk4 => passes::<PaperLanes<LANES>>(p, v_star, gamma, window),
+        Method::Rk4Event => passes::<EventLanes<LANES>>(p, v_star, gamma, window),
+    }
+}
+
+#[inline(always)]
+fn passes<S: Lanes<LANES>>(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
+    window: &mut [[f64; LANES]],
+) -> [Verdict; LANES] {
+    let b = p.batch(*v_star, *gamma);
     let tg = &p.time;
-    let (n, k1, h) = (tg.n_steps, tg.k_transient, tg.h);
+    let (n, k1) = (tg.n_steps, tg.k_transient);
 
     // Pass 1: the reference, keeping x over the observed window.
     let mut x = [p.x0; LANES];
     let mut v = [p.v0; LANES];
+    let mut lanes = S::start(&b, &x, &v, k1);
     let mut lo = [f64::INFINITY; LANES];
     let mut hi = [f64::NEG_INFINITY; LANES];
     let mut bad = [false; LANES];
@@ -178,8 +238,11 @@ fn batch_kernel(
         if k == n {
             break;
         }
-        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
+        lanes.step(&b, k, &mut x, &mut v);
     }
+    let mut zeno = lanes.failed();
+    let (stick_time, stick_episodes) = lanes.stick();
+    let window_time = tg.t(n) - tg.t(k1.min(n));
     let mut amp = [0.0f64; LANES];
     let mut thr = [0.0; LANES];
     for l in 0..LANES {
@@ -196,6 +259,7 @@ fn batch_kernel(
         x[l] = p.x0 + p.wandering.delta_rel * amp[l];
     }
     let mut v = [p.v0; LANES];
+    let mut lanes = S::start(&b, &x, &v, usize::MAX);
     let mut k_star = [NOT_YET; LANES];
     let mut max_sep = [0.0f64; LANES];
     let mut bad2 = bad;
@@ -224,26 +288,40 @@ fn batch_kernel(
         if k == n {
             break;
         }
-        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
+        lanes.step(&b, k, &mut x, &mut v);
+    }
+    let failed2 = lanes.failed();
+    for l in 0..LANES {
+        // A cascade in the neighbour before it diverged leaves it undecided.
+        zeno[l] |= failed2[l] && k_star[l] == NOT_YET;
     }
 
     std::array::from_fn(|l| {
-        let unbounded = bad2[l];
+        let class = if zeno[l] {
+            Class::Zeno
+        } else if bad2[l] {
+            Class::Unbounded
+        } else if k_star[l] != NOT_YET {
+            Class::Chaotic
+        } else {
+            Class::Regular
+        };
+        let valid = matches!(class, Class::Chaotic | Class::Regular);
         Verdict {
-            class: if unbounded {
-                Class::Unbounded
-            } else if k_star[l] != NOT_YET {
-                Class::Chaotic
-            } else {
-                Class::Regular
-            },
-            amplitude: if unbounded { 0.0 } else { amp[l] },
-            max_separation: if unbounded { 0.0 } else { max_sep[l] },
-            k_star: if unbounded || k_star[l] == NOT_YET {
-                None
-            } else {
+            class,
+            amplitude: if valid { amp[l] } else { 0.0 },
+            max_separation: if valid { max_sep[l] } else { 0.0 },
+            k_star: if valid && k_star[l] != NOT_YET {
                 Some(k_star[l] as usize)
+            } else {
+                None
             },
+            stick_fraction: if valid && window_time > 0.0 {
+                stick_time[l] / window_time
+            } else {
+                0.0
+            },
+            stick_episodes: if valid { stick_episodes[l] } else { 0 },
         }
     })
 }
@@ -316,14 +394,30 @@ fn trace_kernel(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
+    x: [f64; LANES],
+    decimate: usize,
+) -> Vec<Trace> {
+    match p.method {
+        Method::Rk4 => replay::<PaperLanes<LANES>>(p, v_star, gamma, x, decimate),
+        Method::Rk4Event => replay::<EventLanes<LANES>>(p, v_star, gamma, x, decimate),
+    }
+}
+
+#[inline(always)]
+fn replay<S: Lanes<LANES>>(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
     mut x: [f64; LANES],
     decimate: usize,
 ) -> Vec<Trace> {
     const H: usize = TRACE_POINTS;
+    let b = p.batch(*v_star, *gamma);
     let m = &p.model;
     let tg = &p.time;
-    let (n, h) = (tg.n_steps, tg.h);
+    let n = tg.n_steps;
     let mut v = [p.v0; LANES];
+    let mut lanes = S::start(&b, &x, &v, usize::MAX);
     let period = 2.0 * std::f64::consts::PI / m.omega;
     let mut strobe_m = (tg.t(tg.k_transient) / period).ceil() as usize;
     let mut out = vec![Trace::default(); H];
@@ -352,16 +446,7 @@ fn trace_kernel(
             if !before_next {
                 break;
             }
-            let dt = ts - t;
-            let (mut sx, mut sv) = (x, v);
-            if dt > 0.0 {
-                let c = [
-                    libm::cos(m.omega * t),
-                    libm::cos(m.omega * (t + 0.5 * dt)),
-                    libm::cos(m.omega * ts),
-                ];
-                step_lanes(m, v_star, gamma, &mut sx, &mut sv, dt, c);
-            }
+            let (sx, sv) = lanes.peek(&b, k, &x, &v, ts);
             for l in (0..H).filter(|&l| alive[l]) {
                 out[l].strobes.push(Strobe {
                     m: strobe_m,
@@ -377,7 +462,7 @@ fn trace_kernel(
         if k == n || !alive.iter().any(|&a| a) {
             break;
         }
-        step_lanes(m, v_star, gamma, &mut x, &mut v, h, p.forcing.stage(k));
+        lanes.step(&b, k, &mut x, &mut v);
     }
     out
 }

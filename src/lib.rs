@@ -29,7 +29,7 @@
 //!     1.0,
 //!     0.4,
 //! );
-//! // Fig. 3, node (80, 20): a regular stick-slip cycle.
+//! // Fig. 3, node (80, 20): a regular cycle.
 //! let v = classify_point(&problem, Point { v_star: 0.88, gamma: 0.3 });
 //! assert_eq!(v.class, Class::Regular);
 //! assert!((v.amplitude - 0.188128).abs() < 1e-6);

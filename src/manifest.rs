@@ -450,11 +450,11 @@ impl Manifest {
             ));
         }
         let it = &c.integration;
-        if it.method != "rk4" {
+        if crate::integrate::Method::parse(&it.method).is_none() {
             return Err(self.invalid(
                 "integration.method",
                 format!("{:?}", it.method),
-                "\"rk4\" (the only method of paper mode)",
+                "\"rk4\" (paper mode: sgn() in a fixed step) or \"rk4-event\" (exact stick phase)",
             ));
         }
         finite(
@@ -628,6 +628,12 @@ impl Config {
         }
     }
 
+    /// The integrator named by `integration.method` (checked by [`Manifest::validate`]).
+    pub fn method(&self) -> crate::integrate::Method {
+        crate::integrate::Method::parse(&self.integration.method)
+            .expect("a validated config names a known method")
+    }
+
     /// The numerical problem this config describes.
     pub fn problem(&self) -> crate::classify::Problem {
         crate::classify::Problem::new(
@@ -637,5 +643,6 @@ impl Config {
             self.initial.x,
             self.initial.v,
         )
+        .with_method(self.method())
     }
 }

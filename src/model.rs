@@ -39,20 +39,32 @@ impl Model {
         epsilon: 1.0,
     };
 
-    /// Friction force `T(y)` for relative velocity `y = v - v_star`.
+    /// The Coulomb part `T0 sgn(y)` of paper mode, with `sgn(0) = 0`.
     ///
-    /// The Coulomb part `T0 sgn(y)` is a select between `T0`, `-T0` and `0` rather than a
-    /// product with `f64::signum` (which maps 0 to 1): it follows the contract's
-    /// `sgn(0) = 0`, vectorises without branches, and gives the same bits as `T0 * sgn(y)`.
+    /// A select between `T0`, `-T0` and `0` rather than a product with `f64::signum`
+    /// (which maps 0 to 1): it follows the contract, vectorises without branches, and gives
+    /// the same bits as `T0 * sgn(y)`.
     #[inline(always)]
-    pub fn friction(&self, y: f64) -> f64 {
-        let coulomb = if y > 0.0 {
+    pub fn coulomb(&self, y: f64) -> f64 {
+        if y > 0.0 {
             self.t0
         } else if y < 0.0 {
             -self.t0
         } else {
             0.0
-        };
+        }
+    }
+
+    /// Friction force `T(y)` for relative velocity `y = v - v_star`.
+    #[inline(always)]
+    pub fn friction(&self, y: f64) -> f64 {
+        self.friction_with(self.coulomb(y), y)
+    }
+
+    /// `T(y)` with its Coulomb part given: `coulomb - alpha y + beta y^3`. The event
+    /// integrator fixes the Coulomb part by the slip mode instead of by the sign of `y`.
+    #[inline(always)]
+    pub fn friction_with(&self, coulomb: f64, y: f64) -> f64 {
         coulomb - self.alpha * y + self.beta * y * y * y
     }
 
@@ -60,7 +72,26 @@ impl Model {
     /// (`v_star`, `gamma`) and a forcing value `c = cos(omega t)` supplied by the caller.
     #[inline(always)]
     pub fn accel(&self, x: f64, v: f64, v_star: f64, gamma: f64, c: f64) -> f64 {
-        self.a * x - self.b * x * x * x + self.epsilon * (gamma * c - self.friction(v - v_star))
+        self.accel_with(self.coulomb(v - v_star), x, v, v_star, gamma, c)
+    }
+
+    /// [`Model::accel`] with the Coulomb part of friction given (see [`Model::friction_with`]).
+    #[inline(always)]
+    pub fn accel_with(&self, coulomb: f64, x: f64, v: f64, v_star: f64, gamma: f64, c: f64) -> f64 {
+        self.a * x - self.b * x * x * x
+            + self.epsilon * (gamma * c - self.friction_with(coulomb, v - v_star))
+    }
+
+    /// Every force but friction, `F = a x - b x^3 + eps gamma cos(omega t)` (numerics §6):
+    /// the mass sticks to the belt while `|F|` stays within [`Model::static_limit`].
+    #[inline(always)]
+    pub fn applied(&self, x: f64, gamma: f64, c: f64) -> f64 {
+        self.a * x - self.b * x * x * x + self.epsilon * gamma * c
+    }
+
+    /// The largest friction force the belt can exert on a sticking mass, `eps T0`.
+    pub fn static_limit(&self) -> f64 {
+        self.epsilon * self.t0
     }
 
     /// Energy of the unforced, frictionless system; conserved when `epsilon = 0`.

@@ -8,7 +8,7 @@ mod reference;
 use reference::reference_verdict;
 use stickslip::classify::*;
 use stickslip::grid::{Axis, Grid};
-use stickslip::integrate::{rk4_step, Forcing, TimeGrid};
+use stickslip::integrate::{rk4_step, BySign, Forcing, TimeGrid};
 use stickslip::melnikov;
 use stickslip::model::{Model, Point};
 
@@ -38,7 +38,7 @@ fn solve(m: &Model, p: Point, x0: f64, v0: f64, h: f64, t_end: f64) -> (f64, f64
     let f = Forcing::new(m.omega, &tg);
     let (mut x, mut v) = (x0, v0);
     for k in 0..tg.n_steps {
-        (x, v) = rk4_step(m, p.v_star, p.gamma, x, v, h, f.stage(k));
+        (x, v) = rk4_step(m, BySign, p.v_star, p.gamma, x, v, h, f.stage(k));
     }
     (x, v)
 }

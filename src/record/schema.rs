@@ -20,7 +20,7 @@ pub const METADATA_NAME: &str = "stickslip";
 /// Name of the attachment that carries the resolved config.
 pub const ATTACHMENT_NAME: &str = "manifest.json";
 /// Version of the layout of topics and messages in a file.
-pub const FORMAT_VERSION: &str = "1";
+pub const FORMAT_VERSION: &str = "2";
 
 /// The verdict of one grid point (`/stickslip/point`, one message per point, log time 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,6 +48,15 @@ pub struct PointMsg {
     pub above_melnikov: bool,
     /// Whether the point has trajectories on `/stickslip/trajectory`.
     pub recorded: bool,
+    /// Share of the observed window the reference spends sticking (`rk4`: a proxy, the
+    /// share of steps over which `y = v - v_star` changes sign or is zero).
+    pub stick_fraction: f64,
+    /// Sticks of the reference that begin in the observed window (`rk4`: runs of such
+    /// steps).
+    pub stick_episodes: u64,
+    /// "stick-slip" or "slip-slip" for a chaotic point (whether its reference sticks in
+    /// the observed window), "none" otherwise.
+    pub chaos_type: String,
 }
 
 /// One recorded sample of a point's two trajectories (`/stickslip/trajectory`).
@@ -201,6 +210,9 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
             ("gamma_melnikov", num()),
             ("above_melnikov", boolean()),
             ("recorded", boolean()),
+            ("stick_fraction", num()),
+            ("stick_episodes", int()),
+            ("chaos_type", string()),
         ],
     );
     let trajectory = object(

@@ -53,6 +53,14 @@ pub fn point_msg(config: &Config, id: usize, v: &Verdict, recorded: bool) -> Poi
         gamma_melnikov: gamma_c,
         above_melnikov: p.gamma > gamma_c,
         recorded,
+        stick_fraction: v.stick_fraction,
+        stick_episodes: v.stick_episodes as u64,
+        chaos_type: match (v.class, v.sticks()) {
+            (Class::Chaotic, true) => "stick-slip",
+            (Class::Chaotic, false) => "slip-slip",
+            _ => "none",
+        }
+        .to_string(),
     }
 }
 

@@ -25,6 +25,9 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
         "max_separation",
         "threshold",
         "above_melnikov",
+        "stick_fraction",
+        "stick_episodes",
+        "chaos_type",
     ])
     .expect("in-memory csv");
     for p in &rec.points {
@@ -45,6 +48,9 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
             p.max_separation.to_string(),
             p.threshold.to_string(),
             u8::from(p.above_melnikov).to_string(),
+            p.stick_fraction.to_string(),
+            p.stick_episodes.to_string(),
+            p.chaos_type.clone(),
         ])
         .expect("in-memory csv");
     }

@@ -12,8 +12,9 @@ struct Stored {
     key: String,
     block: usize,
     first: usize,
-    /// `[class code, amplitude, max_separation, k_star or -1]` per point.
-    verdicts: Vec<(u8, f64, f64, i64)>,
+    /// `[class code, amplitude, max_separation, k_star or -1, stick_fraction,
+    /// stick_episodes]` per point.
+    verdicts: Vec<(u8, f64, f64, i64, f64, u32)>,
 }
 
 pub fn path(dir: &Path, block: usize) -> PathBuf {
@@ -40,6 +41,8 @@ pub fn save(
                     v.amplitude,
                     v.max_separation,
                     v.k_star.map(|k| k as i64).unwrap_or(-1),
+                    v.stick_fraction,
+                    v.stick_episodes,
                 )
             })
             .collect(),
@@ -79,19 +82,18 @@ fn parse(
     }
     s.verdicts
         .into_iter()
-        .map(|(c, amplitude, max_separation, k)| {
-            let class = match c {
-                0 => Class::Regular,
-                1 => Class::Chaotic,
-                2 => Class::Unbounded,
-                _ => return Err(format!("unknown class code {c}")),
-            };
-            Ok(Verdict {
-                class,
-                amplitude,
-                max_separation,
-                k_star: (k >= 0).then_some(k as usize),
-            })
-        })
+        .map(
+            |(c, amplitude, max_separation, k, stick_fraction, stick_episodes)| {
+                let class = Class::from_code(c).ok_or(format!("unknown class code {c}"))?;
+                Ok(Verdict {
+                    class,
+                    amplitude,
+                    max_separation,
+                    k_star: (k >= 0).then_some(k as usize),
+                    stick_fraction,
+                    stick_episodes,
+                })
+            },
+        )
         .collect()
 }

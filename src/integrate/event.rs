@@ -1,0 +1,458 @@
+//! `rk4-event`: RK4 between events, located crossings of `y = 0`, and an exact stick
+//! phase (numerics contract §6).
+//!
+//! A lane is in one of three modes: slip on side `s = +1` or `s = -1` (the Coulomb part of
+//! friction is `s T0` for the whole step, so the right-hand side is smooth), or stick
+//! (`s = 0`: `v = v_star` and `x = x_e + v_star (t - t_e)` exactly).
+//!
+//! [`advance`] is the one exact description of a step: it integrates a lane over a step,
+//! locating every event in it. [`EventLanes`] is a shortcut for the common case of a step
+//! without events: all lanes take the ordinary RK4 step (or the stick flow) together, and a
+//! lane is handed to [`advance`] only when its step shows an event: a slip lane that ends
+//! the step off its side, or a stick lane whose applied force leaves `[-eps T0, eps T0]` at
+//! the middle or the end of the step. The shortcut does the same operations as
+//! [`advance`] on an event-free step, so the result does not depend on which one ran.
+//!
+//! Events are located by the Illinois variant of regula falsi on the length of a partial
+//! RK4 step from the start of the (sub-)step: it keeps a bracket, like bisection, but
+//! needs about 6 to 10 evaluations for a bracket of [`EVENT_TOL`] instead of about 35.
+
+use super::rk4::{rk4_step, step_lanes, Fixed};
+use super::{Batch, Lanes};
+use crate::model::{Model, Point};
+
+/// Width of the time bracket an event is located to.
+pub const EVENT_TOL: f64 = 1e-13;
+
+/// More events than this within one step is a Zeno-like cascade (numerics §6, guard).
+pub const MAX_EVENTS_PER_STEP: u32 = 64;
+
+/// Slip or stick, with where the current stick began.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// `+1` or `-1` in slip (the sign of `y`), `0` in stick.
+    pub side: f64,
+    /// Position where the current stick began.
+    pub x_e: f64,
+    /// Time when the current stick began.
+    pub t_e: f64,
+}
+
+impl Mode {
+    pub fn slip(side: f64) -> Mode {
+        Mode {
+            side,
+            x_e: 0.0,
+            t_e: 0.0,
+        }
+    }
+
+    pub fn stick(x_e: f64, t_e: f64) -> Mode {
+        Mode {
+            side: 0.0,
+            x_e,
+            t_e,
+        }
+    }
+
+    pub fn sticking(&self) -> bool {
+        self.side == 0.0
+    }
+}
+
+/// One grid point under the event integrator. `limit` is the largest static friction
+/// force, `eps T0` for the paper's law ([`Params::new`]); a test may set another one to
+/// model static friction above kinetic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub model: Model,
+    pub point: Point,
+    pub limit: f64,
+}
+
+impl Params {
+    pub fn new(model: Model, point: Point) -> Params {
+        Params {
+            model,
+            point,
+            limit: model.static_limit(),
+        }
+    }
+
+    fn force(&self, x: f64, c: f64) -> f64 {
+        self.model.applied(x, self.point.gamma, c)
+    }
+
+    /// The rule at `y = 0` (numerics §6): stick while `|F| <= limit`, else slip towards
+    /// the sign of `F`.
+    pub fn rule_at_zero(&self, x: f64, t: f64) -> f64 {
+        let f = self.force(x, cos(&self.model, t));
+        if f.abs() <= self.limit {
+            0.0
+        } else if f > 0.0 {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    /// The mode at the start of a trajectory at `(x0, v0)`, time 0.
+    pub fn start(&self, x0: f64, v0: f64) -> Mode {
+        let y = v0 - self.point.v_star;
+        if y > 0.0 {
+            Mode::slip(1.0)
+        } else if y < 0.0 {
+            Mode::slip(-1.0)
+        } else {
+            match self.rule_at_zero(x0, 0.0) {
+                0.0 => Mode::stick(x0, 0.0),
+                s => Mode::slip(s),
+            }
+        }
+    }
+
+    /// Position during the stick that began at `(m.x_e, m.t_e)`.
+    #[inline(always)]
+    fn stuck_x(&self, m: &Mode, t: f64) -> f64 {
+        m.x_e + self.point.v_star * (t - m.t_e)
+    }
+}
+
+#[inline(always)]
+fn cos(m: &Model, t: f64) -> f64 {
+    libm::cos(m.omega * t)
+}
+
+/// What happened within one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepLog {
+    /// Time spent sticking.
+    pub stick_time: f64,
+    /// Sticks that began.
+    pub stick_starts: u32,
+    /// Events (mode changes) located.
+    pub events: u32,
+    /// Time of the last event located (0 when there was none).
+    pub last_event: f64,
+}
+
+/// The step held more than [`MAX_EVENTS_PER_STEP`] events.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Zeno;
+
+/// A partial RK4 step in slip side `s` from `(x, v)` at time `t` over `tau`.
+#[inline(always)]
+fn slip_step(p: &Params, s: f64, x: f64, v: f64, t: f64, tau: f64) -> (f64, f64) {
+    let m = &p.model;
+    let c = [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)];
+    rk4_step(
+        m,
+        Fixed(s * m.t0),
+        p.point.v_star,
+        p.point.gamma,
+        x,
+        v,
+        tau,
+        c,
+    )
+}
+
+/// The first root of `g` in `(lo, hi]`, given `g(lo) > 0 >= g(hi)`, to [`EVENT_TOL`]:
+/// the end of the final bracket at which `g <= 0`.
+fn locate(
+    mut lo: f64,
+    mut g_lo: f64,
+    mut hi: f64,
+    mut g_hi: f64,
+    mut g: impl FnMut(f64) -> f64,
+) -> f64 {
+    #[derive(PartialEq)]
+    enum Kept {
+        None,
+        Lo,
+        Hi,
+    }
+    let mut kept = Kept::None;
+    for _ in 0..200 {
+        let width = hi - lo;
+        if width <= EVENT_TOL || g_hi == 0.0 {
+            break;
+        }
+        let mut m = hi - g_hi * width / (g_hi - g_lo);
+        if !(m > lo && m < hi) {
+            m = lo + 0.5 * width;
+        }
+        let g_m = g(m);
+        if g_m > 0.0 {
+            lo = m;
+            g_lo = g_m;
+            if kept == Kept::Hi {
+                g_hi *= 0.5;
+            }
+            kept = Kept::Hi;
+        } else {
+            hi = m;
+            g_hi = g_m;
+            if kept == Kept::Lo {
+                g_lo *= 0.5;
+            }
+            kept = Kept::Lo;
+        }
+    }
+    hi
+}
+
+/// Integrate one lane over the step `[t, t + len]` from `(x, v)` in `mode`, locating every
+/// event in it; returns the state at `t + len` and updates `mode`. An event-free step does
+/// exactly what [`EventLanes`] does for it.
+pub fn advance(
+    p: &Params,
+    mode: &mut Mode,
+    x: f64,
+    v: f64,
+    t: f64,
+    len: f64,
+    log: &mut StepLog,
+) -> Result<(f64, f64), Zeno> {
+    let v_star = p.point.v_star;
+    let m = &p.model;
+    let (mut x, mut v) = (x, v);
+    // Offset within the step where the current segment begins.
+    let mut a = 0.0;
+    while a < len {
+        if log.events > MAX_EVENTS_PER_STEP {
+            return Err(Zeno);
+        }
+        if mode.sticking() {
+            let g = |tau: f64| {
+                let tt = t + tau;
+                p.force(p.stuck_x(mode, tt), cos(m, tt)).abs() - p.limit
+            };
+            let mid = a + 0.5 * (len - a);
+            let (g_mid, g_end) = (g(mid), g(len));
+            let leave = if g_mid > 0.0 {
+                Some(locate_up(a, g(a), mid, g_mid, g))
+            } else if g_end > 0.0 {
+                Some(locate_up(mid, g_mid, len, g_end, g))
+            } else {
+                None
+            };
+            let e = leave.unwrap_or(len);
+            log.stick_time += e - a;
+            x = p.stuck_x(mode, t + e);
+            v = v_star;
+            if leave.is_some() {
+                log.events += 1;
+                log.last_event = t + e;
+                let f = p.force(x, cos(m, t + e));
+                *mode = Mode::slip(if f > 0.0 { 1.0 } else { -1.0 });
+            }
+            a = e;
+        } else {
+            let s = mode.side;
+            let (x_a, v_a) = (x, v);
+            let (xe, ve) = slip_step(p, s, x_a, v_a, t + a, len - a);
+            if s * (ve - v_star) > 0.0 {
+                (x, v) = (xe, ve);
+                break;
+            }
+            // y reaches 0 in (a, len]: bracket it from a point still on side s.
+            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, t + a, tau - a).1 - v_star);
+            let mut lo = None;
+            if s * (v_a - v_star) > 0.0 {
+                lo = Some((a, s * (v_a - v_star)));
+            } else {
+                // The segment starts at y = 0 (just after an event): step away from it.
+                let mut tau = len;
+                for _ in 0..60 {
+                    tau = a + 0.5 * (tau - a);
+                    let g_tau = g(tau);
+                    if g_tau > 0.0 {
+                        lo = Some((tau, g_tau));
+                        break;
+                    }
+                }
+            }
+            let e = match lo {
+                Some((lo, g_lo)) => locate(lo, g_lo, len, s * (ve - v_star), g),
+                None => a,
+            };
+            x = if e == len {
+                xe
+            } else {
+                slip_step(p, s, x_a, v_a, t + a, e - a).0
+            };
+            v = v_star;
+            log.events += 1;
+            log.last_event = t + e;
+            let side = p.rule_at_zero(x, t + e);
+            if side == 0.0 {
+                *mode = Mode::stick(x, t + e);
+                log.stick_starts += 1;
+            } else {
+                *mode = Mode::slip(side);
+            }
+            a = e;
+        }
+    }
+    if log.events > MAX_EVENTS_PER_STEP {
+        return Err(Zeno);
+    }
+    Ok((x, v))
+}
+
+/// The first root of `g` in `(lo, hi]` given `g(lo) <= 0 < g(hi)`.
+fn locate_up(lo: f64, g_lo: f64, hi: f64, g_hi: f64, g: impl Fn(f64) -> f64) -> f64 {
+    if g_lo > 0.0 {
+        return lo;
+    }
+    // `locate` wants the positive end first; flip the sign of g.
+    locate(lo, -g_lo + f64::MIN_POSITIVE, hi, -g_hi, |tau| -g(tau))
+}
+
+/// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`.
+pub struct EventLanes<const L: usize> {
+    mode: [Mode; L],
+    coulomb: [Fixed; L],
+    zeno: [bool; L],
+    stick_time: [f64; L],
+    stick_starts: [u32; L],
+    stats_from: usize,
+}
+
+impl<const L: usize> EventLanes<L> {
+    fn params(b: &Batch<L>, l: usize) -> Params {
+        Params::new(
+            *b.model,
+            Point {
+                v_star: b.v_star[l],
+                gamma: b.gamma[l],
+            },
+        )
+    }
+
+    fn set_mode(&mut self, b: &Batch<L>, l: usize, mode: Mode) {
+        self.mode[l] = mode;
+        self.coulomb[l] = Fixed(mode.side * b.model.t0);
+    }
+
+    /// Hand lane `l` to [`advance`] for step `k` from `(x, v)`.
+    #[cold]
+    #[inline(never)]
+    fn resolve(&mut self, b: &Batch<L>, l: usize, k: usize, x: f64, v: f64) -> (f64, f64) {
+        let p = Self::params(b, l);
+        let mut mode = self.mode[l];
+        let mut log = StepLog::default();
+        match advance(&p, &mut mode, x, v, b.time.t(k), b.time.h, &mut log) {
+            Ok(xv) => {
+                self.set_mode(b, l, mode);
+                if k >= self.stats_from {
+                    self.stick_time[l] += log.stick_time;
+                    self.stick_starts[l] += log.stick_starts;
+                }
+                xv
+            }
+            Err(Zeno) => {
+                // The lane stops here: NaN state, slip mode, so it never asks again.
+                self.zeno[l] = true;
+                self.set_mode(b, l, Mode::slip(1.0));
+                (f64::NAN, f64::NAN)
+            }
+        }
+    }
+}
+
+impl<const L: usize> Lanes<L> for EventLanes<L> {
+    fn start(b: &Batch<L>, x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
+        let mut lanes = EventLanes {
+            mode: [Mode::slip(1.0); L],
+            coulomb: [Fixed(0.0); L],
+            zeno: [false; L],
+            stick_time: [0.0; L],
+            stick_starts: [0; L],
+            stats_from,
+        };
+        for l in 0..L {
+            let mode = Self::params(b, l).start(x[l], v[l]);
+            lanes.set_mode(b, l, mode);
+        }
+        lanes
+    }
+
+    #[inline(always)]
+    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]) {
+        let (x0, v0) = (*x, *v);
+        let c = b.forcing.stage(k);
+        let m = b.model;
+        let h = b.time.h;
+        step_lanes(m, &self.coulomb, &b.v_star, &b.gamma, x, v, h, c);
+        let t = b.time.t(k);
+        let limit = m.static_limit();
+        let stats = k >= self.stats_from;
+        let mut any = false;
+        let mut event = [false; L];
+        for l in 0..L {
+            let md = &self.mode[l];
+            let stick = md.side == 0.0;
+            let vs = b.v_star[l];
+            let x_mid = md.x_e + vs * ((t + 0.5 * h) - md.t_e);
+            let x_end = md.x_e + vs * ((t + h) - md.t_e);
+            let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
+            let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
+            let e = if stick {
+                g_mid > 0.0 || g_end > 0.0
+            } else {
+                md.side * (v[l] - vs) <= 0.0
+            };
+            if stick {
+                x[l] = x_end;
+                v[l] = vs;
+            }
+            if stick && stats && !e {
+                self.stick_time[l] += h;
+            }
+            event[l] = e;
+            any |= e;
+        }
+        if any {
+            for l in (0..L).filter(|&l| event[l]) {
+                (x[l], v[l]) = self.resolve(b, l, k, x0[l], v0[l]);
+            }
+        }
+    }
+
+    fn peek(
+        &self,
+        b: &Batch<L>,
+        k: usize,
+        x: &[f64; L],
+        v: &[f64; L],
+        ts: f64,
+    ) -> ([f64; L], [f64; L]) {
+        let (mut px, mut pv) = (*x, *v);
+        let dt = ts - b.time.t(k);
+        for l in 0..L {
+            let mut mode = self.mode[l];
+            let mut log = StepLog::default();
+            (px[l], pv[l]) = advance(
+                &Self::params(b, l),
+                &mut mode,
+                x[l],
+                v[l],
+                b.time.t(k),
+                dt,
+                &mut log,
+            )
+            .unwrap_or((f64::NAN, f64::NAN));
+        }
+        (px, pv)
+    }
+
+    fn failed(&self) -> [bool; L] {
+        self.zeno
+    }
+
+    fn stick(&self) -> ([f64; L], [u32; L]) {
+        (self.stick_time, self.stick_starts)
+    }
+}

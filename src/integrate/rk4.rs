@@ -1,0 +1,180 @@
+//! The RK4 step, scalar and lane by lane, with the Coulomb part of friction as a
+//! parameter so that paper mode and the event integrator share it.
+
+use super::{Batch, Lanes};
+use crate::model::Model;
+
+/// How a step takes the Coulomb part `T0 sgn(y)` of friction.
+pub trait Coulomb: Copy {
+    fn term(self, m: &Model, y: f64) -> f64;
+}
+
+/// Paper mode: `T0 sgn(y)` at every stage, `sgn(0) = 0`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BySign;
+
+impl Coulomb for BySign {
+    #[inline(always)]
+    fn term(self, m: &Model, y: f64) -> f64 {
+        m.coulomb(y)
+    }
+}
+
+/// Slip mode `s`: the Coulomb part is `s T0` for the whole step, whatever `y` does, so
+/// the right-hand side is smooth and RK4 keeps its order.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fixed(pub f64);
+
+impl Coulomb for Fixed {
+    #[inline(always)]
+    fn term(self, _m: &Model, _y: f64) -> f64 {
+        self.0
+    }
+}
+
+/// One RK4 step of size `h` for one trajectory; `c` holds `cos(omega t)` at the start,
+/// middle and end of the step.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn rk4_step<C: Coulomb>(
+    m: &Model,
+    coulomb: C,
+    v_star: f64,
+    gamma: f64,
+    x: f64,
+    v: f64,
+    h: f64,
+    c: [f64; 3],
+) -> (f64, f64) {
+    let h2 = 0.5 * h;
+    let k1x = v;
+    let f =
+        |x: f64, v: f64, c: f64| m.accel_with(coulomb.term(m, v - v_star), x, v, v_star, gamma, c);
+    let k1v = f(x, v, c[0]);
+    let k2x = v + h2 * k1v;
+    let k2v = f(x + h2 * k1x, k2x, c[1]);
+    let k3x = v + h2 * k2v;
+    let k3v = f(x + h2 * k2x, k3x, c[1]);
+    let k4x = v + h * k3v;
+    let k4v = f(x + h * k3x, k4x, c[2]);
+    let h6 = h / 6.0;
+    (
+        x + h6 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
+        v + h6 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+    )
+}
+
+/// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing
+/// amplitude `gamma[l]` and Coulomb rule `coulomb[l]`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn step_lanes<const L: usize, C: Coulomb>(
+    m: &Model,
+    coulomb: &[C; L],
+    v_star: &[f64; L],
+    gamma: &[f64; L],
+    x: &mut [f64; L],
+    v: &mut [f64; L],
+    h: f64,
+    c: [f64; 3],
+) {
+    for l in 0..L {
+        let (nx, nv) = rk4_step(m, coulomb[l], v_star[l], gamma[l], x[l], v[l], h, c);
+        x[l] = nx;
+        v[l] = nv;
+    }
+}
+
+/// `L` lanes in paper mode. Paper mode never really sticks, so its stick statistics are a
+/// proxy: the time of the steps over which `y` changes sign or is zero, and the number of
+/// runs of such steps that begin after `stats_from`.
+pub struct PaperLanes<const L: usize> {
+    y: [f64; L],
+    in_run: [bool; L],
+    steps: [u32; L],
+    runs: [u32; L],
+    h: f64,
+    stats_from: usize,
+}
+
+impl<const L: usize> Lanes<L> for PaperLanes<L> {
+    fn start(b: &Batch<L>, _x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
+        PaperLanes {
+            y: std::array::from_fn(|l| v[l] - b.v_star[l]),
+            in_run: [false; L],
+            steps: [0; L],
+            runs: [0; L],
+            h: b.time.h,
+            stats_from,
+        }
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lane loops index several arrays alike
+    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]) {
+        step_lanes(
+            b.model,
+            &[BySign; L],
+            &b.v_star,
+            &b.gamma,
+            x,
+            v,
+            b.time.h,
+            b.forcing.stage(k),
+        );
+        if k + 1 >= self.stats_from {
+            let count = k >= self.stats_from;
+            for l in 0..L {
+                let y = v[l] - b.v_star[l];
+                let flag = count && self.y[l] * y <= 0.0;
+                self.steps[l] += u32::from(flag);
+                self.runs[l] += u32::from(flag && !self.in_run[l]);
+                self.in_run[l] = flag;
+                self.y[l] = y;
+            }
+        }
+    }
+
+    fn peek(
+        &self,
+        b: &Batch<L>,
+        k: usize,
+        x: &[f64; L],
+        v: &[f64; L],
+        ts: f64,
+    ) -> ([f64; L], [f64; L]) {
+        let (mut sx, mut sv) = (*x, *v);
+        let t = b.time.t(k);
+        let dt = ts - t;
+        if dt > 0.0 {
+            let om = b.model.omega;
+            let c = [
+                libm::cos(om * t),
+                libm::cos(om * (t + 0.5 * dt)),
+                libm::cos(om * ts),
+            ];
+            step_lanes(
+                b.model,
+                &[BySign; L],
+                &b.v_star,
+                &b.gamma,
+                &mut sx,
+                &mut sv,
+                dt,
+                c,
+            );
+        }
+        (sx, sv)
+    }
+
+    fn failed(&self) -> [bool; L] {
+        [false; L]
+    }
+
+    fn stick(&self) -> ([f64; L], [u32; L]) {
+        (
+            std::array::from_fn(|l| self.steps[l] as f64 * self.h),
+            self.runs,
+        )
+    }
+}
