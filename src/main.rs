@@ -63,6 +63,13 @@ enum Command {
         #[arg(long)]
         canonical: bool,
     },
+    /// Print the Melnikov threshold at every grid v* of a manifest as CSV:
+    /// v_star,gamma_c,gamma_c_quadrature,difference (closed form, numerics.md §5, against
+    /// a quadrature of the Melnikov integral along the homoclinic orbit).
+    Melnikov {
+        /// The manifest, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+    },
     /// Show what a results file holds, or one point's recorded trajectories.
     Inspect {
         /// An MCAP file written by `stickslip run`.
@@ -187,6 +194,21 @@ fn main() -> ExitCode {
                 println!("{}", m.key());
             }
             ExitCode::SUCCESS
+        }
+        Command::Melnikov { manifest } => {
+            let m = match load(&manifest) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            let g = m.config.grid();
+            let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
+            let rows = stickslip::melnikov::table(&m.config.model, speeds);
+            use std::io::Write;
+            match std::io::stdout().write_all(&report::csv::melnikov(&rows)) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => fail(1, format!("writing output: {e}")),
+            }
         }
         Command::Inspect {
             file,

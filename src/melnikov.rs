@@ -58,10 +58,14 @@ pub fn curve_speeds(m: &Model, v_max: f64, samples: usize) -> Vec<f64> {
 }
 
 /// `(F, J)` by composite Simpson quadrature along the homoclinic orbit on
-/// `|t| <= span / sqrt(a)` with `intervals` (even) sub-intervals. `F` is taken as
+/// `|t| <= span / sqrt(a)` with about `intervals` sub-intervals in all. `F` is taken as
 /// `|integral of v_h sin(omega t) dt|`, the amplitude of the forcing term of `M`.
+///
+/// The friction integrand jumps where `v_h(t) = v_star` (the Coulomb part changes sign),
+/// so the range is split there (sign changes found on a coarse grid, then bisected) and
+/// each smooth piece gets its own Simpson rule: the error stays that of Simpson's rule
+/// instead of O(dt) at the jumps.
 pub fn quadrature(m: &Model, v_star: f64, span: f64, intervals: usize) -> (f64, f64) {
-    let intervals = intervals + intervals % 2;
     let sa = m.a.sqrt();
     let amp = (2.0 * m.a / m.b).sqrt();
     let v_h = |t: f64| {
@@ -69,20 +73,91 @@ pub fn quadrature(m: &Model, v_star: f64, span: f64, intervals: usize) -> (f64, 
         -amp * sa * u.tanh() / u.cosh()
     };
     let t_max = span / sa;
-    let dt = 2.0 * t_max / intervals as f64;
-    let (mut f, mut j) = (0.0, 0.0);
-    for i in 0..=intervals {
-        let t = -t_max + i as f64 * dt;
-        let w = if i == 0 || i == intervals {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        let vh = v_h(t);
-        f += w * vh * (m.omega * t).sin();
-        j += w * vh * m.friction(vh - v_star);
+    const COARSE: usize = 4096;
+    let mut cuts = vec![-t_max];
+    let at = |i: usize| -t_max + 2.0 * t_max * i as f64 / COARSE as f64;
+    for i in 0..COARSE {
+        let (mut lo, mut hi) = (at(i), at(i + 1));
+        let (glo, ghi) = (v_h(lo) - v_star, v_h(hi) - v_star);
+        if glo == 0.0 || (glo > 0.0) == (ghi > 0.0) {
+            continue;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (v_h(mid) - v_star > 0.0) == (glo > 0.0) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        cuts.push(0.5 * (lo + hi));
     }
-    (f.abs() * dt / 3.0, j * dt / 3.0)
+    cuts.push(t_max);
+    let (mut f, mut j) = (0.0, 0.0);
+    for w in cuts.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let n = ((intervals as f64 * (t1 - t0) / (2.0 * t_max)).ceil() as usize).max(2);
+        let n = n + n % 2;
+        let dt = (t1 - t0) / n as f64;
+        // The friction side is that of the piece's midpoint, so the jump is never sampled.
+        let side = m.coulomb(v_h(0.5 * (t0 + t1)) - v_star);
+        let (mut fp, mut jp) = (0.0, 0.0);
+        for i in 0..=n {
+            let t = t0 + i as f64 * dt;
+            let wgt = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let vh = v_h(t);
+            fp += wgt * vh * (m.omega * t).sin();
+            jp += wgt * vh * m.friction_with(side, vh - v_star);
+        }
+        f += fp * dt / 3.0;
+        j += jp * dt / 3.0;
+    }
+    (f.abs(), j)
+}
+
+/// Span (in units of `1/sqrt(a)`) and sub-intervals of the quadrature behind
+/// [`gamma_c_quadrature`]: `sech` has fallen to 1e-17 at the ends.
+pub const QUADRATURE_SPAN: f64 = 40.0;
+pub const QUADRATURE_INTERVALS: usize = 20_000;
+
+/// The threshold from the quadrature of the Melnikov integral, independent of the
+/// closed form [`gamma_c`].
+pub fn gamma_c_quadrature(m: &Model, v_star: f64) -> f64 {
+    let (f, j) = quadrature(m, v_star, QUADRATURE_SPAN, QUADRATURE_INTERVALS);
+    j.abs() / f
+}
+
+/// One row of the threshold table: belt speed, closed form, quadrature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    pub v_star: f64,
+    pub gamma_c: f64,
+    pub gamma_c_quadrature: f64,
+}
+
+impl Row {
+    pub fn difference(&self) -> f64 {
+        self.gamma_c_quadrature - self.gamma_c
+    }
+}
+
+/// The threshold at every belt speed of `speeds`, by both routes.
+pub fn table(m: &Model, speeds: impl IntoIterator<Item = f64>) -> Vec<Row> {
+    speeds
+        .into_iter()
+        .map(|v_star| Row {
+            v_star,
+            gamma_c: gamma_c(m, v_star),
+            gamma_c_quadrature: gamma_c_quadrature(m, v_star),
+        })
+        .collect()
 }

@@ -156,3 +156,115 @@ fn inspect_lists_topics_and_writes_a_point_as_csv() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("not on the 4 x 4 grid"));
 }
+
+/// Rows of a map.csv as header-keyed maps.
+fn map_rows(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .zip(l.split(','))
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn an_event_map_reports_stick_columns_and_its_changes_against_rk4() {
+    let d = Dir::new();
+    let paper = small_manifest(12, 12, 90.0);
+    let event = paper
+        .replace("\"name\": \"small\"", "\"name\": \"small-event\"")
+        .replace("\"method\": \"rk4\"", "\"method\": \"rk4-event\"");
+    d.write("paper.json", &paper);
+    d.write("event.json", &event);
+    // Without the rk4 record the report has no comparison.
+    assert!(d.run(&["run", "event.json"]).status.success());
+    assert!(d.run(&["report", "event.json"]).status.success());
+    let md = String::from_utf8(d.read("reports/small-event/report.md")).unwrap();
+    assert!(!md.contains("Against the `rk4` map"));
+    assert!(!d.path().join("reports/small-event/changes.svg").exists());
+
+    assert!(d.run(&["run", "paper.json"]).status.success());
+    assert!(d.run(&["report", "paper.json"]).status.success());
+    let o = d.run(&["report", "event.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.path().join("reports/small-event/changes.svg").is_file());
+    let md = String::from_utf8(d.read("reports/small-event/report.md")).unwrap();
+    let ev = map_rows(&String::from_utf8(d.read("reports/small-event/map.csv")).unwrap());
+    let pa = map_rows(&String::from_utf8(d.read("reports/small/map.csv")).unwrap());
+    assert_eq!(ev.len(), 144);
+    let changed = ev
+        .iter()
+        .zip(&pa)
+        .filter(|(a, b)| a["class"] != b["class"])
+        .count();
+    assert!(
+        md.contains(&format!("| verdicts that change | {changed} (")),
+        "{md}"
+    );
+    // Stick columns: a fraction in [0, 1], episodes, and the chaos type that follows.
+    let mut sticking = 0;
+    for r in &ev {
+        let f: f64 = r["stick_fraction"].parse().unwrap();
+        let e: u64 = r["stick_episodes"].parse().unwrap();
+        assert!((0.0..=1.0).contains(&f), "{r:?}");
+        sticking += usize::from(f > 0.0);
+        let want = match (r["chaotic"].as_str(), f > 0.0) {
+            ("1", true) => "stick-slip",
+            ("1", false) => "slip-slip",
+            _ => "none",
+        };
+        assert_eq!(r["chaos_type"], want, "{r:?}");
+        if e > 0 {
+            assert!(f > 0.0, "{r:?}");
+        }
+    }
+    assert!(sticking > 10, "{sticking} of 144 points stick");
+    let count = |kind: &str| ev.iter().filter(|r| r["chaos_type"] == kind).count();
+    assert!(md.contains(&format!(
+        "| stick-slip chaos (chaotic, the reference sticks in the window) | {} |",
+        count("stick-slip")
+    )));
+    assert!(md.contains(&format!(
+        "| points whose reference sticks in the window | {sticking} |"
+    )));
+    // The rk4 report says its stick columns are a proxy.
+    let md = String::from_utf8(d.read("reports/small/report.md")).unwrap();
+    assert!(md.contains("proxy"));
+}
+
+#[test]
+fn melnikov_prints_the_threshold_at_every_grid_speed_both_ways() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(7, 3, 30.0));
+    let o = d.run(&["melnikov", "m.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let mut lines = out.lines();
+    assert_eq!(
+        lines.next(),
+        Some("v_star,gamma_c,gamma_c_quadrature,difference")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 7);
+    for (i, r) in rows.iter().enumerate() {
+        assert!((r[0] - 1.1 * (i + 1) as f64 / 7.0).abs() < 1e-12);
+        assert!((r[3] - (r[2] - r[1])).abs() < 1e-15);
+        assert!(r[3].abs() < 1e-9, "closed form and quadrature: {r:?}");
+    }
+    // Bad manifests get the errors of `run`.
+    d.write(
+        "bad.json",
+        &small_manifest(7, 3, 30.0).replace("\"b\": 1.0", "\"b\": -1.0"),
+    );
+    let o = d.run(&["melnikov", "bad.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("model.b"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+}

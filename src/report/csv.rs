@@ -72,3 +72,21 @@ pub fn grid(rec: &Recorded) -> Vec<u8> {
     }
     w.into_inner().expect("in-memory csv")
 }
+
+/// The Melnikov threshold table printed by `stickslip melnikov`:
+/// `v_star,gamma_c,gamma_c_quadrature,difference`, shortest round-trip decimals.
+pub fn melnikov(rows: &[crate::melnikov::Row]) -> Vec<u8> {
+    let mut w = writer();
+    w.write_record(["v_star", "gamma_c", "gamma_c_quadrature", "difference"])
+        .expect("in-memory csv");
+    for r in rows {
+        w.write_record([
+            coord(r.v_star),
+            r.gamma_c.to_string(),
+            r.gamma_c_quadrature.to_string(),
+            format!("{:e}", r.difference()),
+        ])
+        .expect("in-memory csv");
+    }
+    w.into_inner().expect("in-memory csv")
+}

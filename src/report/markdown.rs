@@ -7,7 +7,15 @@ use crate::melnikov;
 use crate::record::Recorded;
 use std::fmt::Write;
 
-pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
+/// The figure of the verdicts that change against the `rk4` map.
+pub const CHANGES_SVG: &str = "changes.svg";
+
+pub fn report(
+    manifest: &Manifest,
+    rec: &Recorded,
+    svg_name: &str,
+    paper: Option<&Recorded>,
+) -> String {
     let cfg = &rec.config;
     let g = cfg.grid();
     let m = &cfg.model;
@@ -100,6 +108,28 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
         s.chaotic_below
     );
     let _ = writeln!(o, "| regular above the threshold | {} |", s.regular_above);
+    if s.zeno > 0 {
+        let _ = writeln!(
+            o,
+            "| Zeno-like cascade (over 64 events in one step) | {} |",
+            s.zeno
+        );
+    }
+    let _ = writeln!(
+        o,
+        "| stick-slip chaos (chaotic, the reference sticks in the window) | {} |",
+        s.stick_slip
+    );
+    let _ = writeln!(
+        o,
+        "| slip-slip chaos (chaotic, the reference never sticks in the window) | {} |",
+        s.slip_slip
+    );
+    let _ = writeln!(
+        o,
+        "| points whose reference sticks in the window | {} |",
+        s.sticking
+    );
     let t1 = cfg.time_grid().t(cfg.time_grid().k_transient);
     let early = rec
         .points
@@ -109,6 +139,50 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
     let _ = writeln!(
         o,
         "| chaotic with t* = {t1} (apart already when the observed window opens) | {early} |"
+    );
+
+    let is_paper = cfg.method() == crate::integrate::Method::Rk4;
+    let _ = writeln!(o, "\n## Stick-slip and slip-slip\n");
+    if is_paper {
+        let _ = writeln!(
+            o,
+            "The `rk4` method never really sticks (sgn() in a fixed step makes y chatter around 0), so its stick columns are a proxy: `stick_fraction` is the share of the window's steps over which y = v - v* changes sign or is zero, and `stick_episodes` counts runs of such steps. The `rk4-event` method (experiments/fig3-event.json) has the exact stick phase."
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "`stick_fraction` is the share of the observed window the reference spends sticking to the belt (v = v* exactly, |F| <= eps T0); `stick_episodes` counts the sticks that begin in the window. A chaotic point whose reference sticks in the window is stick-slip chaos, one that never sticks there slip-slip chaos."
+        );
+    }
+    let chaotic_episodes: Vec<u64> = rec
+        .points
+        .iter()
+        .filter(|p| p.chaos_type == "stick-slip")
+        .map(|p| p.stick_episodes)
+        .collect();
+    if !chaotic_episodes.is_empty() {
+        let mean = chaotic_episodes.iter().sum::<u64>() as f64 / chaotic_episodes.len() as f64;
+        let _ = writeln!(
+            o,
+            "\nStick-slip chaotic points have {mean:.1} stick episodes in the window on average ({} in all).",
+            chaotic_episodes.iter().sum::<u64>()
+        );
+    }
+    if let Some(paper) = paper {
+        comparison(&mut o, rec, paper);
+    }
+
+    let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
+    let worst = melnikov::table(m, speeds)
+        .into_iter()
+        .map(|r| r.difference().abs())
+        .fold(0.0, f64::max);
+    let _ = writeln!(o, "\n## Melnikov threshold, two ways\n");
+    let _ = writeln!(
+        o,
+        "The closed form (numerics.md §5) and a quadrature of the Melnikov integral along the homoclinic orbit (split at the jumps of sgn) differ by at most {worst:.1e} in gamma_c over the {} grid speeds (`stickslip melnikov {}` prints the table).",
+        g.v_star.n,
+        manifest.path.display()
     );
 
     let cusp = melnikov::cusp(m);
@@ -171,4 +245,48 @@ pub fn report(manifest: &Manifest, rec: &Recorded, svg_name: &str) -> String {
         rec.key
     );
     o
+}
+
+/// Point-by-point comparison with the `rk4` map of the same grid.
+fn comparison(o: &mut String, rec: &Recorded, paper: &Recorded) {
+    let pairs: Vec<_> = rec.points.iter().zip(&paper.points).collect();
+    let changed: Vec<_> = pairs.iter().filter(|(a, b)| a.class != b.class).collect();
+    let gained = changed
+        .iter()
+        .filter(|(a, b)| a.chaotic && !b.chaotic)
+        .count();
+    let lost = changed
+        .iter()
+        .filter(|(a, b)| !a.chaotic && b.chaotic)
+        .count();
+    let above = changed.iter().filter(|(a, _)| a.above_melnikov).count();
+    let chaotic_paper = paper.points.iter().filter(|p| p.chaotic).count();
+    let both = pairs.iter().filter(|(a, b)| a.chaotic && b.chaotic).count();
+    let either = pairs.iter().filter(|(a, b)| a.chaotic || b.chaotic).count();
+    let _ = writeln!(o, "\n## Against the `rk4` map\n");
+    let _ = writeln!(
+        o,
+        "Compared point by point with `results/{}.mcap` (the same manifest with `rk4`, {chaotic_paper} chaotic points).\n",
+        paper.key
+    );
+    let _ = writeln!(o, "| | points |\n|---|---|");
+    let _ = writeln!(
+        o,
+        "| verdicts that change | {} ({:.2}%) |",
+        changed.len(),
+        100.0 * changed.len() as f64 / pairs.len() as f64
+    );
+    let _ = writeln!(o, "| chaotic here, regular with `rk4` | {gained} |");
+    let _ = writeln!(o, "| regular here, chaotic with `rk4` | {lost} |");
+    let _ = writeln!(o, "| changes above the Melnikov threshold | {above} |");
+    let _ = writeln!(
+        o,
+        "| Jaccard index of the two chaotic sets | {:.4} |",
+        if either == 0 {
+            1.0
+        } else {
+            both as f64 / either as f64
+        }
+    );
+    let _ = writeln!(o, "\n![changed verdicts]({CHANGES_SVG})");
 }

@@ -33,18 +33,42 @@ pub enum ReportError {
 
 pub type Result<T, E = ReportError> = std::result::Result<T, E>;
 
-/// The files of a report, by name, with their contents.
-pub fn render(manifest: &Manifest, rec: &Recorded) -> Vec<(String, Vec<u8>)> {
+/// The files of a report, by name, with their contents. `paper` is the `rk4` record of
+/// the same grid, when the manifest uses another method and that record exists.
+pub fn render(
+    manifest: &Manifest,
+    rec: &Recorded,
+    paper: Option<&Recorded>,
+) -> Vec<(String, Vec<u8>)> {
     let svg_name = format!("{}.svg", manifest.name);
-    vec![
+    let mut files = vec![
         ("map.csv".into(), csv::map(rec)),
         ("grid.csv".into(), csv::grid(rec)),
         (svg_name.clone(), svg::figure(manifest, rec).into_bytes()),
         (
             "report.md".into(),
-            markdown::report(manifest, rec, &svg_name).into_bytes(),
+            markdown::report(manifest, rec, &svg_name, paper).into_bytes(),
         ),
-    ]
+    ];
+    if let Some(paper) = paper {
+        files.push((
+            markdown::CHANGES_SVG.into(),
+            svg::changes(rec, paper, "rk4").into_bytes(),
+        ));
+    }
+    files
+}
+
+/// The verified `rk4` record of the same config, for a manifest with another method.
+fn paper_counterpart(manifest: &Manifest, results_dir: &Path) -> Option<Recorded> {
+    if manifest.config.method() == crate::integrate::Method::Rk4 {
+        return None;
+    }
+    let mut config = manifest.config.clone();
+    config.integration.method = crate::integrate::Method::Rk4.as_str().into();
+    let key = config.key();
+    let path = crate::run::Paths::new(results_dir, &key).mcap;
+    crate::run::check_cached(&path, &config, &key).ok()
 }
 
 /// Read the record of `manifest` under `results_dir` and write its report under
@@ -65,7 +89,8 @@ pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Re
             source,
         }
     })?;
-    let files = render(manifest, &rec);
+    let paper = paper_counterpart(manifest, results_dir);
+    let files = render(manifest, &rec, paper.as_ref());
     let dir = reports_dir.join(&manifest.name);
     std::fs::create_dir_all(&dir).map_err(|source| ReportError::Io {
         path: dir.clone(),
@@ -96,6 +121,14 @@ pub struct Summary {
     pub chaotic: usize,
     pub regular: usize,
     pub unbounded: usize,
+    /// Points whose event integration met a Zeno-like cascade.
+    pub zeno: usize,
+    /// Chaotic points whose reference sticks in the observed window.
+    pub stick_slip: usize,
+    /// Chaotic points whose reference never sticks in the observed window.
+    pub slip_slip: usize,
+    /// Points whose reference sticks at all in the observed window.
+    pub sticking: usize,
     pub chaotic_above: usize,
     pub chaotic_below: usize,
     pub regular_above: usize,
@@ -109,6 +142,16 @@ pub fn summary(points: &[PointMsg]) -> Summary {
         chaotic: chaotic.len(),
         regular: points.iter().filter(|p| p.class == "regular").count(),
         unbounded: points.iter().filter(|p| p.class == "unbounded").count(),
+        zeno: points.iter().filter(|p| p.class == "zeno").count(),
+        stick_slip: chaotic
+            .iter()
+            .filter(|p| p.chaos_type == "stick-slip")
+            .count(),
+        slip_slip: chaotic
+            .iter()
+            .filter(|p| p.chaos_type == "slip-slip")
+            .count(),
+        sticking: points.iter().filter(|p| p.stick_fraction > 0.0).count(),
         chaotic_above: chaotic.iter().filter(|p| p.above_melnikov).count(),
         chaotic_below: chaotic.iter().filter(|p| !p.above_melnikov).count(),
         regular_above: points

@@ -8,15 +8,19 @@
 use super::{coord, summary};
 use crate::manifest::Manifest;
 use crate::melnikov;
-use crate::record::Recorded;
+use crate::model::Model;
+use crate::record::{schema::PointMsg, Recorded};
 use std::fmt::Write;
 
-const W: f64 = 760.0;
-const H: f64 = 600.0;
 const LEFT: f64 = 80.0;
 const RIGHT: f64 = 30.0;
 const TOP: f64 = 60.0;
 const BOTTOM: f64 = 70.0;
+
+/// Colours of the point classes, shared by every figure.
+pub const STICK_SLIP: &str = "#1f4fd6";
+pub const SLIP_SLIP: &str = "#ff7f0e";
+const MELNIKOV: &str = "#d62728";
 
 /// Round to 0.01 px so the text stays short and stable.
 fn px(x: f64) -> String {
@@ -40,194 +44,344 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
-    let cfg = &rec.config;
-    let g = cfg.grid();
-    let (vmax, gmax) = (g.v_star.max, g.gamma.max);
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
-    let sx = |v: f64| LEFT + v / vmax * pw;
-    let sy = |y: f64| TOP + ph - y / gmax * ph;
-    let s = summary(&rec.points);
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(o, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let _ = writeln!(
-        o,
-        r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#,
-        px(W / 2.0),
-        esc(&manifest.title)
-    );
-    let _ = writeln!(
-        o,
-        r##"<text x="{}" y="44" text-anchor="middle" font-size="11" fill="#444">a={} b={} alpha={} beta={} T0={} omega={} eps={} (eps: project reconstruction), x(0)={} v(0)={}; {} x {} grid, {} chaotic</text>"##,
-        px(W / 2.0),
-        cfg.model.a,
-        cfg.model.b,
-        cfg.model.alpha,
-        cfg.model.beta,
-        cfg.model.t0,
-        cfg.model.omega,
-        cfg.model.epsilon,
-        cfg.initial.x,
-        cfg.initial.v,
-        g.v_star.n,
-        g.gamma.n,
-        s.chaotic
-    );
-    let _ = writeln!(
-        o,
-        r#"<defs><clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
-        px(pw),
-        px(ph)
-    );
-    let _ = writeln!(
-        o,
-        r##"<rect x="{LEFT}" y="{TOP}" width="{}" height="{}" fill="none" stroke="#000"/>"##,
-        px(pw),
-        px(ph)
-    );
+/// A (v_star, gamma) plane of `w` x `h` pixels: the frame, its scales, and the text
+/// being written.
+struct Plane {
+    w: f64,
+    h: f64,
+    vmax: f64,
+    gmax: f64,
+    o: String,
+}
 
-    // Ticks and labels.
-    for (axis_max, is_x) in [(vmax, true), (gmax, false)] {
-        let step = tick_step(axis_max);
-        let mut k = 0;
-        loop {
-            let val = step * k as f64;
-            if val > axis_max * (1.0 + 1e-9) {
-                break;
-            }
-            if is_x {
-                let x = px(sx(val));
-                let _ = writeln!(
-                    o,
-                    r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/>"##,
-                    px(TOP + ph),
-                    px(TOP + ph + 5.0)
-                );
-                let _ = writeln!(
-                    o,
-                    r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#,
-                    px(TOP + ph + 20.0),
-                    coord(val)
-                );
-            } else {
-                let y = px(sy(val));
-                let _ = writeln!(
-                    o,
-                    r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/>"##,
-                    px(LEFT - 5.0)
-                );
-                let _ = writeln!(
-                    o,
-                    r#"<text x="{}" y="{}" text-anchor="end">{}</text>"#,
-                    px(LEFT - 8.0),
-                    px(sy(val) + 4.0),
-                    coord(val)
-                );
-            }
-            k += 1;
-        }
-    }
-    let _ = writeln!(
-        o,
-        r#"<text x="{}" y="{}" text-anchor="middle" font-size="15">v*</text>"#,
-        px(LEFT + pw / 2.0),
-        px(H - 25.0)
-    );
-    let _ = writeln!(
-        o,
-        r#"<text x="22" y="{}" text-anchor="middle" font-size="15" transform="rotate(-90 22 {})">γ</text>"#,
-        px(TOP + ph / 2.0),
-        px(TOP + ph / 2.0)
-    );
-
-    // Points.
-    let r = (0.28 * pw / g.v_star.n as f64).clamp(0.8, 4.0);
-    let _ = writeln!(o, r##"<g clip-path="url(#plot)" fill="#1f4fd6">"##);
-    for p in rec.points.iter().filter(|p| p.chaotic) {
+impl Plane {
+    /// Open the SVG with a title, a subtitle, axes, ticks and labels.
+    fn new(w: f64, h: f64, vmax: f64, gmax: f64, title: &str, subtitle: &str) -> Plane {
+        let mut p = Plane {
+            w,
+            h,
+            vmax,
+            gmax,
+            o: String::new(),
+        };
+        let (pw, ph) = (p.pw(), p.ph());
+        let o = &mut p.o;
         let _ = writeln!(
             o,
-            r#"<circle cx="{}" cy="{}" r="{}"/>"#,
-            px(sx(p.v_star)),
-            px(sy(p.gamma)),
-            px(r)
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+        );
+        let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+        let _ = writeln!(
+            o,
+            r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#,
+            px(w / 2.0),
+            esc(title)
+        );
+        let _ = writeln!(
+            o,
+            r##"<text x="{}" y="44" text-anchor="middle" font-size="10" fill="#444">{}</text>"##,
+            px(w / 2.0),
+            esc(subtitle)
+        );
+        let _ = writeln!(
+            o,
+            r#"<defs><clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
+            px(pw),
+            px(ph)
+        );
+        let _ = writeln!(
+            o,
+            r##"<rect x="{LEFT}" y="{TOP}" width="{}" height="{}" fill="none" stroke="#000"/>"##,
+            px(pw),
+            px(ph)
+        );
+        p.ticks();
+        p
+    }
+
+    fn pw(&self) -> f64 {
+        self.w - LEFT - RIGHT
+    }
+
+    fn ph(&self) -> f64 {
+        self.h - TOP - BOTTOM
+    }
+
+    fn sx(&self, v: f64) -> f64 {
+        LEFT + v / self.vmax * self.pw()
+    }
+
+    fn sy(&self, g: f64) -> f64 {
+        TOP + self.ph() - g / self.gmax * self.ph()
+    }
+
+    fn ticks(&mut self) {
+        let (pw, ph) = (self.pw(), self.ph());
+        for (axis_max, is_x) in [(self.vmax, true), (self.gmax, false)] {
+            let step = tick_step(axis_max);
+            let mut k = 0;
+            loop {
+                let val = step * k as f64;
+                if val > axis_max * (1.0 + 1e-9) {
+                    break;
+                }
+                if is_x {
+                    let x = px(self.sx(val));
+                    let _ = writeln!(
+                        self.o,
+                        r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/>"##,
+                        px(TOP + ph),
+                        px(TOP + ph + 5.0)
+                    );
+                    let _ = writeln!(
+                        self.o,
+                        r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#,
+                        px(TOP + ph + 20.0),
+                        coord(val)
+                    );
+                } else {
+                    let y = px(self.sy(val));
+                    let _ = writeln!(
+                        self.o,
+                        r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/>"##,
+                        px(LEFT - 5.0)
+                    );
+                    let _ = writeln!(
+                        self.o,
+                        r#"<text x="{}" y="{}" text-anchor="end">{}</text>"#,
+                        px(LEFT - 8.0),
+                        px(self.sy(val) + 4.0),
+                        coord(val)
+                    );
+                }
+                k += 1;
+            }
+        }
+        let _ = writeln!(
+            self.o,
+            r#"<text x="{}" y="{}" text-anchor="middle" font-size="15">v*</text>"#,
+            px(LEFT + pw / 2.0),
+            px(self.h - 25.0)
+        );
+        let _ = writeln!(
+            self.o,
+            r#"<text x="22" y="{}" text-anchor="middle" font-size="15" transform="rotate(-90 22 {})">γ</text>"#,
+            px(TOP + ph / 2.0),
+            px(TOP + ph / 2.0)
         );
     }
-    let _ = writeln!(o, "</g>");
-    if s.unbounded > 0 {
-        let _ = writeln!(o, r##"<g clip-path="url(#plot)" fill="#999">"##);
-        for p in rec.points.iter().filter(|p| p.class == "unbounded") {
+
+    /// One dot of radius `r` per point, in `fill`.
+    fn dots<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, fill: &str, r: f64) {
+        let _ = writeln!(self.o, r##"<g clip-path="url(#plot)" fill="{fill}">"##);
+        for p in points {
             let _ = writeln!(
-                o,
+                self.o,
+                r#"<circle cx="{}" cy="{}" r="{}"/>"#,
+                px(self.sx(p.v_star)),
+                px(self.sy(p.gamma)),
+                px(r)
+            );
+        }
+        let _ = writeln!(self.o, "</g>");
+    }
+
+    /// One grey square of half-width `r` per point.
+    fn squares<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, r: f64) {
+        let _ = writeln!(self.o, r##"<g clip-path="url(#plot)" fill="#999">"##);
+        for p in points {
+            let _ = writeln!(
+                self.o,
                 r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
-                px(sx(p.v_star) - r),
-                px(sy(p.gamma) - r),
+                px(self.sx(p.v_star) - r),
+                px(self.sy(p.gamma) - r),
                 px(2.0 * r),
                 px(2.0 * r)
             );
         }
-        let _ = writeln!(o, "</g>");
+        let _ = writeln!(self.o, "</g>");
     }
 
-    // Melnikov threshold, sampled finely and with the cusp itself.
-    let cusp = melnikov::cusp(&cfg.model);
-    let vs = melnikov::curve_speeds(&cfg.model, vmax, 600);
-    let pts: Vec<String> = vs
+    /// The Melnikov threshold, sampled finely and with the cusp itself, and the cusp line.
+    fn melnikov(&mut self, m: &Model) {
+        let cusp = melnikov::cusp(m);
+        let vs = melnikov::curve_speeds(m, self.vmax, 600);
+        let pts: Vec<String> = vs
+            .iter()
+            .map(|&v| {
+                format!(
+                    "{},{}",
+                    px(self.sx(v)),
+                    px(self.sy(melnikov::gamma_c(m, v)))
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            self.o,
+            r##"<polyline clip-path="url(#plot)" fill="none" stroke="{MELNIKOV}" stroke-width="2" points="{}"/>"##,
+            pts.join(" ")
+        );
+        if cusp < self.vmax {
+            let x = px(self.sx(cusp));
+            let _ = writeln!(
+                self.o,
+                r##"<line x1="{x}" y1="{TOP}" x2="{x}" y2="{}" stroke="#555" stroke-dasharray="5,4"/>"##,
+                px(TOP + self.ph())
+            );
+            // Right of the line, or left of it when the line is near the right edge.
+            let (x, anchor) = if self.sx(cusp) + 170.0 < self.w - RIGHT {
+                (self.sx(cusp) + 5.0, "start")
+            } else {
+                (self.sx(cusp) - 5.0, "end")
+            };
+            let _ = writeln!(
+                self.o,
+                r##"<text x="{}" y="{}" font-size="12" fill="#333" text-anchor="{anchor}">cusp v* = a/√(2b) ≈ {:.3}</text>"##,
+                px(x),
+                px(TOP + 16.0),
+                cusp
+            );
+        }
+    }
+
+    /// A legend at the bottom right (below the threshold and past the cusp, where the
+    /// paper's map is empty): a dot per colour, then the threshold line.
+    fn legend(&mut self, entries: &[(&str, String)]) {
+        let width = 270.0;
+        let rows = entries.len() as f64 + 1.0;
+        let lx = LEFT + self.pw() - width;
+        let ly = TOP + self.ph() - 18.0 * rows + 4.0;
+        let _ = writeln!(
+            self.o,
+            r##"<rect x="{}" y="{}" width="{width}" height="{}" fill="white" fill-opacity="0.85" stroke="#999"/>"##,
+            px(lx - 6.0),
+            px(ly - 14.0),
+            px(18.0 * rows + 4.0)
+        );
+        let mut y = ly;
+        for (fill, label) in entries {
+            let _ = writeln!(
+                self.o,
+                r##"<circle cx="{}" cy="{}" r="3" fill="{fill}"/><text x="{}" y="{}">{}</text>"##,
+                px(lx + 4.0),
+                px(y - 4.0),
+                px(lx + 14.0),
+                px(y),
+                esc(label)
+            );
+            y += 18.0;
+        }
+        let _ = writeln!(
+            self.o,
+            r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{MELNIKOV}" stroke-width="2"/><text x="{}" y="{}">Melnikov threshold γc(v*)</text>"##,
+            px(lx - 2.0),
+            px(y - 4.0),
+            px(lx + 10.0),
+            px(y - 4.0),
+            px(lx + 14.0),
+            px(y)
+        );
+    }
+
+    fn finish(mut self) -> String {
+        let _ = writeln!(self.o, "</svg>");
+        self.o
+    }
+}
+
+fn chaotic_of<'a>(
+    points: &'a [PointMsg],
+    kind: &'static str,
+) -> impl Iterator<Item = &'a PointMsg> {
+    points
         .iter()
-        .map(|&v| format!("{},{}", px(sx(v)), px(sy(melnikov::gamma_c(&cfg.model, v)))))
-        .collect();
-    let _ = writeln!(
-        o,
-        r##"<polyline clip-path="url(#plot)" fill="none" stroke="#d62728" stroke-width="2" points="{}"/>"##,
-        pts.join(" ")
+        .filter(move |p| p.chaotic && p.chaos_type == kind)
+}
+
+/// The map: chaotic points in two colours (stick-slip, slip-slip), the threshold and the
+/// cusp, scaled like the paper's Fig. 3.
+pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
+    let cfg = &rec.config;
+    let g = cfg.grid();
+    let s = summary(&rec.points);
+    let m = &cfg.model;
+    let subtitle = format!(
+        "a={} b={} alpha={} beta={} T0={} omega={} eps={} (reconstructed), x(0)={} v(0)={}; {} x {} grid, {}, {} chaotic",
+        m.a, m.b, m.alpha, m.beta, m.t0, m.omega, m.epsilon, cfg.initial.x, cfg.initial.v,
+        g.v_star.n, g.gamma.n, cfg.integration.method, s.chaotic
     );
-    if cusp < vmax {
-        let x = px(sx(cusp));
-        let _ = writeln!(
-            o,
-            r##"<line x1="{x}" y1="{TOP}" x2="{x}" y2="{}" stroke="#555" stroke-dasharray="5,4"/>"##,
-            px(TOP + ph)
-        );
-        let _ = writeln!(
-            o,
-            r##"<text x="{}" y="{}" font-size="12" fill="#333">cusp v* = a/√(2b) ≈ {:.3}</text>"##,
-            px(sx(cusp) + 5.0),
-            px(TOP + 16.0),
-            cusp
+    let mut p = Plane::new(
+        760.0,
+        600.0,
+        g.v_star.max,
+        g.gamma.max,
+        &manifest.title,
+        &subtitle,
+    );
+    let r = (0.28 * p.pw() / g.v_star.n as f64).clamp(0.8, 4.0);
+    p.dots(chaotic_of(&rec.points, "stick-slip"), STICK_SLIP, r);
+    p.dots(chaotic_of(&rec.points, "slip-slip"), SLIP_SLIP, r);
+    if s.unbounded + s.zeno > 0 {
+        p.squares(
+            rec.points
+                .iter()
+                .filter(|p| p.class == "unbounded" || p.class == "zeno"),
+            r,
         );
     }
+    p.melnikov(m);
+    let proxy = if cfg.method() == crate::integrate::Method::Rk4 {
+        " (rk4 proxy)"
+    } else {
+        ""
+    };
+    p.legend(&[
+        (
+            STICK_SLIP,
+            format!("stick-slip chaos{proxy}: {}", s.stick_slip),
+        ),
+        (
+            SLIP_SLIP,
+            format!("slip-slip chaos{proxy}: {}", s.slip_slip),
+        ),
+    ]);
+    p.finish()
+}
 
-    // Legend.
-    // Bottom right: below the threshold and past the cusp, where the paper's map is empty.
-    let lx = LEFT + pw - 250.0;
-    let ly = TOP + ph - 34.0;
-    let _ = writeln!(
-        o,
-        r##"<rect x="{}" y="{}" width="250" height="40" fill="white" fill-opacity="0.85" stroke="#999"/>"##,
-        px(lx - 6.0),
-        px(ly - 14.0)
+/// The points whose verdict differs between two maps of the same grid: `rec` against
+/// `other` (named `other_name`).
+pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
+    let cfg = &rec.config;
+    let g = cfg.grid();
+    let pairs = || rec.points.iter().zip(&other.points);
+    let gained: Vec<&PointMsg> = pairs()
+        .filter(|(a, b)| a.chaotic && !b.chaotic)
+        .map(|(a, _)| a)
+        .collect();
+    let lost: Vec<&PointMsg> = pairs()
+        .filter(|(a, b)| !a.chaotic && b.chaotic)
+        .map(|(a, _)| a)
+        .collect();
+    let subtitle = format!(
+        "{} chaotic here and regular in {other_name}; {} the other way",
+        gained.len(),
+        lost.len()
     );
-    let _ = writeln!(
-        o,
-        r##"<circle cx="{}" cy="{}" r="3" fill="#1f4fd6"/><text x="{}" y="{}">chaotic (wandering trajectories)</text>"##,
-        px(lx + 4.0),
-        px(ly - 4.0),
-        px(lx + 14.0),
-        px(ly)
+    let title = format!(
+        "Verdicts that change: {} against {other_name}",
+        cfg.integration.method
     );
-    let _ = writeln!(
-        o,
-        r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#d62728" stroke-width="2"/><text x="{}" y="{}">Melnikov threshold γc(v*)</text>"##,
-        px(lx - 2.0),
-        px(ly + 14.0),
-        px(lx + 10.0),
-        px(ly + 14.0),
-        px(lx + 14.0),
-        px(ly + 18.0)
-    );
-    let _ = writeln!(o, "</svg>");
-    o
+    let mut p = Plane::new(560.0, 460.0, g.v_star.max, g.gamma.max, &title, &subtitle);
+    let r = (0.4 * p.pw() / g.v_star.n as f64).clamp(1.0, 4.0);
+    p.dots(gained.into_iter(), STICK_SLIP, r);
+    p.dots(lost.into_iter(), SLIP_SLIP, r);
+    p.melnikov(&cfg.model);
+    p.legend(&[
+        (
+            STICK_SLIP,
+            format!("chaotic only with {}", cfg.integration.method),
+        ),
+        (SLIP_SLIP, format!("chaotic only in {other_name}")),
+    ]);
+    p.finish()
 }
