@@ -1,5 +1,11 @@
-//! The `rk4-event` integrator against answers known in closed form, and against the
-//! two edges of the paper-mode contract that an integrator landing on `y = 0` exposes.
+//! The `rk4-event` integrator against answers known in closed form, against an
+//! independent implementation of numerics.md §6, and against the two edges of the
+//! paper-mode contract that an integrator landing on `y = 0` exposes.
+
+#[path = "common/event_reference.rs"]
+mod event_reference;
+
+use rayon::prelude::*;
 
 use stickslip::classify::{classify_point, trace, Class, Problem, Wandering};
 use stickslip::integrate::event::{advance, Mode, Params, StepLog, EVENT_TOL};
@@ -423,4 +429,64 @@ fn fig3_points_keep_their_verdicts_with_the_exact_stick_phase() {
     );
     assert_eq!(never.class, Class::Regular);
     assert_eq!((never.stick_fraction, never.stick_episodes), (0.0, 0));
+}
+
+#[test]
+fn the_kernel_agrees_with_an_independent_implementation_of_the_contract() {
+    // Every 5th node in v* and 10th in gamma of the Fig. 3 grid (200 points), full length. numerics.md §6: two
+    // correct implementations that differ in how they locate events agree on about 99.8%
+    // of the verdicts; near domain edges either may flip.
+    let p = fig3_problem(Method::Rk4Event);
+    let nodes: Vec<(usize, usize)> = (1..=20)
+        .flat_map(|i| (1..=10).map(move |j| (5 * i - 2, 10 * j - 2)))
+        .collect();
+    let results: Vec<_> = nodes
+        .par_iter()
+        .map(|&(i, j)| {
+            let pt = Point {
+                v_star: 1.1 * i as f64 / 100.0,
+                gamma: 1.5 * j as f64 / 100.0,
+            };
+            (
+                (i, j),
+                classify_point(&p, pt),
+                event_reference::event_reference_verdict(&p, pt),
+            )
+        })
+        .collect();
+    let mut disagree = Vec::new();
+    let mut sticking = 0;
+    let mut close = 0;
+    let mut regular = 0;
+    for (node, k, r) in &results {
+        sticking += usize::from(r.stick_fraction > 0.0);
+        if (k.class == Class::Chaotic) != r.chaotic {
+            disagree.push(*node);
+            continue;
+        }
+        if !r.chaotic {
+            // Measured: all but one regular point within 4e-10 (amplitude) and 7e-9 (stick
+            // fraction); node (23, 88) differs by 1.2e-5 in amplitude.
+            let (da, ds) = (
+                (k.amplitude - r.amplitude).abs(),
+                (k.stick_fraction - r.stick_fraction).abs(),
+            );
+            regular += 1;
+            close += usize::from(da < 1e-8 && ds < 1e-7);
+            assert!(
+                da < 1e-4 && ds < 1e-4,
+                "{node:?}: amplitude {da:e}, stick fraction {ds:e} apart"
+            );
+        }
+    }
+    assert!(
+        close * 100 >= regular * 99,
+        "{close} of {regular} regular points agree to 1e-8"
+    );
+    assert!(sticking > 50, "{sticking} of 200 points stick");
+    assert!(
+        disagree.len() <= 2,
+        "{} of 200 verdicts differ: {disagree:?}",
+        disagree.len()
+    );
 }
