@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/stickslip
 MANIFESTS := $(wildcard experiments/*.json)
 
-.PHONY: all build fig3 test bench lint clean
+.PHONY: all build fig3 fig3-event test bench lint clean
 
 all: fig3
 
@@ -14,6 +14,11 @@ build:
 fig3: build
 	$(BIN) run experiments/fig3.json
 	$(BIN) report experiments/fig3.json
+
+# Fig. 3 with the exact stick phase; its report compares with the rk4 map of `make fig3`.
+fig3-event: fig3
+	$(BIN) run experiments/fig3-event.json
+	$(BIN) report experiments/fig3-event.json
 
 # Unit, integration and doc tests (benches are run by `make bench` only).
 test:

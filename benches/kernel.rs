@@ -21,9 +21,13 @@ use stickslip::classify::{classify_batch, Class, Workspace, LANES};
 use stickslip::manifest::Manifest;
 use stickslip::model::Point;
 
+fn experiment(name: &str) -> Manifest {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("experiments/{name}.json"));
+    Manifest::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn fig3() -> Manifest {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/fig3.json");
-    Manifest::load(&path).expect("experiments/fig3.json loads")
+    experiment("fig3")
 }
 
 fn with(m: &Manifest, n: usize, t_end: f64) -> Manifest {
@@ -94,6 +98,16 @@ fn end_to_end() {
     println!(
         "stickslip run --force: min {:.2} s, median {:.2} s, max {:.2} s",
         times[0], times[1], times[2]
+    );
+    let event = experiment("fig3-event");
+    let mut event_times: Vec<f64> = (0..3).map(|_| time_run(&event)).collect();
+    event_times.sort_by(f64::total_cmp);
+    println!(
+        "fig3-event (rk4-event) run --force: min {:.2} s, median {:.2} s, max {:.2} s; {:.2}x fig3",
+        event_times[0],
+        event_times[1],
+        event_times[2],
+        event_times[1] / times[1]
     );
 
     if std::env::var_os("STICKSLIP_BENCH_SKIP_BASELINE").is_none() {

@@ -2,7 +2,8 @@
 //!
 //! The pipeline follows the data: a [`manifest`] names the parameters; [`grid`] numbers the
 //! points of the (v_star, gamma) plane; [`integrate`] holds the one RK4 step of the
-//! [`model`]; [`classify`] turns two trajectories into a verdict; [`melnikov`] gives the
+//! [`model`] and its two methods, paper mode (`rk4`) and the exact stick phase
+//! (`rk4-event`), behind one lane interface; [`classify`] turns two trajectories into a verdict; [`melnikov`] gives the
 //! analytical threshold; [`run`] orchestrates threads, checkpoints and the cache;
 //! [`record`] writes and verifies the MCAP file; [`report`] makes CSV, SVG and Markdown
 //! from a verified record only; [`inspect`] shows what a record holds.
