@@ -3,7 +3,9 @@ CARGO ?= cargo
 BIN := target/release/stickslip
 MANIFESTS := $(wildcard experiments/*.json)
 
-.PHONY: all build fig3 fig3-event test bench lint clean
+STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
+
+.PHONY: all build fig3 fig3-event studies test bench lint clean
 
 all: fig3
 
@@ -19,6 +21,10 @@ fig3: build
 fig3-event: fig3
 	$(BIN) run experiments/fig3-event.json
 	$(BIN) report experiments/fig3-event.json
+
+# Every study in experiments/ (reuses the results of fig3 and fig3-event), then their reports.
+studies: fig3-event
+	for s in $(STUDIES); do $(BIN) run experiments/$$s.json && $(BIN) report experiments/$$s.json || exit 1; done
 
 # Unit, integration and doc tests (benches are run by `make bench` only).
 test:

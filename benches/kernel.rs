@@ -83,6 +83,7 @@ fn time_run(m: &Manifest) -> f64 {
         force: true,
         allow_long: true,
         progress: false,
+        bar: None,
     };
     let start = Instant::now();
     stickslip::run::run(m, &opts, &|_| {}).expect("run");

@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use stickslip::manifest::Manifest;
+use stickslip::manifest::{Experiment, Manifest};
 use stickslip::{inspect, report, run};
 
 #[derive(Parser)]
@@ -16,7 +16,10 @@ use stickslip::{inspect, report, run};
     long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
         `run` integrates every grid point of a manifest and records the results in \
         results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
-        reports/<name>/. Folders are relative to the current directory.\n\n\
+        reports/<name>/. Wherever a manifest is accepted, a study (a base manifest with \
+        variants, e.g. experiments/fig3-alpha.json) is accepted too: `run` runs every \
+        variant, `report` compares them, `key` prints one line per variant. Folders are \
+        relative to the current directory.\n\n\
         Exit status: 0 success, 1 failure while running (I/O, lock, no results yet), \
         2 invalid input (manifest, arguments, a run too large)."
 )]
@@ -27,9 +30,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one exists).
+    /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one
+    /// exists); for a study, every variant in turn.
     Run {
-        /// The manifest, e.g. experiments/fig3.json.
+        /// The manifest or study, e.g. experiments/fig3.json or experiments/fig3-alpha.json.
         manifest: PathBuf,
         /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
         #[arg(long)]
@@ -44,9 +48,10 @@ enum Command {
         #[arg(long, default_value = "results", value_name = "DIR")]
         results: PathBuf,
     },
-    /// Write reports/<name>/{map.csv, grid.csv, <name>.svg, report.md} from results/<key>.mcap.
+    /// Write reports/<name>/{map.csv, grid.csv, <name>.svg, report.md} from results/<key>.mcap;
+    /// for a study, reports/<study>/{summary.csv, <study>.svg, report.md, <variant>/map.csv}.
     Report {
-        /// The manifest, e.g. experiments/fig3.json.
+        /// The manifest or study, e.g. experiments/fig3.json.
         manifest: PathBuf,
         /// Folder of results.
         #[arg(long, default_value = "results", value_name = "DIR")]
@@ -55,9 +60,10 @@ enum Command {
         #[arg(long, default_value = "reports", value_name = "DIR")]
         reports: PathBuf,
     },
-    /// Print the cache key of a manifest (hex sha256 of its canonical form).
+    /// Print the cache key of a manifest (hex sha256 of its canonical form); for a study, one
+    /// line `<key> <label>` per variant.
     Key {
-        /// The manifest, e.g. experiments/fig3.json.
+        /// The manifest or study, e.g. experiments/fig3.json.
         manifest: PathBuf,
         /// Print the canonical text that is hashed instead of the key.
         #[arg(long)]
@@ -105,6 +111,39 @@ fn load(path: &std::path::Path) -> Result<Manifest, ExitCode> {
     Manifest::load(path).map_err(|e| fail(2, e))
 }
 
+fn load_any(path: &std::path::Path) -> Result<Experiment, ExitCode> {
+    Experiment::load(path).map_err(|e| fail(2, e))
+}
+
+fn run_failed(e: run::RunError) -> ExitCode {
+    match e {
+        e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. }) => fail(2, e),
+        e => fail(1, e),
+    }
+}
+
+fn print_outcome(o: &run::Outcome) {
+    match o {
+        run::Outcome::Cached { path } => println!("{}", path.display()),
+        run::Outcome::Computed {
+            path,
+            integrated,
+            resumed,
+            chaotic,
+            integrate_seconds,
+            seconds,
+        } => {
+            eprintln!(
+                "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads ({integrate_seconds:.2} s grid, {:.2} s recording); {chaotic} chaotic; wrote {}",
+                rayon::current_num_threads(),
+                seconds - integrate_seconds,
+                path.display()
+            );
+            println!("{}", path.display());
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -115,7 +154,7 @@ fn main() -> ExitCode {
             threads,
             results,
         } => {
-            let m = match load(&manifest) {
+            let exp = match load_any(&manifest) {
                 Ok(m) => m,
                 Err(c) => return c,
             };
@@ -132,33 +171,20 @@ fn main() -> ExitCode {
                 force,
                 allow_long,
                 progress: std::io::stderr().is_terminal(),
+                bar: None,
             };
-            match run::run(&m, &opts, &|line| eprintln!("{line}")) {
-                Ok(run::Outcome::Cached { path }) => {
-                    println!("{}", path.display());
+            let log = |line: &str| eprintln!("{line}");
+            let outcomes = match &exp {
+                Experiment::Manifest(m) => run::run(m, &opts, &log).map(|o| vec![o]),
+                Experiment::Study(s) => run::study::run_study(s, &opts, &log)
+                    .map(|v| v.into_iter().map(|(_, o)| o).collect()),
+            };
+            match outcomes {
+                Ok(outcomes) => {
+                    outcomes.iter().for_each(print_outcome);
                     ExitCode::SUCCESS
                 }
-                Ok(run::Outcome::Computed {
-                    path,
-                    integrated,
-                    resumed,
-                    chaotic,
-                    integrate_seconds,
-                    seconds,
-                }) => {
-                    eprintln!(
-                        "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads ({integrate_seconds:.2} s grid, {:.2} s recording); {chaotic} chaotic; wrote {}",
-                        rayon::current_num_threads(),
-                        seconds - integrate_seconds,
-                        path.display()
-                    );
-                    println!("{}", path.display());
-                    ExitCode::SUCCESS
-                }
-                Err(e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. })) => {
-                    fail(2, e)
-                }
-                Err(e) => fail(1, e),
+                Err(e) => run_failed(e),
             }
         }
         Command::Report {
@@ -166,11 +192,15 @@ fn main() -> ExitCode {
             results,
             reports,
         } => {
-            let m = match load(&manifest) {
+            let exp = match load_any(&manifest) {
                 Ok(m) => m,
                 Err(c) => return c,
             };
-            match report::report(&m, &results, &reports) {
+            let written = match &exp {
+                Experiment::Manifest(m) => report::report(m, &results, &reports),
+                Experiment::Study(s) => report::study::report(s, &results, &reports),
+            };
+            match written {
                 Ok(files) => {
                     for f in files {
                         println!("{}", f.display());
@@ -184,14 +214,16 @@ fn main() -> ExitCode {
             manifest,
             canonical,
         } => {
-            let m = match load(&manifest) {
+            let exp = match load_any(&manifest) {
                 Ok(m) => m,
                 Err(c) => return c,
             };
-            if canonical {
-                println!("{}", m.config.canonical());
-            } else {
-                println!("{}", m.key());
+            for (label, m) in exp.manifests() {
+                match (&exp, canonical) {
+                    (_, true) => println!("{}", m.config.canonical()),
+                    (Experiment::Manifest(_), false) => println!("{}", m.key()),
+                    (Experiment::Study(_), false) => println!("{} {label}", m.key()),
+                }
             }
             ExitCode::SUCCESS
         }

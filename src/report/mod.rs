@@ -6,6 +6,7 @@
 
 pub mod csv;
 pub mod markdown;
+pub mod study;
 pub mod svg;
 
 use crate::manifest::Manifest;
@@ -71,9 +72,8 @@ fn paper_counterpart(manifest: &Manifest, results_dir: &Path) -> Option<Recorded
     crate::run::check_cached(&path, &config, &key).ok()
 }
 
-/// Read the record of `manifest` under `results_dir` and write its report under
-/// `reports_dir/<name>/`. Returns the paths written.
-pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
+/// The verified record of `manifest` under `results_dir`.
+pub fn load_record(manifest: &Manifest, results_dir: &Path) -> Result<Recorded> {
     let key = manifest.key();
     let path = crate::run::Paths::new(results_dir, &key).mcap;
     if !path.exists() {
@@ -82,23 +82,25 @@ pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Re
             manifest: manifest.path.clone(),
         });
     }
-    let rec = crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| {
+    crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| {
         ReportError::Unusable {
             path: path.clone(),
             manifest: manifest.path.clone(),
             source,
         }
-    })?;
-    let paper = paper_counterpart(manifest, results_dir);
-    let files = render(manifest, &rec, paper.as_ref());
-    let dir = reports_dir.join(&manifest.name);
-    std::fs::create_dir_all(&dir).map_err(|source| ReportError::Io {
-        path: dir.clone(),
-        source,
-    })?;
+    })
+}
+
+/// Write `files` under `dir` (names may hold one folder level), each atomically.
+pub fn write_files(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (name, bytes) in files {
         let p = dir.join(name);
+        let parent = p.parent().unwrap_or(dir).to_path_buf();
+        std::fs::create_dir_all(&parent).map_err(|source| ReportError::Io {
+            path: parent.clone(),
+            source,
+        })?;
         crate::run::write_atomic(&p, &bytes).map_err(|source| ReportError::Io {
             path: p.clone(),
             source,
@@ -106,6 +108,15 @@ pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Re
         written.push(p);
     }
     Ok(written)
+}
+
+/// Read the record of `manifest` under `results_dir` and write its report under
+/// `reports_dir/<name>/`. Returns the paths written.
+pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
+    let rec = load_record(manifest, results_dir)?;
+    let paper = paper_counterpart(manifest, results_dir);
+    let files = render(manifest, &rec, paper.as_ref());
+    write_files(&reports_dir.join(&manifest.name), files)
 }
 
 /// A grid coordinate, to 12 significant digits without trailing zeros, so that

@@ -51,24 +51,42 @@ struct Plane {
     h: f64,
     vmax: f64,
     gmax: f64,
+    clip: String,
     o: String,
 }
 
 impl Plane {
     /// Open the SVG with a title, a subtitle, axes, ticks and labels.
     fn new(w: f64, h: f64, vmax: f64, gmax: f64, title: &str, subtitle: &str) -> Plane {
+        Plane::at(0.0, 0.0, "plot", (w, h), (vmax, gmax), title, subtitle)
+    }
+
+    /// A plane placed at `(x, y)` inside another SVG (a panel), clipped by the clip path
+    /// `clip` (unique within the file).
+    fn at(
+        x: f64,
+        y: f64,
+        clip: &str,
+        (w, h): (f64, f64),
+        (vmax, gmax): (f64, f64),
+        title: &str,
+        subtitle: &str,
+    ) -> Plane {
         let mut p = Plane {
             w,
             h,
             vmax,
             gmax,
+            clip: clip.to_string(),
             o: String::new(),
         };
         let (pw, ph) = (p.pw(), p.ph());
         let o = &mut p.o;
         let _ = writeln!(
             o,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+            r#"<svg xmlns="http://www.w3.org/2000/svg" x="{}" y="{}" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#,
+            px(x),
+            px(y)
         );
         let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
         let _ = writeln!(
@@ -85,7 +103,7 @@ impl Plane {
         );
         let _ = writeln!(
             o,
-            r#"<defs><clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
+            r#"<defs><clipPath id="{clip}"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
             px(pw),
             px(ph)
         );
@@ -173,7 +191,30 @@ impl Plane {
 
     /// One dot of radius `r` per point, in `fill`.
     fn dots<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, fill: &str, r: f64) {
-        let _ = writeln!(self.o, r##"<g clip-path="url(#plot)" fill="{fill}">"##);
+        let _ = writeln!(
+            self.o,
+            r##"<g clip-path="url(#{})" fill="{fill}">"##,
+            self.clip
+        );
+        for p in points {
+            let _ = writeln!(
+                self.o,
+                r#"<circle cx="{}" cy="{}" r="{}"/>"#,
+                px(self.sx(p.v_star)),
+                px(self.sy(p.gamma)),
+                px(r)
+            );
+        }
+        let _ = writeln!(self.o, "</g>");
+    }
+
+    /// One ring of radius `r` per point, in `stroke`.
+    fn rings<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, stroke: &str, r: f64) {
+        let _ = writeln!(
+            self.o,
+            r##"<g clip-path="url(#{})" fill="none" stroke="{stroke}" stroke-width="1">"##,
+            self.clip
+        );
         for p in points {
             let _ = writeln!(
                 self.o,
@@ -188,7 +229,11 @@ impl Plane {
 
     /// One grey square of half-width `r` per point.
     fn squares<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, r: f64) {
-        let _ = writeln!(self.o, r##"<g clip-path="url(#plot)" fill="#999">"##);
+        let _ = writeln!(
+            self.o,
+            r##"<g clip-path="url(#{})" fill="#999">"##,
+            self.clip
+        );
         for p in points {
             let _ = writeln!(
                 self.o,
@@ -218,16 +263,21 @@ impl Plane {
             .collect();
         let _ = writeln!(
             self.o,
-            r##"<polyline clip-path="url(#plot)" fill="none" stroke="{MELNIKOV}" stroke-width="2" points="{}"/>"##,
+            r##"<polyline clip-path="url(#{})" fill="none" stroke="{MELNIKOV}" stroke-width="2" points="{}"/>"##,
+            self.clip,
             pts.join(" ")
         );
         if cusp < self.vmax {
             let x = px(self.sx(cusp));
+            let labelled = self.w >= 500.0;
             let _ = writeln!(
                 self.o,
                 r##"<line x1="{x}" y1="{TOP}" x2="{x}" y2="{}" stroke="#555" stroke-dasharray="5,4"/>"##,
                 px(TOP + self.ph())
             );
+            if !labelled {
+                return;
+            }
             // Right of the line, or left of it when the line is near the right edge.
             let (x, anchor) = if self.sx(cusp) + 170.0 < self.w - RIGHT {
                 (self.sx(cusp) + 5.0, "start")
@@ -372,7 +422,7 @@ pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
         cfg.integration.method
     );
     let mut p = Plane::new(560.0, 460.0, g.v_star.max, g.gamma.max, &title, &subtitle);
-    let r = (0.4 * p.pw() / g.v_star.n as f64).clamp(1.0, 4.0);
+    let r = (0.4 * (p.pw() / g.v_star.n as f64).min(p.ph() / g.gamma.n as f64)).clamp(1.0, 4.0);
     p.dots(gained.into_iter(), STICK_SLIP, r);
     p.dots(lost.into_iter(), SLIP_SLIP, r);
     p.melnikov(&cfg.model);
@@ -384,4 +434,104 @@ pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
         (SLIP_SLIP, format!("chaotic only in {other_name}")),
     ]);
     p.finish()
+}
+
+/// A study's small multiples: one panel per variant in the Fig. 3 style, the first
+/// variant first, and on every other panel the points whose verdict differs from it.
+pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
+    const PW: f64 = 420.0;
+    const PH: f64 = 380.0;
+    let cols = match panels.len() {
+        0 | 1 => 1,
+        2 | 4 => 2,
+        _ => 3,
+    };
+    let rows = panels.len().div_ceil(cols);
+    let (w, h) = (PW * cols as f64, 50.0 + PH * rows as f64 + 40.0);
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        o,
+        r#"<text x="{}" y="28" text-anchor="middle" font-size="16">{}</text>"#,
+        px(w / 2.0),
+        esc(title)
+    );
+    let base = panels.first().map(|(_, r)| *r);
+    for (n, (label, rec)) in panels.iter().enumerate() {
+        let g = rec.config.grid();
+        let same_grid = base.is_some_and(|b| b.config.grid == rec.config.grid);
+        let chaotic = rec.points.iter().filter(|p| p.chaotic).count();
+        let subtitle = match (n, base) {
+            (0, _) => format!("{chaotic} chaotic; the others are compared with this one"),
+            (_, Some(b)) if same_grid => {
+                let differ = rec
+                    .points
+                    .iter()
+                    .zip(&b.points)
+                    .filter(|(a, b)| a.chaotic != b.chaotic)
+                    .count();
+                format!("{chaotic} chaotic, {differ} verdicts differ from the first")
+            }
+            _ => format!("{chaotic} chaotic (another grid: not compared)"),
+        };
+        let mut p = Plane::at(
+            PW * (n % cols) as f64,
+            50.0 + PH * (n / cols) as f64,
+            &format!("panel-{n}"),
+            (PW, PH),
+            (g.v_star.max, g.gamma.max),
+            label,
+            &subtitle,
+        );
+        let r = (0.3 * (p.pw() / g.v_star.n as f64).min(p.ph() / g.gamma.n as f64)).clamp(0.5, 3.0);
+        match base {
+            Some(b) if n > 0 && same_grid => {
+                let pairs = || rec.points.iter().zip(&b.points);
+                p.dots(
+                    pairs()
+                        .filter(|(a, b)| a.chaotic && b.chaotic)
+                        .map(|(a, _)| a),
+                    STICK_SLIP,
+                    r,
+                );
+                p.dots(
+                    pairs()
+                        .filter(|(a, b)| a.chaotic && !b.chaotic)
+                        .map(|(a, _)| a),
+                    SLIP_SLIP,
+                    r,
+                );
+                p.rings(
+                    pairs()
+                        .filter(|(a, b)| !a.chaotic && b.chaotic)
+                        .map(|(a, _)| a),
+                    "#000",
+                    r,
+                );
+            }
+            _ => p.dots(rec.points.iter().filter(|p| p.chaotic), STICK_SLIP, r),
+        }
+        p.melnikov(&rec.config.model);
+        o.push_str(&p.finish());
+    }
+    let ly = h - 18.0;
+    let _ = writeln!(
+        o,
+        r##"<circle cx="20" cy="{}" r="3" fill="{STICK_SLIP}"/><text x="30" y="{}">chaotic (in the first panel too)</text><circle cx="270" cy="{}" r="3" fill="{SLIP_SLIP}"/><text x="280" y="{}">chaotic here only</text><circle cx="420" cy="{}" r="3" fill="none" stroke="#000"/><text x="430" y="{}">chaotic in the first panel only</text><line x1="660" y1="{}" x2="675" y2="{}" stroke="{MELNIKOV}" stroke-width="2"/><text x="682" y="{}">Melnikov threshold</text>"##,
+        px(ly - 4.0),
+        px(ly),
+        px(ly - 4.0),
+        px(ly),
+        px(ly - 4.0),
+        px(ly),
+        px(ly - 4.0),
+        px(ly - 4.0),
+        px(ly)
+    );
+    let _ = writeln!(o, "</svg>");
+    o
 }

@@ -8,6 +8,7 @@
 //! it and its key and config match; a damaged one is kept aside with a message.
 
 pub mod checkpoint;
+pub mod study;
 
 use crate::classify::{
     classify_batch, trace_batch, Class, Trace, Verdict, Workspace, LANES, TRACE_POINTS,
@@ -101,6 +102,8 @@ pub struct Options {
     pub force: bool,
     pub allow_long: bool,
     pub progress: bool,
+    /// A bar to advance instead of drawing one of this run's own (a study's runs share one).
+    pub bar: Option<ProgressBar>,
 }
 
 /// What a run did.
@@ -284,7 +287,13 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
         ));
     }
     let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
-    let bar = progress_bar(opts.progress, (n - resumed) as u64, "integrating");
+    let bar = match &opts.bar {
+        Some(shared) => {
+            shared.inc(resumed as u64);
+            shared.clone()
+        }
+        None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
+    };
     let problem = config.problem();
     let computed: Vec<(usize, Vec<Verdict>)> = missing
         .par_iter()
@@ -306,7 +315,9 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             },
         )
         .collect::<Result<_>>()?;
-    bar.finish_and_clear();
+    if opts.bar.is_none() {
+        bar.finish_and_clear();
+    }
     for (b, v) in computed {
         verdicts[b] = Some(v);
     }

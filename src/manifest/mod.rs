@@ -12,6 +12,11 @@
 //! with every default filled in. Numbers go through `f64` (counts through integers), so
 //! `1`, `1.0` and `1e0` give the same key.
 
+pub mod study;
+mod validate;
+
+pub use study::{Experiment, Study, Variant};
+
 use crate::grid::{Axis, Grid};
 use crate::model::Model;
 use serde::{Deserialize, Deserializer, Serialize};
@@ -301,27 +306,11 @@ impl Manifest {
 
     /// Parse and validate manifest bytes; `path` is only used in messages.
     pub fn parse(path: &Path, bytes: &[u8]) -> Result<Manifest> {
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let (line, column) = line_col(bytes, e.valid_up_to());
-            ManifestError::Syntax {
-                path: path.into(),
-                line,
-                column,
-                message: "the file is not UTF-8 text".into(),
-            }
-        })?;
-        if text.trim().is_empty() {
-            return Err(ManifestError::Empty { path: path.into() });
-        }
+        let text = study::json_text(path, bytes)?;
         // Syntax first, so a broken file is reported as such and not as a type error.
         if let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(text) {
             if e.is_syntax() || e.is_eof() {
-                return Err(ManifestError::Syntax {
-                    path: path.into(),
-                    line: e.line(),
-                    column: e.column(),
-                    message: strip_position(&e.to_string()),
-                });
+                return Err(study::syntax(path, &e));
             }
         }
         let mut de = serde_json::Deserializer::from_str(text);
@@ -358,164 +347,15 @@ impl Manifest {
             allowed: allowed.into(),
         }
     }
+}
 
-    /// Check every value against its allowed range (the README lists them).
-    pub fn validate(&self) -> Result<()> {
-        let c = &self.config;
-        if self.name.is_empty()
-            || self.name.len() > 64
-            || !self
-                .name
-                .chars()
-                .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
-        {
-            return Err(self.invalid(
-                "name",
-                format!("{:?}", self.name),
-                "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)",
-            ));
-        }
-        let m = &c.model;
-        const BIG: f64 = 1e6;
-        let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
-            if x.is_finite() && x >= lo && x <= hi {
-                Ok(())
-            } else {
-                Err(self.invalid(field, x, allowed))
-            }
-        };
-        finite(
-            "model.a",
-            m.a,
-            f64::MIN_POSITIVE,
-            BIG,
-            "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
-        )?;
-        finite(
-            "model.b",
-            m.b,
-            f64::MIN_POSITIVE,
-            BIG,
-            "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
-        )?;
-        finite(
-            "model.alpha",
-            m.alpha,
-            -BIG,
-            BIG,
-            "a finite number with |alpha| <= 1e6",
-        )?;
-        finite(
-            "model.beta",
-            m.beta,
-            -BIG,
-            BIG,
-            "a finite number with |beta| <= 1e6",
-        )?;
-        finite("model.t0", m.t0, 0.0, BIG, "0 <= t0 <= 1e6")?;
-        finite("model.omega", m.omega, 1e-9, BIG, "0 < omega <= 1e6")?;
-        finite("model.epsilon", m.epsilon, 0.0, BIG, "0 <= epsilon <= 1e6")?;
-        finite(
-            "initial.x",
-            c.initial.x,
-            -BIG,
-            BIG,
-            "a finite number with |x| <= 1e6",
-        )?;
-        finite(
-            "initial.v",
-            c.initial.v,
-            -BIG,
-            BIG,
-            "a finite number with |v| <= 1e6",
-        )?;
-        for (name, axis) in [("v_star", &c.grid.v_star), ("gamma", &c.grid.gamma)] {
-            if !(axis.max > 0.0 && axis.max <= BIG) {
-                return Err(self.invalid(&format!("grid.{name}.max"), axis.max, "0 < max <= 1e6"));
-            }
-            if axis.n == 0 || axis.n > MAX_AXIS {
-                return Err(self.invalid(
-                    &format!("grid.{name}.n"),
-                    axis.n,
-                    "a whole number from 1 to 100000",
-                ));
-            }
-        }
-        let points = c.grid.v_star.n * c.grid.gamma.n;
-        if points > MAX_POINTS {
-            return Err(self.invalid(
-                "grid",
-                format!("{} x {} = {points} points", c.grid.v_star.n, c.grid.gamma.n),
-                "at most 10^8 points in all (the per-point results alone would not fit in memory)",
-            ));
-        }
-        let it = &c.integration;
-        if crate::integrate::Method::parse(&it.method).is_none() {
-            return Err(self.invalid(
-                "integration.method",
-                format!("{:?}", it.method),
-                "\"rk4\" (paper mode: sgn() in a fixed step) or \"rk4-event\" (exact stick phase)",
-            ));
-        }
-        finite(
-            "integration.t_end",
-            it.t_end,
-            1e-12,
-            1e9,
-            "0 < t_end <= 1e9",
-        )?;
-        if !(it.step > 0.0 && it.step <= it.t_end) {
-            return Err(self.invalid("integration.step", it.step, "0 < step <= t_end"));
-        }
-        let steps = (it.t_end / it.step).round();
-        if steps > MAX_STEPS {
-            return Err(self.invalid(
-                "integration.step",
-                it.step,
-                &format!(
-                    "t_end / step = {steps:.3e} steps; at most 1e9 (the observed window is kept in memory)"
-                ),
-            ));
-        }
-        if !(it.t_transient >= 0.0 && it.t_transient < it.t_end) {
-            return Err(self.invalid(
-                "integration.t_transient",
-                it.t_transient,
-                &format!("0 <= t_transient < t_end ({})", it.t_end),
-            ));
-        }
-        let w = &c.wandering;
-        if !(w.alpha > 0.0 && w.alpha < 2.0) {
-            return Err(self.invalid("wandering.alpha", w.alpha, "0 < alpha < 2 (paper §3)"));
-        }
-        if !(w.delta_rel > 0.0 && w.delta_rel <= 1.0) {
-            return Err(self.invalid("wandering.delta_rel", w.delta_rel, "0 < delta_rel <= 1"));
-        }
-        let r = &c.record;
-        if r.decimate == 0 {
-            return Err(self.invalid("record.decimate", r.decimate, "a whole number >= 1"));
-        }
-        for (k, p) in r.points.iter().enumerate() {
-            if p[0] == 0 || p[0] > c.grid.v_star.n || p[1] == 0 || p[1] > c.grid.gamma.n {
-                return Err(self.invalid(
-                    &format!("record.points[{k}]"),
-                    format!("[{}, {}]", p[0], p[1]),
-                    &format!(
-                        "1 <= i <= {} and 1 <= j <= {} (1-based grid nodes)",
-                        c.grid.v_star.n, c.grid.gamma.n
-                    ),
-                ));
-            }
-        }
-        if r.points.len() + r.edge_points > 100_000 {
-            return Err(self.invalid(
-                "record",
-                r.points.len() + r.edge_points,
-                "at most 100000 explicit and edge points in all",
-            ));
-        }
-        Ok(())
-    }
+/// Whether `name` may name a folder `reports/<name>/`.
+pub(crate) fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
 }
 
 /// Largest number of nodes on one axis.
@@ -573,6 +413,14 @@ const KNOWN_KEYS: &[&str] = &[
     "points",
     "edge_points",
     "decimate",
+    "study",
+    "base",
+    "claim",
+    "text",
+    "min_jaccard",
+    "variants",
+    "label",
+    "set",
 ];
 
 fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {
