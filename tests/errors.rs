@@ -392,7 +392,11 @@ fn the_manifest_schema_accepts_fig3_and_rejects_what_the_loader_rejects() {
     let v = jsonschema::validator_for(&schema).unwrap();
     for entry in std::fs::read_dir(root.join("experiments")).unwrap() {
         let p = entry.unwrap().path();
-        if p.file_name().unwrap().to_string_lossy().ends_with(".schema.json") {
+        if p.file_name()
+            .unwrap()
+            .to_string_lossy()
+            .ends_with(".schema.json")
+        {
             continue;
         }
         let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();

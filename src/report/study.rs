@@ -19,6 +19,26 @@ pub struct Row {
     pub agreement: Option<f64>,
     /// Jaccard index of the chaotic sets against the first variant's.
     pub jaccard: Option<f64>,
+    /// Points whose chaotic verdict differs from the first variant's, and how many of them
+    /// lie on an edge of the first map (a 4-neighbour with the other verdict there).
+    pub changed: Option<(usize, usize)>,
+}
+
+/// Whether node `id` of the map `points` has a 4-neighbour with another chaotic verdict.
+fn on_edge(
+    grid: &crate::grid::Grid,
+    points: &[crate::record::schema::PointMsg],
+    id: usize,
+) -> bool {
+    let (i, j) = grid.ij(id);
+    let c = points[id].chaotic;
+    let near = [
+        (i > 1).then(|| grid.id(i - 1, j)),
+        (i < grid.v_star.n).then(|| grid.id(i + 1, j)),
+        (j > 1).then(|| grid.id(i, j - 1)),
+        (j < grid.gamma.n).then(|| grid.id(i, j + 1)),
+    ];
+    near.into_iter().flatten().any(|n| points[n].chaotic != c)
 }
 
 /// Compare `rec` with the first variant's record `base`.
@@ -26,6 +46,17 @@ pub fn row(label: &str, rec: &Recorded, base: &Recorded) -> Row {
     let s = super::summary(&rec.points);
     let comparable = rec.config.grid == base.config.grid;
     let pairs = || rec.points.iter().zip(&base.points);
+    let changed = comparable.then(|| {
+        let grid = base.config.grid();
+        let ids: Vec<usize> = (0..rec.points.len())
+            .filter(|&id| rec.points[id].chaotic != base.points[id].chaotic)
+            .collect();
+        let edge = ids
+            .iter()
+            .filter(|&&id| on_edge(&grid, &base.points, id))
+            .count();
+        (ids.len(), edge)
+    });
     let (agreement, jaccard) = if comparable {
         let equal = pairs().filter(|(a, b)| a.class == b.class).count();
         let both = pairs().filter(|(a, b)| a.chaotic && b.chaotic).count();
@@ -49,6 +80,7 @@ pub fn row(label: &str, rec: &Recorded, base: &Recorded) -> Row {
         slip_slip: s.slip_slip,
         agreement,
         jaccard,
+        changed,
     }
 }
 
@@ -80,6 +112,8 @@ pub fn summary_csv(rows: &[Row]) -> Vec<u8> {
         "jaccard",
         "stick_slip",
         "slip_slip",
+        "changed",
+        "changed_on_edge",
     ])
     .expect("in-memory csv");
     for r in rows {
@@ -91,6 +125,8 @@ pub fn summary_csv(rows: &[Row]) -> Vec<u8> {
             share(r.jaccard),
             r.stick_slip.to_string(),
             r.slip_slip.to_string(),
+            r.changed.map(|c| c.0.to_string()).unwrap_or_default(),
+            r.changed.map(|c| c.1.to_string()).unwrap_or_default(),
         ])
         .expect("in-memory csv");
     }
@@ -136,18 +172,19 @@ pub fn markdown(study: &Study, rows: &[Row], svg_name: &str, base_name: &str) ->
     let _ = writeln!(o, "\n## What the numbers say\n");
     let first = &rows[0];
     for r in &rows[1..] {
-        match (r.agreement, r.jaccard) {
-            (Some(a), Some(j)) => {
+        match (r.agreement, r.jaccard, r.changed) {
+            (Some(a), Some(j), Some((changed, edge))) => {
                 let d = r.chaotic as i64 - first.chaotic as i64;
                 let _ = writeln!(
                     o,
-                    "- {}: {} chaotic points ({}{d} against {}), {:.2}% of the verdicts as in {}, Jaccard index {j:.4}.",
+                    "- {}: {} chaotic points ({}{d} against {}), {:.2}% of the verdicts as in {}, Jaccard index {j:.4}; {changed} points change, {edge} of them ({:.0}%) on an edge of the first map (next to a point with the other verdict).",
                     r.label,
                     r.chaotic,
                     if d >= 0 { "+" } else { "" },
                     first.label,
                     100.0 * a,
-                    first.label
+                    first.label,
+                    if changed == 0 { 0.0 } else { 100.0 * edge as f64 / changed as f64 }
                 );
             }
             _ => {
