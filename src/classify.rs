@@ -191,10 +191,14 @@ pub fn classify_point(p: &Problem, point: Point) -> Verdict {
     classify_batch(p, &[point], &mut Workspace::new(&p.time))[0]
 }
 
-/// The two passes over one full batch, compiled for several instruction sets and picked
-/// at run time (the results are the same on each; only the speed differs).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512dq", "x86_64+avx2", "aarch64+neon"))]
-fn batch_kernel(
+crate::simd_dispatch! {
+    /// The two passes over one full batch, compiled for each instruction set of
+    /// [`crate::integrate::simd`] (the results are the same on each; only the speed differs).
+    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut [[f64; LANES]]) -> [Verdict; LANES] => by_method
+}
+
+#[inline(always)]
+fn by_method(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
@@ -389,8 +393,12 @@ pub fn trace_batch(p: &Problem, items: &[(Point, f64)], decimate: usize) -> Vec<
     out
 }
 
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512dq", "x86_64+avx2", "aarch64+neon"))]
-fn trace_kernel(
+crate::simd_dispatch! {
+    fn trace_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], x: [f64; LANES], decimate: usize) -> Vec<Trace> => replay_by_method
+}
+
+#[inline(always)]
+fn replay_by_method(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],

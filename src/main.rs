@@ -14,6 +14,9 @@ use stickslip::{inspect, report, run};
     version,
     about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method",
     long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
+        Environment: STICKSLIP_SIMD=avx512|avx2|baseline forces the kernels' instruction \
+        set (the bytes of every output are the same on each); RAYON_NUM_THREADS sets the \
+        default thread count.\n\n\
         `run` integrates every grid point of a manifest and records the results in \
         results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
         reports/<name>/. Wherever a manifest is accepted, a study (a base manifest with \
@@ -144,8 +147,29 @@ fn print_outcome(o: &run::Outcome) {
     }
 }
 
+/// `STICKSLIP_SIMD=avx512|avx2|baseline` forces the kernels' instruction set.
+fn simd_from_env() -> Result<(), ExitCode> {
+    use stickslip::integrate::simd::{self, SimdPath};
+    let Ok(name) = std::env::var("STICKSLIP_SIMD") else {
+        return Ok(());
+    };
+    let path = SimdPath::parse(&name).ok_or_else(|| {
+        fail(
+            2,
+            format!(
+                "STICKSLIP_SIMD = {name:?} is not a path: use one of {}",
+                SimdPath::NAMES.join(", ")
+            ),
+        )
+    })?;
+    simd::force(path).map_err(|e| fail(2, format!("STICKSLIP_SIMD = {name:?}: {e}")))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(code) = simd_from_env() {
+        return code;
+    }
     match cli.command {
         Command::Run {
             manifest,

@@ -307,3 +307,44 @@ fn a_second_damaged_file_does_not_overwrite_the_first() {
     assert_eq!(d.read(&format!("{file}.damaged")), [b'x', 0]);
     assert_eq!(d.read(&format!("{file}.damaged.1")), [b'x', 1]);
 }
+
+#[test]
+fn every_simd_path_gives_the_same_bytes() {
+    // Shards may run on nodes with different CPUs: the record must not depend on the
+    // instruction set. Paths this CPU lacks are refused (exit 2), never run.
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(8, 8, 60.0));
+    d.write(
+        "e.json",
+        &small_manifest(8, 8, 60.0).replace("\"method\": \"rk4\"", "\"method\": \"rk4-event\""),
+    );
+    for m in ["m.json", "e.json"] {
+        let key = d.key(m);
+        let mut files = Vec::new();
+        for path in ["avx512", "avx2", "baseline"] {
+            let dir = format!("r-{path}");
+            let o = d
+                .cmd(&["run", m, "--results", &dir])
+                .env("STICKSLIP_SIMD", path)
+                .output()
+                .unwrap();
+            if o.status.code() == Some(2) {
+                assert!(stderr(&o).contains("this CPU cannot run"), "{}", stderr(&o));
+                continue;
+            }
+            assert!(o.status.success(), "{path}: {}", stderr(&o));
+            files.push((path, d.read(&format!("{dir}/{key}.mcap"))));
+        }
+        assert!(files.iter().any(|(p, _)| *p == "baseline"));
+        for (p, f) in &files[1..] {
+            assert!(f == &files[0].1, "{m}: {p} differs from {}", files[0].0);
+        }
+    }
+    let o = d.run_env(&["key", "m.json"], "STICKSLIP_SIMD", "sse9");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("avx512, avx2, baseline"),
+        "{}",
+        stderr(&o)
+    );
+}

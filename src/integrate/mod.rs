@@ -17,6 +17,7 @@
 
 pub mod event;
 pub mod rk4;
+pub mod simd;
 
 pub use rk4::{rk4_step, step_lanes, BySign, Coulomb, Fixed, PaperLanes};
 
