@@ -44,9 +44,28 @@ enum Command {
         /// Run even if the estimated time exceeds one hour.
         #[arg(long)]
         allow_long: bool,
-        /// Worker threads (default: every core, or RAYON_NUM_THREADS).
+        /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
+        /// RAYON_NUM_THREADS).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
+        /// Compute only shard K of N (every N-th batch of 32 points, from batch K-1) into
+        /// results/<key>.shard-K-of-N.mcap; `stickslip merge` joins them. Under a Slurm job
+        /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
+        #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
+        shard: Option<run::shard::Shard>,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+    },
+    /// Join results/<key>.shard-K-of-N.mcap (K = 1..N) into results/<key>.mcap, the same bytes
+    /// as a single run. Writes nothing (exit 1) if a shard is missing, damaged, of another key
+    /// or split, or has missing or doubled points.
+    Merge {
+        /// The manifest the shards were run from, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Merge again even if results/<key>.mcap exists.
+        #[arg(long)]
+        force: bool,
         /// Folder of results.
         #[arg(long, default_value = "results", value_name = "DIR")]
         results: PathBuf,
@@ -144,6 +163,22 @@ fn print_outcome(o: &run::Outcome) {
             );
             println!("{}", path.display());
         }
+        run::Outcome::Shard {
+            path,
+            integrated,
+            resumed,
+            cached,
+        } => {
+            if !cached {
+                eprintln!(
+                    "integrated {integrated} points ({resumed} more from checkpoints) on {} threads; wrote {}",
+                    rayon::current_num_threads(),
+                    path.display()
+                );
+            }
+            println!("{}", path.display());
+        }
+        run::Outcome::Merged { path, .. } => println!("{}", path.display()),
     }
 }
 
@@ -176,11 +211,33 @@ fn main() -> ExitCode {
             force,
             allow_long,
             threads,
+            shard,
             results,
         } => {
             let exp = match load_any(&manifest) {
                 Ok(m) => m,
                 Err(c) => return c,
+            };
+            let env = |k: &str| std::env::var(k).ok();
+            let shard = match shard {
+                Some(s) => Some(s),
+                None => match run::shard::Shard::from_slurm(env) {
+                    Ok(s) => s,
+                    Err(e) => return fail(2, e),
+                },
+            };
+            let threads = match (threads, env("SLURM_CPUS_PER_TASK")) {
+                (Some(n), _) => Some(n),
+                (None, Some(v)) => match v.trim().parse() {
+                    Ok(n) => Some(n),
+                    Err(_) => {
+                        return fail(
+                            2,
+                            format!("SLURM_CPUS_PER_TASK = {v:?} is not a whole number"),
+                        )
+                    }
+                },
+                (None, None) => None,
             };
             if let Some(n) = threads {
                 if n == 0 {
@@ -198,14 +255,44 @@ fn main() -> ExitCode {
                 bar: None,
             };
             let log = |line: &str| eprintln!("{line}");
-            let outcomes = match &exp {
-                Experiment::Manifest(m) => run::run(m, &opts, &log).map(|o| vec![o]),
-                Experiment::Study(s) => run::study::run_study(s, &opts, &log)
+            let outcomes = match (&exp, shard) {
+                (Experiment::Manifest(m), Some(sh)) => {
+                    run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
+                }
+                (Experiment::Study(_), Some(_)) => {
+                    return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
+                }
+                (Experiment::Manifest(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
+                (Experiment::Study(s), None) => run::study::run_study(s, &opts, &log)
                     .map(|v| v.into_iter().map(|(_, o)| o).collect()),
             };
             match outcomes {
                 Ok(outcomes) => {
                     outcomes.iter().for_each(print_outcome);
+                    ExitCode::SUCCESS
+                }
+                Err(e) => run_failed(e),
+            }
+        }
+        Command::Merge {
+            manifest,
+            force,
+            results,
+        } => {
+            let m = match load(&manifest) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            let opts = run::Options {
+                results_dir: results,
+                force,
+                allow_long: true,
+                progress: false,
+                bar: None,
+            };
+            match run::shard::merge(&m, &opts, &|line| eprintln!("{line}")) {
+                Ok(o) => {
+                    print_outcome(&o);
                     ExitCode::SUCCESS
                 }
                 Err(e) => run_failed(e),

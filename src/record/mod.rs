@@ -9,6 +9,7 @@
 pub mod read;
 pub mod schema;
 pub mod select;
+pub mod shard;
 pub mod write;
 
 pub use read::{read, verify, Recorded};

@@ -8,6 +8,7 @@
 //! it and its key and config match; a damaged one is kept aside with a message.
 
 pub mod checkpoint;
+pub mod shard;
 pub mod study;
 
 use crate::classify::{
@@ -61,6 +62,8 @@ pub enum RunError {
         steps: f64,
         threads: usize,
     },
+    #[error("cannot merge the shards of {key}: {problems}; nothing was written")]
+    Merge { key: String, problems: String },
     #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); shrink integration.t_end / integration.step or the grid")]
     TooBig { gib: f64 },
 }
@@ -123,6 +126,15 @@ pub enum Outcome {
         /// Wall time of the whole run (integration, traces, writing).
         seconds: f64,
     },
+    /// A shard was computed (or was there, verified) under `path`.
+    Shard {
+        path: PathBuf,
+        integrated: usize,
+        resumed: usize,
+        cached: bool,
+    },
+    /// The shards were merged into the record at `path`.
+    Merged { path: PathBuf, shards: usize },
 }
 
 /// Write `bytes` to `path` so that `path` is either absent, unchanged, or complete.
@@ -202,12 +214,14 @@ pub fn check_cached(
     Ok(rec)
 }
 
-/// Run a manifest: use the verified cached result, or compute (resuming from checkpoints)
-/// and record it. `log` receives one line per notable event.
-pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
-    let config = &manifest.config;
+/// Refuse a run that is estimated too long (unless allowed) or too big, for `points` of
+/// the grid of `config`.
+fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<()> {
     let threads = rayon::current_num_threads();
-    let est = estimate(config, threads);
+    let mut est = estimate(config, threads);
+    let share = points as f64 / config.grid().len() as f64;
+    est.seconds *= share;
+    est.trajectory_steps *= share;
     if est.memory_bytes > MAX_MEMORY_BYTES {
         return Err(RunError::TooBig {
             gib: est.memory_bytes / (1u64 << 30) as f64,
@@ -220,55 +234,54 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             threads,
         });
     }
-    let key = manifest.key();
-    let paths = Paths::new(&opts.results_dir, &key);
-    std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
-    let lock = File::create(&paths.lock).map_err(io(&paths.lock))?;
+    Ok(())
+}
+
+/// Take the advisory lock `path` (released by the OS even on `kill -9`).
+fn lock(path: &Path) -> Result<File> {
+    let lock = File::create(path).map_err(io(path))?;
     match lock.try_lock() {
-        Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => {
-            return Err(RunError::Locked { path: paths.lock })
-        }
-        Err(std::fs::TryLockError::Error(e)) => return Err(io(&paths.lock)(e)),
+        Ok(()) => Ok(lock),
+        Err(std::fs::TryLockError::WouldBlock) => Err(RunError::Locked { path: path.into() }),
+        Err(std::fs::TryLockError::Error(e)) => Err(io(path)(e)),
     }
+}
 
-    if paths.mcap.exists() && !opts.force {
-        match check_cached(&paths.mcap, config, &key) {
-            Ok(_) => {
-                log(&format!(
-                    "used {} (verified); no integration",
-                    paths.mcap.display()
-                ));
-                return Ok(Outcome::Cached { path: paths.mcap });
-            }
-            Err(e) => {
-                let aside = aside_name(&paths.mcap);
-                log(&format!(
-                    "{} cannot be used ({e}); moved it to {} and recomputing",
-                    paths.mcap.display(),
-                    aside.display()
-                ));
-                std::fs::rename(&paths.mcap, &aside).map_err(io(&paths.mcap))?;
-            }
-        }
-    }
-    if opts.force && paths.partial.exists() {
-        std::fs::remove_dir_all(&paths.partial).map_err(io(&paths.partial))?;
-    }
-    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
-    std::fs::create_dir_all(&paths.partial).map_err(io(&paths.partial))?;
+/// Move a file that cannot be used aside (never delete what a user computed).
+fn set_aside(path: &Path, why: &dyn std::fmt::Display, log: &dyn Fn(&str)) -> Result<()> {
+    let aside = aside_name(path);
+    log(&format!(
+        "{} cannot be used ({why}); moved it to {} and recomputing",
+        path.display(),
+        aside.display()
+    ));
+    std::fs::rename(path, &aside).map_err(io(path))
+}
 
-    let start = Instant::now();
+/// The verdicts of `ids` (in that order), resuming from and saving checkpoints under
+/// `partial`. Returns them with the number taken from checkpoints.
+fn compute(
+    config: &Config,
+    key: &str,
+    ids: &[usize],
+    partial: &Path,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> Result<(Vec<Verdict>, usize)> {
+    if opts.force && partial.exists() {
+        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    }
+    std::fs::create_dir_all(partial).map_err(io(partial))?;
     let grid = config.grid();
-    let n = grid.len();
-    let block = block_size(n);
+    let n = ids.len();
+    let block = block_size(grid.len());
     let blocks = n.div_ceil(block);
     let span = |b: usize| (b * block, ((b + 1) * block).min(n));
     let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
     let mut resumed = 0;
     for (b, slot) in verdicts.iter_mut().enumerate() {
         let (first, end) = span(b);
-        match checkpoint::load(&paths.partial, &key, b, first, end - first) {
+        match checkpoint::load(partial, key, b, first, end - first) {
             None => {}
             Some(Ok(v)) => {
                 resumed += v.len();
@@ -276,14 +289,14 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             }
             Some(Err(why)) => log(&format!(
                 "checkpoint {} is not usable ({why}); recomputing its points",
-                checkpoint::path(&paths.partial, b).display()
+                checkpoint::path(partial, b).display()
             )),
         }
     }
     if resumed > 0 {
         log(&format!(
             "resumed {resumed} of {n} points from {}",
-            paths.partial.display()
+            partial.display()
         ));
     }
     let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
@@ -302,15 +315,13 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             |ws, &b| {
                 let (first, end) = span(b);
                 let mut out = Vec::with_capacity(end - first);
-                for chunk_start in (first..end).step_by(LANES) {
-                    let pts: Vec<_> = (chunk_start..(chunk_start + LANES).min(end))
-                        .map(|id| grid.point(id))
-                        .collect();
+                for chunk in ids[first..end].chunks(LANES) {
+                    let pts: Vec<_> = chunk.iter().map(|&id| grid.point(id)).collect();
                     out.extend(classify_batch(&problem, &pts, ws));
                     bar.inc(pts.len() as u64);
                 }
-                checkpoint::save(&paths.partial, &key, b, first, &out)
-                    .map_err(io(&checkpoint::path(&paths.partial, b)))?;
+                checkpoint::save(partial, key, b, first, &out)
+                    .map_err(io(&checkpoint::path(partial, b)))?;
                 Ok((b, out))
             },
         )
@@ -321,12 +332,43 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     for (b, v) in computed {
         verdicts[b] = Some(v);
     }
-    let verdicts: Vec<Verdict> = verdicts
+    let verdicts = verdicts
         .into_iter()
         .flat_map(|v| v.expect("every block done"))
         .collect();
+    Ok((verdicts, resumed))
+}
 
-    let integrate_seconds = start.elapsed().as_secs_f64();
+/// Write `bytes` through `writer` to `path` atomically: a temporary file, synced, renamed.
+fn write_with(
+    path: &Path,
+    writer: impl FnOnce(
+        std::io::BufWriter<File>,
+    ) -> std::result::Result<std::io::BufWriter<File>, RecordError>,
+) -> Result<()> {
+    let tmp = tmp_name(path);
+    let write = || -> std::result::Result<(), RecordError> {
+        let file = File::create(&tmp)?;
+        let w = writer(std::io::BufWriter::new(file))?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        sync_dir(path)?;
+        Ok(())
+    };
+    write().map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        RunError::Record {
+            path: path.into(),
+            source,
+        }
+    })
+}
+
+/// Trace the recorded points of a finished grid and write the whole record to `path`.
+fn write_record(config: &Config, key: &str, verdicts: &[Verdict], path: &Path) -> Result<()> {
+    let grid = config.grid();
+    let problem = config.problem();
     let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
     let recorded = record::select::recorded_points(&grid, &config.record, &classes);
     let traces: Vec<(usize, Trace)> = recorded
@@ -341,32 +383,63 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
                 .zip(trace_batch(&problem, &items, config.record.decimate))
         })
         .collect();
-
-    let tmp = tmp_name(&paths.mcap);
-    let write = || -> std::result::Result<(), RecordError> {
-        let file = File::create(&tmp)?;
-        let data = RunData {
-            config,
-            key: &key,
-            verdicts: &verdicts,
-            traces: &traces,
-        };
-        let w = record::write(std::io::BufWriter::new(file), &data)?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, &paths.mcap)?;
-        sync_dir(&paths.mcap)?;
-        Ok(())
+    let data = RunData {
+        config,
+        key,
+        verdicts,
+        traces: &traces,
     };
-    if let Err(source) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(RunError::Record {
-            path: paths.mcap,
-            source,
-        });
+    write_with(path, |w| record::write(w, &data))
+}
+
+/// Run a manifest: use the verified cached result, merge a complete set of shards, or
+/// compute (resuming from checkpoints) and record it. `log` receives one line per notable
+/// event.
+pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let config = &manifest.config;
+    let n = config.grid().len();
+    check_cost(config, n, opts)?;
+    let key = manifest.key();
+    let paths = Paths::new(&opts.results_dir, &key);
+    std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
+    let _lock = lock(&paths.lock)?;
+
+    if paths.mcap.exists() && !opts.force {
+        match check_cached(&paths.mcap, config, &key) {
+            Ok(_) => {
+                log(&format!(
+                    "used {} (verified); no integration",
+                    paths.mcap.display()
+                ));
+                return Ok(Outcome::Cached { path: paths.mcap });
+            }
+            Err(e) => set_aside(&paths.mcap, &e, log)?,
+        }
     }
+    if !opts.force {
+        if let Some(count) = shard::complete_set(&opts.results_dir, &key) {
+            log(&format!(
+                "found all {count} shards of {key}; merging them instead of integrating"
+            ));
+            match shard::merge_locked(manifest, opts, log) {
+                Err(RunError::Merge { problems, .. }) => log(&format!(
+                    "the shards cannot be merged ({problems}); integrating the whole grid instead"
+                )),
+                other => return other,
+            }
+        }
+    }
+    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
+    let start = Instant::now();
+    let ids: Vec<usize> = (0..n).collect();
+    let (verdicts, resumed) = compute(config, &key, &ids, &paths.partial, opts, log)?;
+    let integrate_seconds = start.elapsed().as_secs_f64();
+    write_record(config, &key, &verdicts, &paths.mcap)?;
     let _ = std::fs::remove_dir_all(&paths.partial);
-    let chaotic = classes.iter().filter(|&&c| c == Class::Chaotic).count();
+    let chaotic = verdicts
+        .iter()
+        .filter(|v| v.class == Class::Chaotic)
+        .count();
     Ok(Outcome::Computed {
         path: paths.mcap,
         integrated: n - resumed,

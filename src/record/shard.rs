@@ -1,0 +1,190 @@
+//! The record of one shard: the exact verdicts of its points, nothing a report reads.
+//!
+//! A shard file has one channel, `/stickslip/verdict`, with one message per point of the
+//! shard (floats written so they read back to the same bits), and a metadata record that
+//! names the key, engine, config and `K/N`. [`read_shard`] verifies the file like a whole
+//! record before anything in it is believed.
+
+use super::read::verify;
+use super::{RecordError, Result};
+use crate::classify::{Class, Verdict};
+use crate::manifest::{Config, ENGINE};
+use mcap::records::{MessageHeader, Metadata};
+use mcap::WriteOptions;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+pub const TOPIC_VERDICT: &str = "/stickslip/verdict";
+/// Name of the metadata record of a shard file.
+pub const SHARD_METADATA: &str = "stickslip-shard";
+
+/// One point's verdict, exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerdictMsg {
+    pub point: u64,
+    pub class_id: u64,
+    pub amplitude: f64,
+    pub max_separation: f64,
+    pub diverged: bool,
+    pub k_star: u64,
+    pub stick_fraction: f64,
+    pub stick_episodes: u64,
+}
+
+impl VerdictMsg {
+    fn new(id: usize, v: &Verdict) -> VerdictMsg {
+        VerdictMsg {
+            point: id as u64,
+            class_id: v.class.code() as u64,
+            amplitude: v.amplitude,
+            max_separation: v.max_separation,
+            diverged: v.k_star.is_some(),
+            k_star: v.k_star.unwrap_or(0) as u64,
+            stick_fraction: v.stick_fraction,
+            stick_episodes: v.stick_episodes as u64,
+        }
+    }
+
+    fn verdict(&self) -> Result<Verdict> {
+        let class = u8::try_from(self.class_id)
+            .ok()
+            .and_then(Class::from_code)
+            .ok_or_else(|| RecordError::Incomplete(format!("unknown class {}", self.class_id)))?;
+        Ok(Verdict {
+            class,
+            amplitude: self.amplitude,
+            max_separation: self.max_separation,
+            k_star: self.diverged.then_some(self.k_star as usize),
+            stick_fraction: self.stick_fraction,
+            stick_episodes: self.stick_episodes as u32,
+        })
+    }
+}
+
+/// What a shard file says about itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShardRecord {
+    pub key: String,
+    pub engine: String,
+    pub config: Config,
+    pub k: usize,
+    pub n: usize,
+    /// `(point id, verdict)` in id order.
+    pub verdicts: Vec<(usize, Verdict)>,
+}
+
+/// Write the shard `k` of `n` of `key`: `verdicts[m]` is the verdict of point `ids[m]`.
+pub fn write_shard<W: Write + Seek>(
+    w: W,
+    config: &Config,
+    key: &str,
+    (k, n): (usize, usize),
+    ids: &[usize],
+    verdicts: &[Verdict],
+) -> Result<W> {
+    let opts = WriteOptions::new()
+        .library(format!("stickslip {ENGINE}"))
+        .profile("")
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .compression_threads(0);
+    let mut out = opts.create(w)?;
+    let schema = serde_json::json!({
+        "title": "stickslip.Verdict", "type": "object",
+        "properties": {
+            "point": {"type": "integer"}, "class_id": {"type": "integer"},
+            "amplitude": {"type": "number"}, "max_separation": {"type": "number"},
+            "diverged": {"type": "boolean"}, "k_star": {"type": "integer"},
+            "stick_fraction": {"type": "number"}, "stick_episodes": {"type": "integer"}
+        }
+    });
+    let schema_id = out.add_schema(
+        "stickslip.Verdict",
+        "jsonschema",
+        &serde_json::to_vec(&schema).expect("schema"),
+    )?;
+    let channel = out.add_channel(schema_id, TOPIC_VERDICT, "json", &BTreeMap::new())?;
+    for (seq, (&id, v)) in ids.iter().zip(verdicts).enumerate() {
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: seq as u32,
+            log_time: 0,
+            publish_time: 0,
+        };
+        let bytes =
+            serde_json::to_vec(&VerdictMsg::new(id, v)).map_err(|source| RecordError::Json {
+                topic: TOPIC_VERDICT.into(),
+                source,
+            })?;
+        out.write_to_known_channel(&header, &bytes)?;
+    }
+    let mut meta = BTreeMap::new();
+    meta.insert("key".into(), key.to_string());
+    meta.insert("engine".into(), ENGINE.to_string());
+    meta.insert(
+        "config".into(),
+        serde_json::to_string(config).expect("config serialises"),
+    );
+    meta.insert("shard".into(), format!("{k}/{n}"));
+    meta.insert("points".into(), ids.len().to_string());
+    out.write_metadata(&Metadata {
+        name: SHARD_METADATA.into(),
+        metadata: meta,
+    })?;
+    out.finish()?;
+    Ok(out.into_inner())
+}
+
+/// Verify a shard file and read it back.
+pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
+    verify(bytes)?;
+    let summary = mcap::Summary::read(bytes)?
+        .ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
+    let index = summary
+        .metadata_indexes
+        .iter()
+        .find(|i| i.name == SHARD_METADATA)
+        .ok_or_else(|| {
+            RecordError::Incomplete(format!(
+                "no `{SHARD_METADATA}` metadata record: not a shard"
+            ))
+        })?;
+    let meta = mcap::read::metadata(bytes, index)?.metadata;
+    let get = |k: &str| {
+        meta.get(k)
+            .cloned()
+            .ok_or_else(|| RecordError::Incomplete(format!("shard metadata has no `{k}`")))
+    };
+    let config: Config =
+        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
+            topic: "metadata `config`".into(),
+            source,
+        })?;
+    let shard = get("shard")?;
+    let (k, n) = shard
+        .split_once('/')
+        .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)))
+        .ok_or_else(|| RecordError::Incomplete(format!("shard `{shard}` is not K/N")))?;
+    let mut verdicts = Vec::new();
+    for m in mcap::MessageStream::new(bytes)? {
+        let m = m?;
+        if m.channel.topic == TOPIC_VERDICT {
+            let msg: VerdictMsg =
+                serde_json::from_slice(&m.data).map_err(|source| RecordError::Json {
+                    topic: TOPIC_VERDICT.into(),
+                    source,
+                })?;
+            verdicts.push((msg.point as usize, msg.verdict()?));
+        }
+    }
+    verdicts.sort_by_key(|(id, _)| *id);
+    Ok(ShardRecord {
+        key: get("key")?,
+        engine: get("engine")?,
+        config,
+        k,
+        n,
+        verdicts,
+    })
+}

@@ -1,0 +1,300 @@
+//! Shards: a deterministic share of the grid per process, merged into the bytes of a
+//! whole run.
+//!
+//! Shard `K` of `N` owns every `N`-th SIMD batch of 32 points, starting with batch
+//! `K - 1`: the slow regular regions spread over all shards, and a batch keeps its
+//! neighbouring points together. A shard's verdicts do not depend on which batch-mates
+//! it had, on the thread count or on the CPU, so any shards computed anywhere give the
+//! verdicts of a whole run. [`merge`] checks that every shard is whole and belongs to this
+//! key and split, traces the recorded points (which ones depends on the whole map) and
+//! writes the record through the same writer as a whole run: the same bytes.
+
+use super::{
+    check_cached, check_cost, compute, io, lock, set_aside, write_record, write_with, Options,
+    Outcome, Paths, Result, RunError,
+};
+use crate::classify::{Verdict, LANES};
+use crate::manifest::Manifest;
+use crate::record::shard::{read_shard, write_shard};
+use std::path::{Path, PathBuf};
+
+/// Shard `k` of `n` (1-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+/// Largest number of shards.
+pub const MAX_SHARDS: usize = 100_000;
+
+impl Shard {
+    /// `K/N` with `1 <= K <= N <= 100000`.
+    pub fn parse(s: &str) -> std::result::Result<Shard, String> {
+        let bad =
+            || format!("--shard {s:?}: expected K/N with 1 <= K <= N <= {MAX_SHARDS}, e.g. 2/16");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if k == 0 || k > n || n > MAX_SHARDS {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// The shard of a Slurm job array task, from `SLURM_ARRAY_TASK_ID`, `_MIN`, `_MAX` and
+    /// `_COUNT` (`get` reads the environment); `None` outside an array. Only a plain
+    /// contiguous range (`--array=1-16`, `--array=0-15`) maps onto shards.
+    pub fn from_slurm(
+        get: impl Fn(&str) -> Option<String>,
+    ) -> std::result::Result<Option<Shard>, String> {
+        let Some(id) = get("SLURM_ARRAY_TASK_ID") else {
+            return Ok(None);
+        };
+        let num = |name: &str| -> std::result::Result<usize, String> {
+            let v = get(name)
+                .ok_or_else(|| format!("{name} is not set, but SLURM_ARRAY_TASK_ID is"))?;
+            v.trim()
+                .parse()
+                .map_err(|_| format!("{name} = {v:?} is not a whole number"))
+        };
+        let id: usize = id
+            .trim()
+            .parse()
+            .map_err(|_| format!("SLURM_ARRAY_TASK_ID = {id:?} is not a whole number"))?;
+        let (min, max, count) = (
+            num("SLURM_ARRAY_TASK_MIN")?,
+            num("SLURM_ARRAY_TASK_MAX")?,
+            num("SLURM_ARRAY_TASK_COUNT")?,
+        );
+        if max < min || max - min + 1 != count || id < min || id > max {
+            return Err(format!(
+                "the Slurm array is not a plain contiguous range (task {id}, min {min}, max {max}, count {count}): a step or a list of indices cannot be mapped onto shards; submit with --array={min}-{} or pass --shard K/N",
+                min + count.saturating_sub(1)
+            ));
+        }
+        Shard::parse(&format!("{}/{count}", id - min + 1)).map(Some)
+    }
+
+    /// The point ids of this shard, in order, on a grid of `points`.
+    pub fn ids(&self, points: usize) -> Vec<usize> {
+        (0..points)
+            .filter(|id| (id / LANES) % self.n == self.k - 1)
+            .collect()
+    }
+
+    fn stem(&self, key: &str) -> String {
+        format!("{key}.shard-{}-of-{}", self.k, self.n)
+    }
+
+    /// `results/<key>.shard-K-of-N.mcap`.
+    pub fn file(&self, results: &Path, key: &str) -> PathBuf {
+        results.join(format!("{}.mcap", self.stem(key)))
+    }
+
+    fn partial(&self, results: &Path, key: &str) -> PathBuf {
+        results.join(format!("{}.partial", self.stem(key)))
+    }
+
+    fn lock(&self, results: &Path, key: &str) -> PathBuf {
+        results.join(format!("{}.lock", self.stem(key)))
+    }
+}
+
+/// The shard files of `key` under `results`, by their names.
+fn shard_files(results: &Path, key: &str) -> Vec<(Shard, PathBuf)> {
+    let prefix = format!("{key}.shard-");
+    let mut out: Vec<(Shard, PathBuf)> = std::fs::read_dir(results)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rest = name.strip_prefix(&prefix)?.strip_suffix(".mcap")?;
+            let (k, n) = rest.split_once("-of-")?;
+            let shard = Shard {
+                k: k.parse().ok()?,
+                n: n.parse().ok()?,
+            };
+            Some((shard, e.path()))
+        })
+        .collect();
+    out.sort_by_key(|(s, _)| (s.n, s.k));
+    out
+}
+
+/// `Some(N)` when every shard `1..=N` of one split of `key` has a file.
+pub(super) fn complete_set(results: &Path, key: &str) -> Option<usize> {
+    let files = shard_files(results, key);
+    let n = files.first()?.0.n;
+    let all = (1..=n).all(|k| files.iter().any(|(s, _)| *s == Shard { k, n }));
+    (all && files.iter().all(|(s, _)| s.n == n)).then_some(n)
+}
+
+/// The verdicts in the shard file at `path`, if it is whole and is shard `shard` of
+/// this manifest; otherwise why not.
+fn check_shard(
+    path: &Path,
+    manifest: &Manifest,
+    key: &str,
+    shard: Shard,
+) -> std::result::Result<Vec<(usize, Verdict)>, String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let rec = read_shard(&bytes).map_err(|e| format!("damaged: {e}"))?;
+    if rec.key != key {
+        return Err(format!("belongs to another key ({})", rec.key));
+    }
+    if rec.config != manifest.config {
+        return Err("its recorded config differs from the manifest".into());
+    }
+    if (rec.k, rec.n) != (shard.k, shard.n) {
+        return Err(format!("says it is shard {}/{}", rec.k, rec.n));
+    }
+    let want = shard.ids(manifest.config.grid().len());
+    let have: Vec<usize> = rec.verdicts.iter().map(|(id, _)| *id).collect();
+    if have != want {
+        return Err(format!(
+            "holds {} points where shard {}/{} has {} (missing or doubled points)",
+            have.len(),
+            shard.k,
+            shard.n,
+            want.len()
+        ));
+    }
+    Ok(rec.verdicts)
+}
+
+/// Compute shard `shard` of `manifest` into `results/<key>.shard-K-of-N.mcap`, or use that
+/// file if it is there and verified. Checkpointed and resumable like a whole run.
+pub fn run_shard(
+    manifest: &Manifest,
+    opts: &Options,
+    shard: Shard,
+    log: &dyn Fn(&str),
+) -> Result<Outcome> {
+    let config = &manifest.config;
+    let ids = shard.ids(config.grid().len());
+    check_cost(config, ids.len(), opts)?;
+    let key = manifest.key();
+    let results = &opts.results_dir;
+    std::fs::create_dir_all(results).map_err(io(results))?;
+    let _lock = lock(&shard.lock(results, &key))?;
+    let path = shard.file(results, &key);
+    if path.exists() && !opts.force {
+        match check_shard(&path, manifest, &key, shard) {
+            Ok(_) => {
+                log(&format!(
+                    "used {} (verified); no integration",
+                    path.display()
+                ));
+                return Ok(Outcome::Shard {
+                    path,
+                    integrated: 0,
+                    resumed: 0,
+                    cached: true,
+                });
+            }
+            Err(why) => set_aside(&path, &why, log)?,
+        }
+    }
+    let partial = shard.partial(results, &key);
+    let (verdicts, resumed) = compute(config, &key, &ids, &partial, opts, log)?;
+    write_with(&path, |w| {
+        write_shard(w, config, &key, (shard.k, shard.n), &ids, &verdicts)
+    })?;
+    let _ = std::fs::remove_dir_all(&partial);
+    Ok(Outcome::Shard {
+        path,
+        integrated: ids.len() - resumed,
+        resumed,
+        cached: false,
+    })
+}
+
+/// Merge the shards of `manifest` into `results/<key>.mcap`. Refuses, writing nothing,
+/// unless one split's shards are all there, whole, and of this key and split.
+pub fn merge(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let key = manifest.key();
+    let paths = Paths::new(&opts.results_dir, &key);
+    std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
+    let _lock = lock(&paths.lock)?;
+    if paths.mcap.exists()
+        && !opts.force
+        && check_cached(&paths.mcap, &manifest.config, &key).is_ok()
+    {
+        log(&format!(
+            "used {} (verified); nothing to merge",
+            paths.mcap.display()
+        ));
+        return Ok(Outcome::Cached { path: paths.mcap });
+    }
+    merge_locked(manifest, opts, log)
+}
+
+/// [`merge`] for a caller that holds the key's lock.
+pub(super) fn merge_locked(
+    manifest: &Manifest,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> Result<Outcome> {
+    let key = manifest.key();
+    let results = &opts.results_dir;
+    let files = shard_files(results, &key);
+    let mut problems = Vec::new();
+    let mut splits: Vec<usize> = files.iter().map(|(s, _)| s.n).collect();
+    splits.dedup();
+    if files.is_empty() {
+        problems.push(format!(
+            "there is no shard file {}/{key}.shard-K-of-N.mcap; run `stickslip run {} --shard K/N` for each K first",
+            results.display(),
+            manifest.path.display()
+        ));
+    }
+    if splits.len() > 1 {
+        problems.push(format!(
+            "shards of {} different splits (N = {}) are present; keep one split",
+            splits.len(),
+            splits
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let n = splits.first().copied().unwrap_or(0);
+    let mut verdicts: Vec<Option<Verdict>> = vec![None; manifest.config.grid().len()];
+    if splits.len() == 1 {
+        for k in 1..=n {
+            let shard = Shard { k, n };
+            let path = shard.file(results, &key);
+            if !path.exists() {
+                problems.push(format!("shard {k}/{n} is missing ({})", path.display()));
+                continue;
+            }
+            match check_shard(&path, manifest, &key, shard) {
+                Ok(vs) => {
+                    for (id, v) in vs {
+                        verdicts[id] = Some(v);
+                    }
+                }
+                Err(why) => problems.push(format!("{} {why}", path.display())),
+            }
+        }
+    }
+    if !problems.is_empty() {
+        return Err(RunError::Merge {
+            key,
+            problems: problems.join("; "),
+        });
+    }
+    let verdicts: Vec<Verdict> = verdicts
+        .into_iter()
+        .map(|v| v.expect("every point is in exactly one shard"))
+        .collect();
+    let path = Paths::new(results, &key).mcap;
+    write_record(&manifest.config, &key, &verdicts, &path)?;
+    log(&format!("merged {n} shards into {}", path.display()));
+    Ok(Outcome::Merged { path, shards: n })
+}

@@ -1,0 +1,240 @@
+//! Shards end to end: separate processes with different thread counts merge to the bytes
+//! of a single run; a merge refuses missing, damaged, foreign and mixed shards and writes
+//! nothing; Slurm array variables map onto shards; a killed shard resumes.
+
+mod common;
+use common::*;
+use std::time::{Duration, Instant};
+
+struct Setup {
+    d: Dir,
+    key: String,
+    single: Vec<u8>,
+}
+
+fn setup(nv: usize, ng: usize, t_end: f64) -> Setup {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(nv, ng, t_end));
+    let key = d.key("m.json");
+    assert!(d
+        .run(&["run", "m.json", "--results", "single"])
+        .status
+        .success());
+    let single = d.read(&format!("single/{key}.mcap"));
+    Setup { d, key, single }
+}
+
+fn shard(d: &Dir, k: usize, n: usize, threads: usize) {
+    let o = d.run(&[
+        "run",
+        "m.json",
+        "--shard",
+        &format!("{k}/{n}"),
+        "--threads",
+        &threads.to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn shards_in_separate_processes_merge_to_the_bytes_of_a_single_run() {
+    let s = setup(12, 10, 60.0);
+    // Any order, any thread count.
+    shard(&s.d, 3, 3, 2);
+    shard(&s.d, 1, 3, 1);
+    shard(&s.d, 2, 3, 3);
+    let o = s.d.run(&["merge", "m.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+    // A report of the merged file equals one of the single run.
+    assert!(s.d.run(&["report", "m.json"]).status.success());
+    assert!(s
+        .d
+        .run(&["report", "m.json", "--results", "single", "--reports", "r2"])
+        .status
+        .success());
+    assert_eq!(
+        s.d.read("reports/small/report.md"),
+        s.d.read("r2/small/report.md")
+    );
+}
+
+#[test]
+fn run_without_shard_merges_a_complete_set_by_itself() {
+    let s = setup(8, 8, 60.0);
+    shard(&s.d, 1, 2, 1);
+    shard(&s.d, 2, 2, 2);
+    let o = s.d.run(&["run", "m.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("merging them instead of integrating"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("integrated"), "{}", stderr(&o));
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+}
+
+/// `merge` fails with exit 1, names every string of `want`, and writes no record.
+fn merge_refused(s: &Setup, want: &[&str]) {
+    let o = s.d.run(&["merge", "m.json"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    for w in want {
+        assert!(e.contains(w), "expected {w:?} in {e}");
+    }
+    assert!(e.contains("nothing was written"), "{e}");
+    assert!(!s.d.path().join(format!("results/{}.mcap", s.key)).exists());
+}
+
+#[test]
+fn merge_refuses_missing_damaged_foreign_and_mixed_shards() {
+    let s = setup(8, 8, 60.0);
+    merge_refused(&s, &["no shard file", "--shard K/N"]);
+    shard(&s.d, 1, 3, 1);
+    shard(&s.d, 3, 3, 1);
+    merge_refused(&s, &["shard 2/3 is missing"]);
+
+    // A shard of another manifest under this key's name.
+    let other = Dir::new();
+    other.write(
+        "m.json",
+        &small_manifest(8, 8, 60.0).replace("\"x\": 1.0", "\"x\": 0.9"),
+    );
+    assert!(other
+        .run(&["run", "m.json", "--shard", "2/3"])
+        .status
+        .success());
+    let okey = other.key("m.json");
+    let name = |k: &str| format!("results/{k}.shard-2-of-3.mcap");
+    std::fs::copy(
+        other.path().join(name(&okey)),
+        s.d.path().join(name(&s.key)),
+    )
+    .unwrap();
+    merge_refused(&s, &["shard-2-of-3.mcap belongs to another key"]);
+
+    // A damaged shard: one flipped byte in the middle.
+    shard(&s.d, 2, 3, 1); // set aside the foreign one and compute the real one
+    let p = s.d.path().join(name(&s.key));
+    let mut bytes = std::fs::read(&p).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x55;
+    std::fs::write(&p, bytes).unwrap();
+    merge_refused(&s, &["shard-2-of-3.mcap damaged"]);
+
+    // Shards of two splits.
+    shard(&s.d, 2, 3, 1);
+    shard(&s.d, 1, 2, 1);
+    merge_refused(&s, &["2 different splits (N = 2, 3)"]);
+    // Once the stray split is gone the merge goes through.
+    std::fs::remove_file(
+        s.d.path()
+            .join(format!("results/{}.shard-1-of-2.mcap", s.key)),
+    )
+    .unwrap();
+    assert!(s.d.run(&["merge", "m.json"]).status.success());
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+    // Nothing the user computed was deleted: the foreign and the damaged shard are kept.
+    let aside =
+        s.d.files()
+            .into_iter()
+            .filter(|f| f.contains(".damaged"))
+            .count();
+    assert_eq!(aside, 2, "{:?}", s.d.files());
+}
+
+fn slurm(d: &Dir, vars: &[(&str, &str)]) -> std::process::Output {
+    let mut c = d.cmd(&["run", "m.json"]);
+    for (k, v) in vars {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn a_slurm_array_task_is_a_shard_and_other_arrays_are_refused() {
+    let s = setup(8, 8, 60.0);
+    for (id, min) in [("0", "0"), ("1", "0")] {
+        let o = slurm(
+            &s.d,
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", min),
+                ("SLURM_ARRAY_TASK_MAX", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+                ("SLURM_CPUS_PER_TASK", "1"),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let k = id.parse::<usize>().unwrap() + 1;
+        assert!(
+            stdout(&o).contains(&format!("shard-{k}-of-2.mcap")),
+            "{}",
+            stdout(&o)
+        );
+        assert!(stderr(&o).contains("on 1 threads"), "{}", stderr(&o));
+    }
+    assert!(s.d.run(&["merge", "m.json"]).status.success());
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+    // --array=1-7:3 (a step): tasks 1, 4, 7.
+    let o = slurm(
+        &s.d,
+        &[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "7"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not a plain contiguous range"),
+        "{}",
+        stderr(&o)
+    );
+    let o = s.d.run(&["run", "m.json", "--shard", "4/3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("1 <= K <= N"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_killed_shard_resumes_to_the_same_bytes() {
+    let s = setup(40, 40, 150.0);
+    let partial =
+        s.d.path()
+            .join(format!("results/{}.shard-1-of-2.partial", s.key));
+    let mut child =
+        s.d.cmd(&["run", "m.json", "--shard", "1/2", "--threads", "1"])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+    let start = Instant::now();
+    loop {
+        let blocks = std::fs::read_dir(&partial)
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if blocks >= 1 {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the shard finished before it could be killed"
+        );
+        assert!(start.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let o =
+        s.d.run(&["run", "m.json", "--shard", "1/2", "--threads", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("resumed "), "{}", stderr(&o));
+    shard(&s.d, 2, 2, 2);
+    assert!(s.d.run(&["merge", "m.json"]).status.success());
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+}
