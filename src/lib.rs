@@ -6,7 +6,8 @@
 //! (`rk4-event`), behind one lane interface; [`classify`] turns two trajectories into a verdict; [`melnikov`] gives the
 //! analytical threshold; [`run`] orchestrates threads, checkpoints and the cache;
 //! [`record`] writes and verifies the MCAP file; [`report`] makes CSV, SVG and Markdown
-//! from a verified record only; [`inspect`] shows what a record holds.
+//! from a verified record only; [`inspect`] shows what a record holds; [`explain`] says
+//! why two manifests or results files do or do not share a key.
 //!
 //! Design choices:
 //! - The numerics (`model`, `grid`, `integrate`, `classify`, `melnikov`) are pure functions
@@ -37,6 +38,7 @@
 //! ```
 
 pub mod classify;
+pub mod explain;
 pub mod grid;
 pub mod inspect;
 pub mod integrate;

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use stickslip::manifest::{Experiment, Manifest};
-use stickslip::{inspect, report, run};
+use stickslip::{explain, inspect, report, run};
 
 #[derive(Parser)]
 #[command(
@@ -97,6 +97,14 @@ enum Command {
     Melnikov {
         /// The manifest, e.g. experiments/fig3.json.
         manifest: PathBuf,
+    },
+    /// Say whether two manifests (or a manifest and a results file) share a key, and if not,
+    /// which resolved fields differ and whether the engine does.
+    Explain {
+        /// A manifest or a results file (results/<key>.mcap or a shard file).
+        a: PathBuf,
+        /// A manifest or a results file.
+        b: PathBuf,
     },
     /// Show what a results file holds, or one point's recorded trajectories.
     Inspect {
@@ -351,6 +359,22 @@ fn main() -> ExitCode {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
                 Err(e) => fail(1, format!("writing output: {e}")),
+            }
+        }
+        Command::Explain { a, b } => {
+            let side = |p: &std::path::Path| {
+                explain::load(p).map_err(|e| match e {
+                    explain::ExplainError::Manifest(_) => fail(2, e),
+                    _ => fail(1, e),
+                })
+            };
+            let (a, b) = match (side(&a), side(&b)) {
+                (Ok(a), Ok(b)) => (a, b),
+                (Err(c), _) | (_, Err(c)) => return c,
+            };
+            match explain::explain(&a, &b, &mut std::io::stdout().lock()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => fail(1, e),
             }
         }
         Command::Inspect {

@@ -238,3 +238,95 @@ fn a_killed_shard_resumes_to_the_same_bytes() {
     assert!(s.d.run(&["merge", "m.json"]).status.success());
     assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
 }
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+fn prop<'a>(doc: &'a serde_json::Value, name: &str) -> Option<&'a serde_json::Value> {
+    doc["additionalProperty"]
+        .as_array()?
+        .iter()
+        .find(|p| p["name"] == name)
+        .map(|p| &p["value"])
+}
+
+#[test]
+fn every_run_writes_provenance_beside_its_file_with_the_hashes_of_inputs_and_outputs() {
+    let s = setup(8, 8, 60.0);
+    let doc: serde_json::Value =
+        serde_json::from_slice(&s.d.read(&format!("single/{}.provenance.json", s.key))).unwrap();
+    assert_eq!(doc["@type"], "CreateAction");
+    assert_eq!(doc["instrument"]["name"], "stickslip");
+    assert_eq!(doc["result"][0]["sha256"], sha256_hex(&s.single));
+    assert_eq!(doc["object"][0]["sha256"], sha256_hex(&s.d.read("m.json")));
+    assert_eq!(prop(&doc, "key").unwrap(), &serde_json::json!(s.key));
+    assert!(prop(&doc, "simd").is_some() && prop(&doc, "host").is_some());
+    assert!(doc["startTime"].as_str().unwrap().ends_with('Z'));
+    // Shards and merges too, with the shard and the shard files as inputs.
+    shard(&s.d, 1, 2, 1);
+    shard(&s.d, 2, 2, 2);
+    let doc: serde_json::Value = serde_json::from_slice(
+        &s.d.read(&format!("results/{}.shard-2-of-2.provenance.json", s.key)),
+    )
+    .unwrap();
+    assert_eq!(prop(&doc, "shard").unwrap(), "2/2");
+    assert_eq!(prop(&doc, "threads").unwrap(), 2);
+    assert!(s.d.run(&["merge", "m.json"]).status.success());
+    let doc: serde_json::Value =
+        serde_json::from_slice(&s.d.read(&format!("results/{}.provenance.json", s.key))).unwrap();
+    assert_eq!(doc["object"].as_array().unwrap().len(), 3);
+    // The record itself carries none of it: the merged bytes equal the single run's.
+    assert_eq!(s.d.read(&format!("results/{}.mcap", s.key)), s.single);
+}
+
+#[test]
+fn explain_names_the_field_that_makes_two_keys_differ() {
+    let d = Dir::new();
+    d.write("a.json", &small_manifest(4, 4, 30.0));
+    d.write(
+        "b.json",
+        &small_manifest(4, 4, 30.0).replace("\"delta_rel\": 0.005", "\"delta_rel\": 0.01"),
+    );
+    d.write(
+        "c.json",
+        &small_manifest(4, 4, 30.0).replace("\"title\": \"A small map\"", "\"title\": \"Other\""),
+    );
+    let o = d.run(&["explain", "a.json", "b.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("The keys differ."), "{out}");
+    assert!(
+        out.contains("wandering.delta_rel: 0.005 in A, 0.01 in B"),
+        "{out}"
+    );
+    assert!(out.contains("Resolved fields that differ (1)"), "{out}");
+    assert!(out.contains("The engine is the same"), "{out}");
+    // A title is not part of the key.
+    let o = d.run(&["explain", "a.json", "c.json"]);
+    assert!(stdout(&o).contains("Same key"), "{}", stdout(&o));
+    // Against its own results file, and against a shard of another manifest.
+    assert!(d.run(&["run", "a.json"]).status.success());
+    let key = d.key("a.json");
+    let o = d.run(&["explain", "a.json", &format!("results/{key}.mcap")]);
+    assert!(stdout(&o).contains("Same key"), "{}", stdout(&o));
+    assert!(d.run(&["run", "b.json", "--shard", "1/2"]).status.success());
+    let bkey = d.key("b.json");
+    let o = d.run(&[
+        "explain",
+        "a.json",
+        &format!("results/{bkey}.shard-1-of-2.mcap"),
+    ]);
+    assert!(stdout(&o).contains("(shard file)"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("wandering.delta_rel"), "{}", stdout(&o));
+    // A bad manifest is a usage error.
+    d.write("bad.json", "{");
+    assert_eq!(
+        d.run(&["explain", "a.json", "bad.json"]).status.code(),
+        Some(2)
+    );
+}

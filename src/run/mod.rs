@@ -8,6 +8,7 @@
 //! it and its key and config match; a damaged one is kept aside with a message.
 
 pub mod checkpoint;
+pub mod provenance;
 pub mod shard;
 pub mod study;
 
@@ -392,6 +393,14 @@ fn write_record(config: &Config, key: &str, verdicts: &[Verdict], path: &Path) -
     write_with(path, |w| record::write(w, &data))
 }
 
+/// Write the provenance of a finished run; a failure is told, not fatal (the record is
+/// complete without it).
+fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
+    if let Err(e) = provenance::write(&info) {
+        log(&format!("could not write the provenance file: {e}"));
+    }
+}
+
 /// Run a manifest: use the verified cached result, merge a complete set of shards, or
 /// compute (resuming from checkpoints) and record it. `log` receives one line per notable
 /// event.
@@ -430,12 +439,23 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
         }
     }
     let _ = std::fs::remove_file(tmp_name(&paths.mcap));
+    let started = std::time::SystemTime::now();
     let start = Instant::now();
     let ids: Vec<usize> = (0..n).collect();
     let (verdicts, resumed) = compute(config, &key, &ids, &paths.partial, opts, log)?;
     let integrate_seconds = start.elapsed().as_secs_f64();
     write_record(config, &key, &verdicts, &paths.mcap)?;
     let _ = std::fs::remove_dir_all(&paths.partial);
+    note_provenance(
+        provenance::RunInfo {
+            key: &key,
+            start: started,
+            inputs: vec![manifest.path.clone()],
+            outputs: vec![paths.mcap.clone()],
+            shard: None,
+        },
+        log,
+    );
     let chaotic = verdicts
         .iter()
         .filter(|v| v.class == Class::Chaotic)

@@ -9,9 +9,10 @@
 //! key and split, traces the recorded points (which ones depends on the whole map) and
 //! writes the record through the same writer as a whole run: the same bytes.
 
+use super::provenance::RunInfo;
 use super::{
-    check_cached, check_cost, compute, io, lock, set_aside, write_record, write_with, Options,
-    Outcome, Paths, Result, RunError,
+    check_cached, check_cost, compute, io, lock, note_provenance, set_aside, write_record,
+    write_with, Options, Outcome, Paths, Result, RunError,
 };
 use crate::classify::{Verdict, LANES};
 use crate::manifest::Manifest;
@@ -200,11 +201,22 @@ pub fn run_shard(
         }
     }
     let partial = shard.partial(results, &key);
+    let start = std::time::SystemTime::now();
     let (verdicts, resumed) = compute(config, &key, &ids, &partial, opts, log)?;
     write_with(&path, |w| {
         write_shard(w, config, &key, (shard.k, shard.n), &ids, &verdicts)
     })?;
     let _ = std::fs::remove_dir_all(&partial);
+    note_provenance(
+        RunInfo {
+            key: &key,
+            start,
+            inputs: vec![manifest.path.clone()],
+            outputs: vec![path.clone()],
+            shard: Some(format!("{}/{}", shard.k, shard.n)),
+        },
+        log,
+    );
     Ok(Outcome::Shard {
         path,
         integrated: ids.len() - resumed,
@@ -240,6 +252,7 @@ pub(super) fn merge_locked(
     log: &dyn Fn(&str),
 ) -> Result<Outcome> {
     let key = manifest.key();
+    let start = std::time::SystemTime::now();
     let results = &opts.results_dir;
     let files = shard_files(results, &key);
     let mut problems = Vec::new();
@@ -295,6 +308,18 @@ pub(super) fn merge_locked(
         .collect();
     let path = Paths::new(results, &key).mcap;
     write_record(&manifest.config, &key, &verdicts, &path)?;
+    let mut inputs = vec![manifest.path.clone()];
+    inputs.extend((1..=n).map(|k| Shard { k, n }.file(results, &key)));
+    note_provenance(
+        RunInfo {
+            key: &key,
+            start,
+            inputs,
+            outputs: vec![path.clone()],
+            shard: Some(format!("merge of {n}")),
+        },
+        log,
+    );
     log(&format!("merged {n} shards into {}", path.display()));
     Ok(Outcome::Merged { path, shards: n })
 }
