@@ -5,7 +5,7 @@ MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 
-.PHONY: all build fig3 fig3-event studies test bench lint clean
+.PHONY: all build fig3 fig3-event studies test bench lint slurm-check clean
 
 all: fig3
 
@@ -29,6 +29,11 @@ studies: fig3-event
 # Unit, integration and doc tests (benches are run by `make bench` only).
 test:
 	$(CARGO) test --release --locked
+
+# A one-node Slurm cluster (Debian's slurm-wlm and munge): the example job array, the merge,
+# a killed and resubmitted shard, a failed shard that cancels the merge.
+slurm-check: build
+	bash .ci/slurm-check.sh
 
 bench:
 	$(CARGO) bench --locked --bench kernel

@@ -1,0 +1,13 @@
+#!/bin/bash
+# Merge the shards of a manifest into results/<key>.mcap (the bytes of a single run) and
+# write its report. Submit with --dependency=afterok:<array job id>; a failed shard then
+# cancels this job (Slurm's DependencyParameters=kill_invalid_depend) instead of leaving it
+# pending.
+#SBATCH --job-name=stickslip-merge
+#SBATCH --cpus-per-task=1
+#SBATCH --output=slurm-%j-merge.out
+set -euo pipefail
+manifest=${1:-experiments/fig3.json}
+bin=${STICKSLIP:-target/release/stickslip}
+"$bin" merge "$manifest"
+"$bin" report "$manifest"
