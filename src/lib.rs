@@ -40,6 +40,7 @@
 pub mod classify;
 pub mod explain;
 pub mod grid;
+pub mod indicators;
 pub mod inspect;
 pub mod integrate;
 pub mod manifest;

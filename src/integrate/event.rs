@@ -17,7 +17,7 @@
 //! RK4 step from the start of the (sub-)step: it keeps a bracket, like bisection, but
 //! needs about 6 to 10 evaluations for a bracket of [`EVENT_TOL`] instead of about 35.
 
-use super::rk4::{rk4_step, step_lanes, Fixed};
+use super::rk4::{rk4_step, rk4_step_tangent, step_lanes, Fixed};
 use super::{Batch, Lanes};
 use crate::model::{Model, Point};
 
@@ -202,6 +202,30 @@ fn locate(
     hi
 }
 
+/// A tangent vector `(dx, dv)` over a partial step in slip side `s`.
+fn slip_tangent(
+    p: &Params,
+    s: f64,
+    (x, v): (f64, f64),
+    d: (f64, f64),
+    t: f64,
+    tau: f64,
+) -> (f64, f64) {
+    let m = &p.model;
+    let c = [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)];
+    rk4_step_tangent(
+        m,
+        Fixed(s * m.t0),
+        p.point.v_star,
+        p.point.gamma,
+        (x, v),
+        d,
+        tau,
+        c,
+    )
+    .1
+}
+
 /// Integrate one lane over the step `[t, t + len]` from `(x, v)` in `mode`, locating every
 /// event in it; returns the state at `t + len` and updates `mode`. An event-free step does
 /// exactly what [`EventLanes`] does for it.
@@ -213,6 +237,42 @@ pub fn advance(
     t: f64,
     len: f64,
     log: &mut StepLog,
+) -> Result<(f64, f64), Zeno> {
+    step(p, mode, x, v, t, len, log, None)
+}
+
+/// [`advance`] carrying a tangent vector `(dx, dv)` along: the variational equations of the
+/// mode between events, and at each event the jump of the saltation matrix. For the
+/// surface `y = 0` (normal `(0, 1)`) it is `S = I + (f+ - f-) n^T / (n . f-)`, which
+/// leaves `dx` and scales `dv` by `a+ / a-` (the accelerations after and before):
+/// slip-slip crossing `a+ = F - eps s+ T0`, slip to stick `a+ = 0` (so `dv = 0`, and it
+/// stays 0 in stick, where `dx` is carried unchanged; a trajectory that starts in stick
+/// starts with `dv = 0`). Leaving stick, the acceleration is
+/// continuous (`F` has just reached `s eps T0`), so `S = I`.
+#[allow(clippy::too_many_arguments)]
+pub fn advance_tangent(
+    p: &Params,
+    mode: &mut Mode,
+    x: f64,
+    v: f64,
+    t: f64,
+    len: f64,
+    log: &mut StepLog,
+    tangent: &mut (f64, f64),
+) -> Result<(f64, f64), Zeno> {
+    step(p, mode, x, v, t, len, log, Some(tangent))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn step(
+    p: &Params,
+    mode: &mut Mode,
+    x: f64,
+    v: f64,
+    t: f64,
+    len: f64,
+    log: &mut StepLog,
+    mut tangent: Option<&mut (f64, f64)>,
 ) -> Result<(f64, f64), Zeno> {
     let v_star = p.point.v_star;
     let m = &p.model;
@@ -253,6 +313,9 @@ pub fn advance(
             let (x_a, v_a) = (x, v);
             let (xe, ve) = slip_step(p, s, x_a, v_a, t + a, len - a);
             if s * (ve - v_star) > 0.0 {
+                if let Some(d) = tangent.as_deref_mut() {
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, len - a);
+                }
                 (x, v) = (xe, ve);
                 break;
             }
@@ -286,6 +349,22 @@ pub fn advance(
             log.events += 1;
             log.last_event = t + e;
             let side = p.rule_at_zero(x, t + e);
+            if let Some(d) = tangent.as_deref_mut() {
+                if e > a {
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, e - a);
+                }
+                let c = cos(m, t + e);
+                let before = m.accel_with(s * m.t0, x, v_star, v_star, p.point.gamma, c);
+                let after = if side == 0.0 {
+                    0.0
+                } else {
+                    m.accel_with(side * m.t0, x, v_star, v_star, p.point.gamma, c)
+                };
+                // A grazing arrival (before = 0) has no finite jump; dv is kept.
+                if before != 0.0 {
+                    d.1 *= after / before;
+                }
+            }
             if side == 0.0 {
                 *mode = Mode::stick(x, t + e);
                 log.stick_starts += 1;

@@ -178,3 +178,57 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
         )
     }
 }
+
+/// [`rk4_step`] together with a tangent vector `(dx, dv)` of the same step, for the
+/// variational equations `dx' = dv`, `dv' = (a - 3 b x^2) dx + eps (alpha - 3 beta y^2) dv`
+/// (the Coulomb part is constant in a step, so it has no derivative). The state is the
+/// same bits as [`rk4_step`]'s.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn rk4_step_tangent<C: Coulomb>(
+    m: &Model,
+    coulomb: C,
+    v_star: f64,
+    gamma: f64,
+    (x, v): (f64, f64),
+    (dx, dv): (f64, f64),
+    h: f64,
+    c: [f64; 3],
+) -> ((f64, f64), (f64, f64)) {
+    let h2 = 0.5 * h;
+    let f =
+        |x: f64, v: f64, c: f64| m.accel_with(coulomb.term(m, v - v_star), x, v, v_star, gamma, c);
+    let jac = |x: f64, v: f64, dx: f64, dv: f64| {
+        let y = v - v_star;
+        (m.a - 3.0 * m.b * x * x) * dx + m.epsilon * (m.alpha - 3.0 * m.beta * y * y) * dv
+    };
+    let k1x = v;
+    let k1v = f(x, v, c[0]);
+    let (t1x, t1v) = (dv, jac(x, v, dx, dv));
+    let (x2, v2) = (x + h2 * k1x, v + h2 * k1v);
+    let k2x = v2;
+    let k2v = f(x2, k2x, c[1]);
+    let (d2x, d2v) = (dx + h2 * t1x, dv + h2 * t1v);
+    let (t2x, t2v) = (d2v, jac(x2, v2, d2x, d2v));
+    let (x3, v3) = (x + h2 * k2x, v + h2 * k2v);
+    let k3x = v3;
+    let k3v = f(x3, k3x, c[1]);
+    let (d3x, d3v) = (dx + h2 * t2x, dv + h2 * t2v);
+    let (t3x, t3v) = (d3v, jac(x3, v3, d3x, d3v));
+    let (x4, v4) = (x + h * k3x, v + h * k3v);
+    let k4x = v4;
+    let k4v = f(x4, k4x, c[2]);
+    let (d4x, d4v) = (dx + h * t3x, dv + h * t3v);
+    let (t4x, t4v) = (d4v, jac(x4, v4, d4x, d4v));
+    let h6 = h / 6.0;
+    (
+        (
+            x + h6 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
+            v + h6 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+        ),
+        (
+            dx + h6 * (t1x + 2.0 * t2x + 2.0 * t3x + t4x),
+            dv + h6 * (t1v + 2.0 * t2v + 2.0 * t3v + t4v),
+        ),
+    )
+}

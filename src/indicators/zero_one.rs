@@ -1,0 +1,106 @@
+//! The 0-1 test for chaos (Gottwald and Melbourne 2009, the correlation method with the
+//! modified mean square displacement). The observable is `x` once per forcing period after
+//! the transient, over its own observation length: the Fig. 3 window has only about 48
+//! periods, far too few.
+
+use crate::classify::{trace_batch, Problem, TRACE_POINTS};
+use crate::integrate::{Forcing, TimeGrid};
+use crate::model::Point;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+/// `count` values of c in (pi/5, 4 pi/5) from a ChaCha8 stream seeded with `seed` (its
+/// output is fixed for a seed, so K is reproducible).
+pub fn c_values(seed: u64, count: usize) -> Vec<f64> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let pi = std::f64::consts::PI;
+    (0..count)
+        .map(|_| {
+            let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            pi / 5.0 + (3.0 * pi / 5.0) * u
+        })
+        .collect()
+}
+
+/// `K_c` for one `c`; 0 when the displacement does not vary (a constant observable).
+pub fn k_c(phi: &[f64], c: f64) -> f64 {
+    let n = phi.len();
+    let n_cut = (n / 10).max(2);
+    let (mut p, mut q) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    for (j, &f) in phi.iter().enumerate() {
+        let jc = (j + 1) as f64 * c;
+        p[j + 1] = p[j] + f * jc.cos();
+        q[j + 1] = q[j] + f * jc.sin();
+    }
+    let mean = phi.iter().sum::<f64>() / n as f64;
+    let d: Vec<f64> = (1..=n_cut)
+        .map(|s| {
+            let terms = n - s;
+            let m: f64 = (1..=terms)
+                .map(|j| (p[j + s] - p[j]).powi(2) + (q[j + s] - q[j]).powi(2))
+                .sum::<f64>()
+                / terms as f64;
+            m - mean * mean * (1.0 - (s as f64 * c).cos()) / (1.0 - c.cos())
+        })
+        .collect();
+    correlation(&(1..=n_cut).map(|s| s as f64).collect::<Vec<_>>(), &d)
+}
+
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    // A displacement that does not vary (at round-off level) is no growth: K = 0.
+    if sbb <= 1e-24 * (1.0 + mb * mb) * n || saa == 0.0 {
+        0.0
+    } else {
+        sab / (saa * sbb).sqrt()
+    }
+}
+
+/// K: the median of `K_c` over `cs`.
+pub fn k_median(phi: &[f64], cs: &[f64]) -> f64 {
+    let mut k: Vec<f64> = cs.iter().map(|&c| k_c(phi, c)).collect();
+    k.sort_by(f64::total_cmp);
+    let n = k.len();
+    if n % 2 == 1 {
+        k[n / 2]
+    } else {
+        0.5 * (k[n / 2 - 1] + k[n / 2])
+    }
+}
+
+/// `p` with its time grid extended to the transient plus `periods` forcing periods (and
+/// its forcing table with it), for the observation.
+pub fn observation_problem(p: &Problem, periods: usize) -> Problem {
+    let period = 2.0 * std::f64::consts::PI / p.model.omega;
+    let t1 = p.time.t(p.time.k_transient);
+    let time = TimeGrid::new(p.time.h, t1 + (periods as f64 + 1.0) * period, t1);
+    Problem {
+        time,
+        forcing: Forcing::new(p.model.omega, &time),
+        ..p.clone()
+    }
+}
+
+/// `x` at `t = 2 pi m / omega` for the first `periods` m after the transient, for each point
+/// (`None` when a trajectory left every bound first), stepped in SIMD batches with the
+/// problem's own integrator.
+pub fn observe(long: &Problem, points: &[Point], periods: usize) -> Vec<Option<Vec<f64>>> {
+    points
+        .chunks(TRACE_POINTS)
+        .flat_map(|chunk| {
+            let items: Vec<(Point, f64)> = chunk.iter().map(|&pt| (pt, 0.0)).collect();
+            trace_batch(long, &items, long.time.n_steps)
+                .into_iter()
+                .map(|tr| {
+                    (tr.strobes.len() >= periods)
+                        .then(|| tr.strobes[..periods].iter().map(|s| s.x).collect())
+                })
+        })
+        .collect()
+}

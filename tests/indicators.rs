@@ -1,0 +1,200 @@
+//! Chaos indicators against known answers: a damped linear oscillator, saltation matrices
+//! against finite differences of the event flow, the logistic map for the 0-1 test, and
+//! Fig. 3 points.
+
+use stickslip::classify::{classify_point, Class, Problem, Wandering};
+use stickslip::indicators::{lyapunov, zero_one};
+use stickslip::integrate::event::{advance, advance_tangent, Mode, Params, StepLog};
+use stickslip::integrate::{Method, TimeGrid};
+use stickslip::model::{Model, Point};
+
+const H: f64 = 3e-3;
+
+fn problem(model: Model, t_end: f64, method: Method, x0: f64, v0: f64) -> Problem {
+    Problem::new(
+        model,
+        TimeGrid::new(H, t_end, t_end / 2.0),
+        Wandering {
+            alpha: 1.0 / 3.0,
+            delta_rel: 0.005,
+        },
+        x0,
+        v0,
+    )
+    .with_method(method)
+}
+
+#[test]
+fn a_damped_linear_oscillator_has_exponent_minus_half_the_damping() {
+    // x'' + c x' + k x = 0 as the model: a = -k, b = 0, T(y) = -alpha y with alpha = -c,
+    // belt at rest and no Coulomb part. Underdamped: the largest exponent is -c/2.
+    for (k, c) in [(1.0, 0.2), (4.0, 0.5)] {
+        let m = Model {
+            a: -k,
+            b: 0.0,
+            alpha: -c,
+            beta: 0.0,
+            t0: 0.0,
+            omega: 1.0,
+            epsilon: 1.0,
+        };
+        let pt = Point {
+            v_star: 0.0,
+            gamma: 0.0,
+        };
+        for method in [Method::Rk4, Method::Rk4Event] {
+            let p = problem(m, 600.0, method, 1.0, 0.0);
+            let l = lyapunov::variational(&p, pt, 1.0).unwrap();
+            assert!((l + c / 2.0).abs() < 0.01, "{method:?} k={k} c={c}: {l}");
+            if method == Method::Rk4 {
+                let b = lyapunov::two_trajectory(&p, pt, 1e-8, 1.0).unwrap();
+                assert!(
+                    (b + c / 2.0).abs() < 0.01,
+                    "two-trajectory k={k} c={c}: {b}"
+                );
+            }
+        }
+    }
+}
+
+/// From the start of a step with an event of the kind `pick` selects, the tangent map of
+/// that step against finite differences of `advance`.
+fn saltation_matches_finite_differences(pick: impl Fn(&Mode, &Mode) -> bool, what: &str) {
+    let m = Model::FIG3;
+    let p = Params::new(
+        m,
+        Point {
+            v_star: 0.11,
+            gamma: 0.9,
+        },
+    );
+    let mut mode = p.start(1.0, 0.4);
+    let (mut x, mut v) = (1.0, 0.4);
+    let mut checked = 0;
+    for k in 0..200_000 {
+        let t = k as f64 * H;
+        let before = (mode, x, v);
+        let mut log = StepLog::default();
+        (x, v) = advance(&p, &mut mode, x, v, t, H, &mut log).unwrap();
+        if log.events != 1 || !pick(&before.0, &mode) {
+            continue;
+        }
+        // The perturbed starts must begin in the same mode, away from y = 0.
+        let y0 = before.2 - p.point.v_star;
+        if before.0.sticking() || y0.abs() < 1e-4 {
+            continue;
+        }
+        let eps = 1e-8;
+        for (ex, ev) in [(1.0, 0.0), (0.0, 1.0)] {
+            let mut d = (ex, ev);
+            let mut md = before.0;
+            let mut lg = StepLog::default();
+            let z =
+                advance_tangent(&p, &mut md, before.1, before.2, t, H, &mut lg, &mut d).unwrap();
+            let mut mp = before.0;
+            let mut lp = StepLog::default();
+            let zp = advance(
+                &p,
+                &mut mp,
+                before.1 + eps * ex,
+                before.2 + eps * ev,
+                t,
+                H,
+                &mut lp,
+            )
+            .unwrap();
+            assert_eq!(
+                mp.sticking(),
+                md.sticking(),
+                "{what}: the perturbed start changed mode"
+            );
+            let fd = ((zp.0 - z.0) / eps, (zp.1 - z.1) / eps);
+            let tol = 1e-4 * (1.0 + d.0.abs() + d.1.abs());
+            assert!(
+                (fd.0 - d.0).abs() < tol && (fd.1 - d.1).abs() < tol,
+                "{what} at t = {t}, direction ({ex}, {ev}): tangent {d:?}, finite differences {fd:?}"
+            );
+        }
+        checked += 1;
+        if checked == 5 {
+            return;
+        }
+    }
+    panic!("{what}: only {checked} events found");
+}
+
+#[test]
+fn the_saltation_matrix_of_a_slip_slip_crossing_matches_finite_differences() {
+    saltation_matches_finite_differences(
+        |a, b| !a.sticking() && !b.sticking() && a.side != b.side,
+        "slip-slip crossing",
+    );
+}
+
+#[test]
+fn the_saltation_matrix_of_stick_entry_matches_finite_differences() {
+    saltation_matches_finite_differences(|a, b| !a.sticking() && b.sticking(), "slip to stick");
+}
+
+fn logistic(r: f64, n: usize) -> Vec<f64> {
+    let mut x = 0.3;
+    for _ in 0..1000 {
+        x = r * x * (1.0 - x);
+    }
+    (0..n)
+        .map(|_| {
+            x = r * x * (1.0 - x);
+            x
+        })
+        .collect()
+}
+
+#[test]
+fn the_zero_one_test_tells_the_chaotic_logistic_map_from_the_periodic_one() {
+    let cs = zero_one::c_values(1, 100);
+    assert!(cs
+        .iter()
+        .all(|&c| c > std::f64::consts::PI / 5.0 && c < 4.0 * std::f64::consts::PI / 5.0));
+    assert_eq!(
+        cs,
+        zero_one::c_values(1, 100),
+        "seeded: the same c values every time"
+    );
+    let chaotic = zero_one::k_median(&logistic(4.0, 1000), &cs);
+    let periodic = zero_one::k_median(&logistic(3.2, 1000), &cs);
+    assert!(chaotic > 0.9, "r = 4: K = {chaotic}");
+    assert!(periodic < 0.1, "r = 3.2: K = {periodic}");
+    assert_eq!(
+        zero_one::k_median(&vec![0.7; 1000], &cs),
+        0.0,
+        "constant samples"
+    );
+}
+
+#[test]
+fn fig3_points_are_chaotic_and_regular_by_every_indicator() {
+    for method in [Method::Rk4Event, Method::Rk4] {
+        let p = problem(Model::FIG3, 300.0, method, 1.0, 0.4);
+        let long = zero_one::observation_problem(&p, 1000);
+        let cs = zero_one::c_values(1, 100);
+        let chaotic = Point {
+            v_star: 0.11,
+            gamma: 0.9,
+        };
+        let regular = Point {
+            v_star: 0.88,
+            gamma: 0.3,
+        };
+        assert_eq!(classify_point(&p, chaotic).class, Class::Chaotic);
+        assert_eq!(classify_point(&p, regular).class, Class::Regular);
+        let l_c = lyapunov::variational(&p, chaotic, 1.0).unwrap();
+        let l_r = lyapunov::variational(&p, regular, 1.0).unwrap();
+        assert!(l_c > 0.02, "{method:?} (10, 60): exponent {l_c}");
+        assert!(l_r < 0.02, "{method:?} (80, 20): exponent {l_r}");
+        let series = zero_one::observe(&long, &[chaotic, regular], 1000);
+        let k_c = zero_one::k_median(series[0].as_ref().unwrap(), &cs);
+        let k_r = zero_one::k_median(series[1].as_ref().unwrap(), &cs);
+        assert!(k_c > 0.5, "{method:?} (10, 60): K = {k_c}");
+        assert!(k_r < 0.5, "{method:?} (80, 20): K = {k_r}");
+    }
+}
