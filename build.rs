@@ -9,6 +9,7 @@ const ENGINE_FILES: &[&str] = &[
     "Cargo.lock",
     "src/model.rs",
     "src/integrate",
+    "src/indicators",
     "src/classify.rs",
     "src/grid.rs",
     "src/melnikov.rs",

@@ -91,6 +91,8 @@ pub struct Verdict {
     /// Sticks of the reference that begin in the observed window (paper mode: runs of
     /// steps over which `y` changes sign or is zero).
     pub stick_episodes: u32,
+    /// The indicators the manifest asked for (filled in by the run, not the classifier).
+    pub indicators: crate::indicators::Values,
 }
 
 impl Verdict {
@@ -326,6 +328,7 @@ fn passes<S: Lanes<LANES>>(
                 0.0
             },
             stick_episodes: if valid { stick_episodes[l] } else { 0 },
+            indicators: Default::default(),
         }
     })
 }

@@ -198,3 +198,97 @@ fn fig3_points_are_chaotic_and_regular_by_every_indicator() {
         assert!(k_r < 0.5, "{method:?} (80, 20): K = {k_r}");
     }
 }
+
+mod common;
+
+mod pipeline {
+    use super::common::*;
+
+    fn with_indicators(method: &str) -> String {
+        small_manifest(6, 6, 60.0)
+            .replace("\"method\": \"rk4\"", &format!("\"method\": \"{method}\""))
+            .replace(
+                "\"record\":",
+                r#""indicators": { "lyapunov": { "every": 1.0 }, "zero_one": { "periods": 100 } },
+  "record":"#,
+            )
+    }
+
+    #[test]
+    fn indicators_add_columns_fields_and_a_report_section_and_leave_other_keys_alone() {
+        let d = Dir::new();
+        d.write("plain.json", &small_manifest(6, 6, 60.0));
+        let canonical = stdout(&d.run(&["key", "plain.json", "--canonical"]));
+        assert!(
+            !canonical.contains("indicators"),
+            "absent indicators are not in the key"
+        );
+        for method in ["rk4-event", "rk4"] {
+            d.write("m.json", &with_indicators(method));
+            let o = d.run(&["run", "m.json"]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert!(d.run(&["report", "m.json"]).status.success());
+            let map = String::from_utf8(d.read("reports/small/map.csv")).unwrap();
+            let header: Vec<&str> = map.lines().next().unwrap().split(',').collect();
+            assert_eq!(
+                header[14], "chaos_type",
+                "new columns come after the existing ones"
+            );
+            let want: &[&str] = if method == "rk4" {
+                &[
+                    "lyapunov",
+                    "lyapunov_chaotic",
+                    "lyapunov_d0_small",
+                    "lyapunov_d0_large",
+                    "lyapunov_d0_ratio",
+                    "k01",
+                    "k01_chaotic",
+                ]
+            } else {
+                &["lyapunov", "lyapunov_chaotic", "k01", "k01_chaotic"]
+            };
+            assert_eq!(&header[15..], want);
+            for line in map.lines().skip(1) {
+                let c: Vec<&str> = line.split(',').collect();
+                let l: f64 = c[15].parse().unwrap();
+                assert_eq!(c[16], if l > 0.02 { "1" } else { "0" }, "{line}");
+                let k: f64 = c[header.len() - 2].parse().unwrap();
+                assert!((-1.0..=1.0).contains(&k), "{line}");
+            }
+            let md = String::from_utf8(d.read("reports/small/report.md")).unwrap();
+            assert!(
+                md.contains("## Indicators") && md.contains("Agreement matrix"),
+                "{md}"
+            );
+            assert!(md.contains("| 0-1 test |"), "{md}");
+            assert!(d.path().join("reports/small/indicators.svg").is_file());
+            if method == "rk4" {
+                assert!(md.contains("two-trajectory artefact"), "{md}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_indicator_settings_are_named() {
+        let d = Dir::new();
+        for (from, to, want) in [
+            (
+                "\"every\": 1.0",
+                "\"every\": 0.0",
+                "indicators.lyapunov.every",
+            ),
+            (
+                "\"periods\": 100",
+                "\"periods\": 3",
+                "indicators.zero_one.periods",
+            ),
+            ("\"every\": 1.0", "\"evry\": 1.0", "did you mean `every`?"),
+        ] {
+            d.write("m.json", &with_indicators("rk4-event").replace(from, to));
+            let o = d.run(&["run", "m.json"]);
+            assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+            assert!(stderr(&o).contains(want), "{}", stderr(&o));
+            assert!(!d.path().join("results").exists());
+        }
+    }
+}

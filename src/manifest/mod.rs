@@ -230,6 +230,10 @@ pub struct Config {
     pub integration: Integration,
     pub wandering: WanderingSpec,
     pub record: Record,
+    /// Chaos indicators beside the wandering verdict; absent from the canonical form when
+    /// not asked for, so that the keys of manifests without them keep their meaning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub indicators: Option<crate::indicators::Indicators>,
 }
 
 impl Config {
@@ -278,6 +282,8 @@ struct Raw {
     wandering: WanderingSpec,
     #[serde(default)]
     record: RecordSpec,
+    #[serde(default)]
+    indicators: Option<crate::indicators::Indicators>,
 }
 
 /// A loaded, validated manifest.
@@ -329,6 +335,7 @@ impl Manifest {
                 integration: raw.integration,
                 wandering: raw.wandering,
                 record,
+                indicators: raw.indicators,
             },
         };
         manifest.validate()?;
@@ -421,6 +428,15 @@ const KNOWN_KEYS: &[&str] = &[
     "variants",
     "label",
     "set",
+    "indicators",
+    "lyapunov",
+    "zero_one",
+    "every",
+    "threshold",
+    "d0",
+    "periods",
+    "c_values",
+    "seed",
 ];
 
 fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {

@@ -76,6 +76,7 @@ pub struct Study {
 
 /// What a command was given: a manifest or a study.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one per command; boxing would buy nothing
 pub enum Experiment {
     Manifest(Manifest),
     Study(Study),

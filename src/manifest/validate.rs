@@ -153,6 +153,57 @@ impl Manifest {
                 "at most 100000 explicit and edge points in all",
             ));
         }
+        if let Some(ind) = &c.indicators {
+            let window = it.t_end - it.t_transient;
+            if let Some(l) = &ind.lyapunov {
+                if !(l.every >= it.step && l.every <= window) {
+                    return Err(self.invalid(
+                        "indicators.lyapunov.every",
+                        l.every,
+                        &format!("step <= every <= t_end - t_transient ({window})"),
+                    ));
+                }
+                finite(
+                    "indicators.lyapunov.threshold",
+                    l.threshold,
+                    -BIG,
+                    BIG,
+                    "a finite number",
+                )?;
+                for (k, d) in l.d0.iter().enumerate() {
+                    finite(
+                        &format!("indicators.lyapunov.d0[{k}]"),
+                        *d,
+                        1e-300,
+                        1.0,
+                        "0 < d0 <= 1",
+                    )?;
+                }
+            }
+            if let Some(z) = &ind.zero_one {
+                if !(10..=1_000_000).contains(&z.periods) {
+                    return Err(self.invalid(
+                        "indicators.zero_one.periods",
+                        z.periods,
+                        "10 <= periods <= 1000000 (n_cut = periods / 10)",
+                    ));
+                }
+                if !(1..=10_000).contains(&z.c_values) {
+                    return Err(self.invalid(
+                        "indicators.zero_one.c_values",
+                        z.c_values,
+                        "1 <= c_values <= 10000",
+                    ));
+                }
+                finite(
+                    "indicators.zero_one.threshold",
+                    z.threshold,
+                    0.0,
+                    1.0,
+                    "0 <= threshold <= 1",
+                )?;
+            }
+        }
         Ok(())
     }
 }

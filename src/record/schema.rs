@@ -57,6 +57,23 @@ pub struct PointMsg {
     /// "stick-slip" or "slip-slip" for a chaotic point (whether its reference sticks in
     /// the observed window), "none" otherwise.
     pub chaos_type: String,
+    /// Indicators, present when the manifest asks for them (and the trajectory stayed
+    /// bounded): the largest Lyapunov exponent (variational) and whether it is above the
+    /// manifest's threshold.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov_chaotic: Option<bool>,
+    /// `rk4` only: Benettin's two-trajectory exponent at the two `d0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov_d0_small: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov_d0_large: Option<f64>,
+    /// The 0-1 test's K and whether it is above the manifest's threshold.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k01: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k01_chaotic: Option<bool>,
 }
 
 /// One recorded sample of a point's two trajectories (`/stickslip/trajectory`).
@@ -187,6 +204,32 @@ fn object(title: &str, props: &[(&str, Value)]) -> Value {
 }
 fn array(items: Value) -> Value {
     json!({"type": "array", "items": items})
+}
+
+/// [`channels`] for a record of `config`: the point schema lists the indicator fields
+/// the manifest asks for (a point may lack them only when its trajectory left every bound).
+pub fn channels_for(config: &crate::manifest::Config) -> Vec<(&'static str, &'static str, Value)> {
+    let mut all = channels();
+    if let Some(ind) = &config.indicators {
+        let mut extra: Vec<(&str, Value)> = Vec::new();
+        if ind.lyapunov.is_some() {
+            extra.push(("lyapunov", num()));
+            extra.push(("lyapunov_chaotic", boolean()));
+            if config.method() == crate::integrate::Method::Rk4 {
+                extra.push(("lyapunov_d0_small", num()));
+                extra.push(("lyapunov_d0_large", num()));
+            }
+        }
+        if ind.zero_one.is_some() {
+            extra.push(("k01", num()));
+            extra.push(("k01_chaotic", boolean()));
+        }
+        let point = &mut all[0].2;
+        for (k, v) in extra {
+            point["properties"][k] = v;
+        }
+    }
+    all
 }
 
 /// `(topic, schema name, schema)` for every channel, in channel-id order.

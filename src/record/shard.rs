@@ -30,6 +30,7 @@ pub struct VerdictMsg {
     pub k_star: u64,
     pub stick_fraction: f64,
     pub stick_episodes: u64,
+    pub indicators: crate::indicators::Values,
 }
 
 impl VerdictMsg {
@@ -43,6 +44,7 @@ impl VerdictMsg {
             k_star: v.k_star.unwrap_or(0) as u64,
             stick_fraction: v.stick_fraction,
             stick_episodes: v.stick_episodes as u64,
+            indicators: v.indicators,
         }
     }
 
@@ -58,6 +60,7 @@ impl VerdictMsg {
             k_star: self.diverged.then_some(self.k_star as usize),
             stick_fraction: self.stick_fraction,
             stick_episodes: self.stick_episodes as u32,
+            indicators: self.indicators,
         })
     }
 }
@@ -96,7 +99,8 @@ pub fn write_shard<W: Write + Seek>(
             "point": {"type": "integer"}, "class_id": {"type": "integer"},
             "amplitude": {"type": "number"}, "max_separation": {"type": "number"},
             "diverged": {"type": "boolean"}, "k_star": {"type": "integer"},
-            "stick_fraction": {"type": "number"}, "stick_episodes": {"type": "integer"}
+            "stick_fraction": {"type": "number"}, "stick_episodes": {"type": "integer"},
+            "indicators": {"type": "object", "properties": {}}
         }
     });
     let schema_id = out.add_schema(

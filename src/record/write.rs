@@ -55,6 +55,18 @@ pub fn point_msg(config: &Config, id: usize, v: &Verdict, recorded: bool) -> Poi
         recorded,
         stick_fraction: v.stick_fraction,
         stick_episodes: v.stick_episodes as u64,
+        lyapunov: v.indicators.lyapunov,
+        lyapunov_chaotic: config
+            .indicators
+            .and_then(|i| i.lyapunov)
+            .and_then(|l| v.indicators.lyapunov.map(|x| x > l.threshold)),
+        lyapunov_d0_small: v.indicators.lyapunov_d0.map(|d| d[0]),
+        lyapunov_d0_large: v.indicators.lyapunov_d0.map(|d| d[1]),
+        k01: v.indicators.k01,
+        k01_chaotic: config
+            .indicators
+            .and_then(|i| i.zero_one)
+            .and_then(|z| v.indicators.k01.map(|k| k > z.threshold)),
         chaos_type: match (v.class, v.sticks()) {
             (Class::Chaotic, true) => "stick-slip",
             (Class::Chaotic, false) => "slip-slip",
@@ -147,7 +159,7 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     let mut out = opts.create(w)?;
 
     let mut ids = BTreeMap::new();
-    for (topic, name, schema) in channels() {
+    for (topic, name, schema) in channels_for(config) {
         let schema_id = out.add_schema(
             name,
             "jsonschema",

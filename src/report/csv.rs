@@ -12,7 +12,27 @@ fn writer() -> ::csv::Writer<Vec<u8>> {
 /// `map.csv`: one row per grid point in id order (gamma-major, then v_star).
 pub fn map(rec: &Recorded) -> Vec<u8> {
     let mut w = writer();
-    w.write_record([
+    let ind = rec.config.indicators;
+    let lyap = ind.and_then(|i| i.lyapunov).is_some();
+    let two = lyap && rec.config.method() == crate::integrate::Method::Rk4;
+    let k01 = ind.and_then(|i| i.zero_one).is_some();
+    let mut extra: Vec<&str> = Vec::new();
+    if lyap {
+        extra.extend(["lyapunov", "lyapunov_chaotic"]);
+    }
+    if two {
+        extra.extend([
+            "lyapunov_d0_small",
+            "lyapunov_d0_large",
+            "lyapunov_d0_ratio",
+        ]);
+    }
+    if k01 {
+        extra.extend(["k01", "k01_chaotic"]);
+    }
+    let num = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
+    let flag = |x: Option<bool>| x.map(|b| u8::from(b).to_string()).unwrap_or_default();
+    let header = [
         "i",
         "j",
         "v_star",
@@ -28,10 +48,11 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
         "stick_fraction",
         "stick_episodes",
         "chaos_type",
-    ])
-    .expect("in-memory csv");
+    ];
+    w.write_record(header.iter().chain(&extra))
+        .expect("in-memory csv");
     for p in &rec.points {
-        w.write_record([
+        let mut row = vec![
             p.i.to_string(),
             p.j.to_string(),
             coord(p.v_star),
@@ -51,8 +72,26 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
             p.stick_fraction.to_string(),
             p.stick_episodes.to_string(),
             p.chaos_type.clone(),
-        ])
-        .expect("in-memory csv");
+        ];
+        if lyap {
+            row.push(num(p.lyapunov));
+            row.push(flag(p.lyapunov_chaotic));
+        }
+        if two {
+            row.push(num(p.lyapunov_d0_small));
+            row.push(num(p.lyapunov_d0_large));
+            let ratio = p
+                .lyapunov_d0_small
+                .zip(p.lyapunov_d0_large)
+                .filter(|(s, _)| *s > 0.0)
+                .map(|(s, l)| l / s);
+            row.push(num(ratio));
+        }
+        if k01 {
+            row.push(num(p.k01));
+            row.push(flag(p.k01_chaotic));
+        }
+        w.write_record(&row).expect("in-memory csv");
     }
     w.into_inner().expect("in-memory csv")
 }

@@ -172,6 +172,8 @@ pub fn report(
         comparison(&mut o, rec, paper);
     }
 
+    o.push_str(&super::indicators::section(rec));
+
     let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
     let worst = melnikov::table(m, speeds)
         .into_iter()

@@ -5,6 +5,7 @@
 //! atomically (temporary name, sync, rename), so no file is ever left half written.
 
 pub mod csv;
+pub mod indicators;
 pub mod markdown;
 pub mod study;
 pub mod svg;
@@ -51,6 +52,14 @@ pub fn render(
             markdown::report(manifest, rec, &svg_name, paper).into_bytes(),
         ),
     ];
+    if rec.config.indicators.is_some() {
+        let v = indicators::verdicts(rec);
+        let panels: Vec<(&str, Vec<bool>)> = v.into_iter().collect();
+        files.push((
+            indicators::SVG.into(),
+            svg::indicator_maps(&manifest.title, rec, &panels).into_bytes(),
+        ));
+    }
     if let Some(paper) = paper {
         files.push((
             markdown::CHANGES_SVG.into(),

@@ -535,3 +535,71 @@ pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
     let _ = writeln!(o, "</svg>");
     o
 }
+
+/// Several verdicts of one map side by side (a panel per indicator), each panel's points
+/// that differ from the first panel's marked.
+pub fn indicator_maps(title: &str, rec: &Recorded, panels: &[(&str, Vec<bool>)]) -> String {
+    const PW: f64 = 420.0;
+    const PH: f64 = 380.0;
+    let g = rec.config.grid();
+    let (w, h) = (PW * panels.len() as f64, 50.0 + PH + 40.0);
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        o,
+        r#"<text x="{}" y="28" text-anchor="middle" font-size="16">{}</text>"#,
+        px(w / 2.0),
+        esc(title)
+    );
+    let base = &panels[0].1;
+    for (n, (label, chaotic)) in panels.iter().enumerate() {
+        let count = chaotic.iter().filter(|&&c| c).count();
+        let differ = chaotic.iter().zip(base).filter(|(a, b)| a != b).count();
+        let subtitle = if n == 0 {
+            format!("{count} chaotic")
+        } else {
+            format!("{count} chaotic, {differ} differ from {}", panels[0].0)
+        };
+        let mut p = Plane::at(
+            PW * n as f64,
+            50.0,
+            &format!("indicator-{n}"),
+            (PW, PH),
+            (g.v_star.max, g.gamma.max),
+            label,
+            &subtitle,
+        );
+        let r = (0.3 * (p.pw() / g.v_star.n as f64).min(p.ph() / g.gamma.n as f64)).clamp(0.5, 3.0);
+        let pick = |f: &dyn Fn(bool, bool) -> bool| -> Vec<&PointMsg> {
+            rec.points
+                .iter()
+                .zip(chaotic.iter().zip(base))
+                .filter(|(_, (a, b))| f(**a, **b))
+                .map(|(p, _)| p)
+                .collect()
+        };
+        p.dots(pick(&|a, b| a && (b || n == 0)).into_iter(), STICK_SLIP, r);
+        p.dots(pick(&|a, b| a && !b && n > 0).into_iter(), SLIP_SLIP, r);
+        p.rings(pick(&|a, b| !a && b && n > 0).into_iter(), "#000", r);
+        p.melnikov(&rec.config.model);
+        o.push_str(&p.finish());
+    }
+    let ly = h - 18.0;
+    let first = esc(panels[0].0);
+    let _ = writeln!(
+        o,
+        r##"<circle cx="20" cy="{}" r="3" fill="{STICK_SLIP}"/><text x="30" y="{}">chaotic (by {first} too)</text><circle cx="260" cy="{}" r="3" fill="{SLIP_SLIP}"/><text x="270" y="{}">chaotic here only</text><circle cx="420" cy="{}" r="3" fill="none" stroke="#000"/><text x="430" y="{}">chaotic by {first} only</text>"##,
+        px(ly - 4.0),
+        px(ly),
+        px(ly - 4.0),
+        px(ly),
+        px(ly - 4.0),
+        px(ly)
+    );
+    let _ = writeln!(o, "</svg>");
+    o
+}

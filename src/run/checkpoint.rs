@@ -15,6 +15,8 @@ struct Stored {
     /// `[class code, amplitude, max_separation, k_star or -1, stick_fraction,
     /// stick_episodes]` per point.
     verdicts: Vec<(u8, f64, f64, i64, f64, u32)>,
+    /// The indicator values, point by point.
+    indicators: Vec<crate::indicators::Values>,
 }
 
 pub fn path(dir: &Path, block: usize) -> PathBuf {
@@ -46,6 +48,7 @@ pub fn save(
                 )
             })
             .collect(),
+        indicators: verdicts.iter().map(|v| v.indicators).collect(),
     };
     let bytes = serde_json::to_vec(&stored).expect("checkpoint serialises");
     crate::run::write_atomic(&path(dir, block), &bytes)
@@ -77,13 +80,19 @@ fn parse(
     len: usize,
 ) -> Result<Vec<Verdict>, String> {
     let s: Stored = serde_json::from_slice(bytes).map_err(|e| format!("not a checkpoint: {e}"))?;
-    if s.key != key || s.block != block || s.first != first || s.verdicts.len() != len {
+    if s.key != key
+        || s.block != block
+        || s.first != first
+        || s.verdicts.len() != len
+        || s.indicators.len() != len
+    {
         return Err("written for another key or block".into());
     }
     s.verdicts
         .into_iter()
+        .zip(s.indicators)
         .map(
-            |(c, amplitude, max_separation, k, stick_fraction, stick_episodes)| {
+            |((c, amplitude, max_separation, k, stick_fraction, stick_episodes), indicators)| {
                 let class = Class::from_code(c).ok_or(format!("unknown class code {c}"))?;
                 Ok(Verdict {
                     class,
@@ -92,6 +101,7 @@ fn parse(
                     k_star: (k >= 0).then_some(k as usize),
                     stick_fraction,
                     stick_episodes,
+                    indicators,
                 })
             },
         )

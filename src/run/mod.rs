@@ -309,6 +309,9 @@ fn compute(
         None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
     };
     let problem = config.problem();
+    let indicators = config
+        .indicators
+        .map(|spec| crate::indicators::Prepared::new(&problem, spec));
     let computed: Vec<(usize, Vec<Verdict>)> = missing
         .par_iter()
         .map_init(
@@ -318,7 +321,13 @@ fn compute(
                 let mut out = Vec::with_capacity(end - first);
                 for chunk in ids[first..end].chunks(LANES) {
                     let pts: Vec<_> = chunk.iter().map(|&id| grid.point(id)).collect();
-                    out.extend(classify_batch(&problem, &pts, ws));
+                    let mut verdicts = classify_batch(&problem, &pts, ws);
+                    if let Some(ind) = &indicators {
+                        for (v, values) in verdicts.iter_mut().zip(ind.values(&problem, &pts)) {
+                            v.indicators = values;
+                        }
+                    }
+                    out.extend(verdicts);
                     bar.inc(pts.len() as u64);
                 }
                 checkpoint::save(partial, key, b, first, &out)
