@@ -5,7 +5,7 @@ MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 
-.PHONY: all build fig3 fig3-event studies test bench lint slurm-check clean
+.PHONY: all build fig3 fig3-event studies indicators test bench lint slurm-check clean
 
 all: fig3
 
@@ -25,6 +25,11 @@ fig3-event: fig3
 # Every study in experiments/ (reuses the results of fig3 and fig3-event), then their reports.
 studies: fig3-event
 	for s in $(STUDIES); do $(BIN) run experiments/$$s.json && $(BIN) report experiments/$$s.json || exit 1; done
+
+# Fig. 3 by three indicators (wandering, Lyapunov with saltation, 0-1 test), and the rk4
+# two-trajectory artefact on every 5th node.
+indicators: build
+	for m in fig3-indicators fig3-indicators-rk4; do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # Unit, integration and doc tests (benches are run by `make bench` only).
 test:

@@ -3,7 +3,6 @@
 
 mod common;
 use common::*;
-use std::time::{Duration, Instant};
 
 #[test]
 fn key_ignores_spelling_order_and_descriptions_but_not_parameters() {
@@ -209,27 +208,7 @@ fn a_killed_run_resumes_from_checkpoints_to_the_same_bytes() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    loop {
-        let blocks = std::fs::read_dir(&partial)
-            .map(|r| {
-                r.flatten()
-                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
-                    .count()
-            })
-            .unwrap_or(0);
-        if blocks >= 2 {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run finished before it could be killed"
-        );
-        assert!(start.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+    kill_after_checkpoints(&mut child, &partial, 2);
     assert!(
         !d.path().join(format!("results/{key}.mcap")).exists(),
         "no final file after a kill"

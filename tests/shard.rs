@@ -4,7 +4,6 @@
 
 mod common;
 use common::*;
-use std::time::{Duration, Instant};
 
 struct Setup {
     d: Dir,
@@ -209,27 +208,7 @@ fn a_killed_shard_resumes_to_the_same_bytes() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
-    let start = Instant::now();
-    loop {
-        let blocks = std::fs::read_dir(&partial)
-            .map(|r| {
-                r.flatten()
-                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
-                    .count()
-            })
-            .unwrap_or(0);
-        if blocks >= 1 {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the shard finished before it could be killed"
-        );
-        assert!(start.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_after_checkpoints(&mut child, &partial, 1);
     let o =
         s.d.run(&["run", "m.json", "--shard", "1/2", "--threads", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -123,6 +123,12 @@ fn cos(m: &Model, t: f64) -> f64 {
     libm::cos(m.omega * t)
 }
 
+/// `cos(omega t)` at the start, middle and end of a partial step `[t, t + tau]`.
+#[inline(always)]
+fn stages(m: &Model, t: f64, tau: f64) -> [f64; 3] {
+    [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)]
+}
+
 /// What happened within one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepLog {
@@ -144,7 +150,7 @@ pub struct Zeno;
 #[inline(always)]
 fn slip_step(p: &Params, s: f64, x: f64, v: f64, t: f64, tau: f64) -> (f64, f64) {
     let m = &p.model;
-    let c = [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)];
+    let c = stages(m, t, tau);
     rk4_step(
         m,
         Fixed(s * m.t0),
@@ -212,7 +218,7 @@ fn slip_tangent(
     tau: f64,
 ) -> (f64, f64) {
     let m = &p.model;
-    let c = [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)];
+    let c = stages(m, t, tau);
     rk4_step_tangent(
         m,
         Fixed(s * m.t0),

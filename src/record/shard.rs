@@ -10,7 +10,6 @@ use super::{RecordError, Result};
 use crate::classify::{Class, Verdict};
 use crate::manifest::{Config, ENGINE};
 use mcap::records::{MessageHeader, Metadata};
-use mcap::WriteOptions;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -86,13 +85,7 @@ pub fn write_shard<W: Write + Seek>(
     ids: &[usize],
     verdicts: &[Verdict],
 ) -> Result<W> {
-    let opts = WriteOptions::new()
-        .library(format!("stickslip {ENGINE}"))
-        .profile("")
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .compression_threads(0);
-    let mut out = opts.create(w)?;
+    let mut out = super::write::options().create(w)?;
     let schema = serde_json::json!({
         "title": "stickslip.Verdict", "type": "object",
         "properties": {

@@ -145,18 +145,23 @@ fn to_json<T: serde::Serialize>(topic: &str, msg: &T) -> Result<Vec<u8>> {
     })
 }
 
+/// The writer settings of every stickslip file: a fixed library string, no profile,
+/// single-threaded zstd at level 1, so the bytes depend only on what is written.
+pub fn options() -> WriteOptions {
+    WriteOptions::new()
+        .library(format!("stickslip {ENGINE}"))
+        .profile("")
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .compression_threads(0)
+}
+
 /// Write the record of a run to `w`. The bytes depend only on `data` and the code.
 pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     let config = data.config;
     let tg = config.time_grid();
     let alpha = config.wandering.alpha;
-    let opts = WriteOptions::new()
-        .library(format!("stickslip {ENGINE}"))
-        .profile("")
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .compression_threads(0);
-    let mut out = opts.create(w)?;
+    let mut out = options().create(w)?;
 
     let mut ids = BTreeMap::new();
     for (topic, name, schema) in channels_for(config) {

@@ -105,3 +105,29 @@ pub fn stderr(o: &Output) -> String {
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
+
+/// Wait until `partial` holds `blocks` or more checkpoint files, then SIGKILL `child`.
+/// Panics if the child finishes first or nothing appears within a minute.
+pub fn kill_after_checkpoints(child: &mut std::process::Child, partial: &Path, blocks: usize) {
+    let start = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(partial)
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if n >= blocks {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run finished before it could be killed"
+        );
+        assert!(start.elapsed() < std::time::Duration::from_secs(60));
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+}
