@@ -153,6 +153,30 @@ fn end_to_end() {
         );
     }
 
+    // What each indicator adds, on a 25 x 25 grid of fig3-indicators (rk4-event).
+    let ind = experiment("fig3-indicators");
+    let spec = ind.config.indicators.expect("fig3-indicators has indicators");
+    let mut base = with(&ind, 25, 300.0);
+    base.config.indicators = None;
+    let t0 = time_run(&base);
+    let mut lyap = base.clone();
+    lyap.config.indicators = Some(stickslip::indicators::Indicators {
+        lyapunov: spec.lyapunov,
+        zero_one: None,
+    });
+    let mut z01 = base.clone();
+    z01.config.indicators = Some(stickslip::indicators::Indicators {
+        lyapunov: None,
+        zero_one: spec.zero_one,
+    });
+    let (tl, tz) = (time_run(&lyap), time_run(&z01));
+    println!(
+        "\n== indicators (25x25 of fig3-indicators, rk4-event, {threads} threads): wandering {t0:.2} s; with Lyapunov {tl:.2} s (+{:.2}x); with the 0-1 test over {} periods {tz:.2} s (+{:.2}x)",
+        (tl - t0) / t0,
+        spec.zero_one.map(|z| z.periods).unwrap_or(0),
+        (tz - t0) / t0
+    );
+
     println!("\n== scaling ({threads} threads; t_transient = t_end / 2; one recorded point)");
     println!("| grid | t_end | points | wall s | us per point per 1000 steps |");
     println!("|---|---|---|---|---|");
