@@ -155,7 +155,10 @@ fn end_to_end() {
 
     // What each indicator adds, on a 25 x 25 grid of fig3-indicators (rk4-event).
     let ind = experiment("fig3-indicators");
-    let spec = ind.config.indicators.expect("fig3-indicators has indicators");
+    let spec = ind
+        .config
+        .indicators
+        .expect("fig3-indicators has indicators");
     let mut base = with(&ind, 25, 300.0);
     base.config.indicators = None;
     let t0 = time_run(&base);
