@@ -23,8 +23,9 @@ use stickslip::{explain, inspect, report, run};
         variants, e.g. experiments/fig3-alpha.json) is accepted too: `run` runs every \
         variant, `report` compares them, `key` prints one line per variant. Folders are \
         relative to the current directory.\n\n\
-        Exit status: 0 success, 1 failure while running (I/O, lock, no results yet), \
-        2 invalid input (manifest, arguments, a run too large)."
+        Exit status: 0 success, 1 failure while running (I/O, lock, no results yet, shards \
+        that cannot be merged), 2 invalid input (manifest, arguments, a run too large, a Slurm \
+        array that is not a plain range, an unknown STICKSLIP_SIMD)."
 )]
 struct Cli {
     #[command(subcommand)]
