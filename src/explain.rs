@@ -1,7 +1,7 @@
 //! `stickslip explain A B`: whether two manifests, or a manifest and a results file, share
 //! a key, and if not, which resolved fields differ and whether the engine does.
 
-use crate::manifest::{Config, Manifest, ManifestError, ENGINE};
+use crate::manifest::{Config, Experiment, ManifestError, ENGINE};
 use crate::record::{self, RecordError};
 use serde_json::Value;
 use std::io::Write;
@@ -23,6 +23,8 @@ pub enum ExplainError {
         #[source]
         source: RecordError,
     },
+    #[error("{}: a study stands for several keys ({keys}); explain takes a manifest or a results file", path.display())]
+    Study { path: PathBuf, keys: String },
     #[error("writing output: {0}")]
     Out(#[from] std::io::Error),
 }
@@ -65,7 +67,20 @@ pub fn load(path: &Path) -> Result<Side> {
             config,
         });
     }
-    let m = Manifest::load(path)?;
+    let m = match Experiment::load(path)? {
+        Experiment::Manifest(m) => m,
+        Experiment::Study(s) => {
+            return Err(ExplainError::Study {
+                path: path.into(),
+                keys: s
+                    .variants
+                    .iter()
+                    .map(|v| format!("{} {}", v.manifest.key(), v.label))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            })
+        }
+    };
     Ok(Side {
         path: path.into(),
         what: "manifest",

@@ -365,7 +365,9 @@ fn main() -> ExitCode {
         Command::Explain { a, b } => {
             let side = |p: &std::path::Path| {
                 explain::load(p).map_err(|e| match e {
-                    explain::ExplainError::Manifest(_) => fail(2, e),
+                    explain::ExplainError::Manifest(_) | explain::ExplainError::Study { .. } => {
+                        fail(2, e)
+                    }
                     _ => fail(1, e),
                 })
             };

@@ -308,4 +308,15 @@ fn explain_names_the_field_that_makes_two_keys_differ() {
         d.run(&["explain", "a.json", "bad.json"]).status.code(),
         Some(2)
     );
+    d.write(
+        "s.json",
+        r#"{ "study": "s", "base": "a.json", "variants": [ { "label": "x", "set": {} } ] }"#,
+    );
+    let o = d.run(&["explain", "s.json", "a.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("a study stands for several keys"),
+        "{}",
+        stderr(&o)
+    );
 }
