@@ -293,12 +293,11 @@ impl Study {
                     allowed: "1 to 64 characters".into(),
                 });
             }
-            if let Some((j, other)) = variants
+            if let Some((j, _)) = variants
                 .iter()
                 .enumerate()
                 .find(|(_, v)| v.label == rv.label)
             {
-                let _ = other;
                 return Err(field(
                     path,
                     at("label"),
