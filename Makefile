@@ -5,7 +5,7 @@ MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 
-.PHONY: all build fig3 fig3-event studies indicators test bench lint slurm-check clean
+.PHONY: all build fig3 fig3-event studies indicators test bench lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -39,6 +39,11 @@ test:
 # a killed and resubmitted shard, a failed shard that cancels the merge.
 slurm-check: build
 	bash .ci/slurm-check.sh
+
+# Foxglove Studio 1.48.0 in headless Chromium opens the Fig. 3 record of `make fig3` with
+# viewer/stickslip-layout.json and checks that every panel shows data; writes docs/viewer.png.
+viewer-check: build
+	bash viewer/check/run.sh "results/$$($(BIN) key experiments/fig3.json).mcap" viewer/stickslip-layout.json docs/viewer.png
 
 bench:
 	$(CARGO) bench --locked --bench kernel

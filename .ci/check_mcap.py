@@ -7,7 +7,7 @@ import sys
 from mcap.reader import make_reader
 
 EXPECTED = {"/stickslip/point", "/stickslip/map", "/stickslip/melnikov",
-            "/stickslip/trajectory", "/stickslip/poincare"}
+            "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section"}
 
 
 def main(path):

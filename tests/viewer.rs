@@ -116,7 +116,8 @@ fn the_fig3_record_is_valid_for_viewers() {
             TOPIC_MAP,
             TOPIC_MELNIKOV,
             TOPIC_TRAJECTORY,
-            TOPIC_POINCARE
+            TOPIC_POINCARE,
+            TOPIC_SECTION
         ])
     );
 
@@ -124,6 +125,7 @@ fn the_fig3_record_is_valid_for_viewers() {
     let mut last: BTreeMap<String, u64> = BTreeMap::new();
     let mut recorded = BTreeSet::new();
     let mut traced = BTreeSet::new();
+    let mut sections = BTreeSet::new();
     let mut grid: Option<GridMsg> = None;
     let mut points = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -160,6 +162,22 @@ fn the_fig3_record_is_valid_for_viewers() {
                 );
                 traced.insert(s.point);
             }
+            TOPIC_SECTION => {
+                let s: SectionMsg = serde_json::from_value(v).unwrap();
+                let n = s.m.len();
+                assert!(n > 1, "point {}: a section of {n} strobes", s.point);
+                for len in [
+                    s.t.len(),
+                    s.x.len(),
+                    s.v.len(),
+                    s.x_neighbour.len(),
+                    s.v_neighbour.len(),
+                ] {
+                    assert_eq!(len, n, "point {}: section arrays of one length", s.point);
+                }
+                assert_eq!(m.log_time, 0);
+                sections.insert(s.point);
+            }
             TOPIC_MAP => grid = Some(serde_json::from_value(v).unwrap()),
             _ => {}
         }
@@ -168,6 +186,7 @@ fn the_fig3_record_is_valid_for_viewers() {
     assert_eq!(counts[TOPIC_MAP], 1);
     assert_eq!(counts[TOPIC_MELNIKOV], 1);
     assert_eq!(recorded, traced);
+    assert_eq!(recorded, sections, "one section message per recorded point");
     // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.
     assert!(
         recorded.len() >= 101 && recorded.len() <= 153,
@@ -219,7 +238,8 @@ fn path_parts(p: &str) -> (String, Vec<String>) {
         rest = &rest[close + 1..];
     }
     if let Some(f) = rest.strip_prefix('.') {
-        fields.push(f.to_string());
+        // `.x[:]`: every element of the array field x.
+        fields.push(f.trim_end_matches("[:]").to_string());
     }
     (topic, fields)
 }
@@ -247,12 +267,24 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
         let schema = schemas
             .get(topic.as_str())
             .unwrap_or_else(|| panic!("{p}: no topic {topic}"));
-        for f in fields {
+        for f in &fields {
             assert!(
-                schema["properties"].get(&f).is_some(),
+                schema["properties"].get(f).is_some(),
                 "{p}: {topic} has no field {f}"
             );
         }
+        // An array plotted without the slice `[:]` draws nothing in Foxglove 1.48.
+        let last = &schema["properties"][fields.last().unwrap().as_str()];
+        if last["type"] == "array" {
+            assert!(p.ends_with("[:]"), "{p}: an array needs the slice [:]");
+        }
+    }
+    // Foxglove 1.48 joins one-sample-per-message series by lines whatever `showLine` says;
+    // the Poincaré section must plot arrays (one message, many marks) to be a scatter.
+    let poincare = &layout["configById"]["Plot!poincare"];
+    for p in poincare["paths"].as_array().unwrap() {
+        let v = p["value"].as_str().unwrap();
+        assert!(v.ends_with("[:]"), "{v}: the Poincaré section plots arrays");
     }
     // Every panel in the tree is configured, and the point variable is set.
     let mut ids = Vec::new();

@@ -14,13 +14,14 @@ pub const TOPIC_TRAJECTORY: &str = "/stickslip/trajectory";
 pub const TOPIC_POINCARE: &str = "/stickslip/poincare";
 pub const TOPIC_MAP: &str = "/stickslip/map";
 pub const TOPIC_MELNIKOV: &str = "/stickslip/melnikov";
+pub const TOPIC_SECTION: &str = "/stickslip/section";
 
 /// Name of the metadata record that carries the key, engine and config.
 pub const METADATA_NAME: &str = "stickslip";
 /// Name of the attachment that carries the resolved config.
 pub const ATTACHMENT_NAME: &str = "manifest.json";
 /// Version of the layout of topics and messages in a file.
-pub const FORMAT_VERSION: &str = "2";
+pub const FORMAT_VERSION: &str = "3";
 
 /// The verdict of one grid point (`/stickslip/point`, one message per point, log time 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,6 +111,23 @@ pub struct PoincareMsg {
     pub v: f64,
     pub x_neighbour: f64,
     pub v_neighbour: f64,
+}
+
+/// The whole Poincaré section of one recorded point as arrays (`/stickslip/section`, one
+/// message per recorded point, log time 0): the samples of `/stickslip/poincare`, in order.
+/// A plot of one array against another draws one mark per element, so viewers that join
+/// successive messages by lines (Foxglove 1.x) still draw the section as a scatter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SectionMsg {
+    pub point: u64,
+    pub i: u64,
+    pub j: u64,
+    pub m: Vec<u64>,
+    pub t: Vec<f64>,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    pub x_neighbour: Vec<f64>,
+    pub v_neighbour: Vec<f64>,
 }
 
 /// The Melnikov threshold curve, sampled in v_star (`/stickslip/melnikov`, one message).
@@ -289,6 +307,20 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
             ("v_neighbour", num()),
         ],
     );
+    let section = object(
+        "stickslip.Section",
+        &[
+            ("point", int()),
+            ("i", int()),
+            ("j", int()),
+            ("m", array(int())),
+            ("t", array(num())),
+            ("x", array(num())),
+            ("v", array(num())),
+            ("x_neighbour", array(num())),
+            ("v_neighbour", array(num())),
+        ],
+    );
     let melnikov = object(
         "stickslip.Melnikov",
         &[
@@ -349,5 +381,6 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
         (TOPIC_MELNIKOV, "stickslip.Melnikov", melnikov),
         (TOPIC_TRAJECTORY, "stickslip.Trajectory", trajectory),
         (TOPIC_POINCARE, "stickslip.Poincare", poincare),
+        (TOPIC_SECTION, "stickslip.Section", section),
     ]
 }

@@ -197,17 +197,35 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         let msg = point_msg(config, id, v, recorded.contains(&id));
         put(&mut out, TOPIC_POINT, 0, &to_json(TOPIC_POINT, &msg)?)?;
     }
-    put(
-        &mut out,
-        TOPIC_MAP,
-        0,
-        &to_json(TOPIC_MAP, &map_msg(config, data.verdicts))?,
-    )?;
+    let grid = config.grid();
+    for (id, tr) in data.traces {
+        let (i, j) = grid.ij(*id);
+        let msg = SectionMsg {
+            point: *id as u64,
+            i: i as u64,
+            j: j as u64,
+            m: tr.strobes.iter().map(|s| s.m as u64).collect(),
+            t: tr.strobes.iter().map(|s| s.t).collect(),
+            x: tr.strobes.iter().map(|s| s.x).collect(),
+            v: tr.strobes.iter().map(|s| s.v).collect(),
+            x_neighbour: tr.strobes.iter().map(|s| s.x_n).collect(),
+            v_neighbour: tr.strobes.iter().map(|s| s.v_n).collect(),
+        };
+        put(&mut out, TOPIC_SECTION, 0, &to_json(TOPIC_SECTION, &msg)?)?;
+    }
     put(
         &mut out,
         TOPIC_MELNIKOV,
         0,
         &to_json(TOPIC_MELNIKOV, &melnikov_msg(config))?,
+    )?;
+    // The map goes last among the messages at log time 0: Foxglove 1.48's 3D panel can
+    // rebuild its renderer while the first of them arrive and then misses a map sent early.
+    put(
+        &mut out,
+        TOPIC_MAP,
+        0,
+        &to_json(TOPIC_MAP, &map_msg(config, data.verdicts))?,
     )?;
 
     // Trajectories and strobes of all recorded points, merged by log time so that time
@@ -228,7 +246,6 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         );
     }
     order.sort_unstable();
-    let grid = config.grid();
     let encode =
         |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<(&'static str, u64, Vec<u8>)> {
             let (id, tr) = &data.traces[n as usize];

@@ -1,0 +1,393 @@
+// The viewer check: opens a stickslip record with the stickslip layout in Foxglove Studio
+// 1.48.0 in headless Chromium, as a user would, and checks what a user would look at.
+//
+//   node check.mjs RECORD.mcap LAYOUT.json SCREENSHOT.png
+//
+// Exit status 0 when every check passes, 1 when one fails (each is printed), 2 on bad
+// arguments. Expected values come from the record (read with @mcap/core) and from the
+// layout (series colours, the default point), never from numbers written here.
+// VIEWER_CHECK_DEBUG=1 prints the player's state changes and subscriptions as they happen.
+import { existsSync, readFileSync, writeFileSync, renameSync } from "node:fs";
+import puppeteer from "puppeteer-core";
+import { serve } from "./serve.mjs";
+import { readRecord } from "./record.mjs";
+import { components, count, crop, darkened, decodePng, hexToRgb, mask, punch, rows, turbo } from "./pixels.mjs";
+
+const [mcapPath, layoutPath, screenshotPath] = process.argv.slice(2);
+if (!mcapPath || !layoutPath || !screenshotPath || !existsSync(mcapPath) || !existsSync(layoutPath)) {
+  console.error("usage: node check.mjs RECORD.mcap LAYOUT.json SCREENSHOT.png (record and layout must exist)");
+  process.exit(2);
+}
+const chromium = process.env.CHROMIUM ?? "/usr/bin/chromium";
+const timeoutMs = Number(process.env.VIEWER_CHECK_TIMEOUT ?? 60000);
+/** The regular point of the issue, (i, j) = (80, 20). */
+const REGULAR = { i: 80, j: 20 };
+/** RGB distance within which a pixel counts as a series' colour (anti-aliased edges are lighter). */
+const TOLERANCE = 60;
+/** Fewest pixels of a series' colour for it to count as drawn. */
+const MIN_PIXELS = 40;
+/** RGB distance for the map's cells, drawn flat in the class's colour. */
+const MAP_TOLERANCE = 30;
+/** Panels whose points are samples of a set, not of a curve in time: they must not be joined. */
+const SCATTERS = ["Plot!poincare"];
+/** Loads of the app before a missed first frame counts as a failure (see below). */
+const MAX_LOADS = 4;
+
+const started = Date.now();
+const layout = JSON.parse(readFileSync(layoutPath, "utf8"));
+const point = layout.globalVariables.point;
+const record = await readRecord(mcapPath);
+const regular = (REGULAR.j - 1) * record.config.grid.v_star.n + (REGULAR.i - 1);
+
+const panelIds = [];
+(function walk(node) {
+  if (typeof node === "string") panelIds.push(node);
+  else {
+    walk(node.first);
+    walk(node.second);
+  }
+})(layout.layout);
+
+const results = [];
+function report(name, ok, detail) {
+  results.push({ name, ok, detail });
+  console.log(`${ok ? "ok  " : "FAIL"} ${name}: ${detail}`);
+}
+
+const { server, origin } = await serve({ mcap: mcapPath, layout: layoutPath });
+const browser = await puppeteer.launch({
+  executablePath: chromium,
+  headless: true,
+  // No background networking: this machine's network is closed, and nothing is fetched
+  // but what the server on 127.0.0.1 serves.
+  args: [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    // WebGL for the 3D panel in software, asked for by name (the silent fallback is deprecated).
+    "--enable-unsafe-swiftshader",
+    "--window-size=1600,1000",
+  ],
+  defaultViewport: { width: 1600, height: 1000, deviceScaleFactor: 1 },
+});
+const consoleErrors = [];
+const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+try {
+  const page = await browser.newPage();
+  page.on("console", (m) => {
+    if (m.type() === "error") consoleErrors.push(m.text());
+  });
+  page.on("pageerror", (e) => consoleErrors.push(`page error: ${e}`));
+  page.on("requestfailed", (r) => {
+    // The remote-file source cancels the rest of a range read once it has what it needs.
+    const cancelled = r.url().endsWith("/data/record.mcap") && r.failure()?.errorText === "net::ERR_ABORTED";
+    if (!cancelled) consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`);
+  });
+  if (process.env.VIEWER_CHECK_DEBUG) {
+    await page.evaluateOnNewDocument(() => localStorage.setItem("fox.studio-logs-settings", JSON.stringify({ globalLevel: "debug", disabledChannels: [] })));
+    page.on("console", (m) => {
+      if (/set subscriptions|Start state/.test(m.text())) {
+        const at = ((Date.now() - started) / 1000).toFixed(2);
+        Promise.all(m.args().map((a) => a.jsonValue().catch(() => "?"))).then((v) =>
+          console.log(`     ${at} ${v[0]} ${Array.isArray(v[1]) ? [...new Set(v[1].map((s) => `${s.topic}:${s.preloadType ?? "partial"}`))].join(" ") : ""}`),
+        );
+      }
+    });
+  }
+  // Foxglove 1.48 sends the messages at the start time once, in the first frame. A panel
+  // that subscribes after it (the 3D panel, when software WebGL is slow) makes the player
+  // re-send only the last message of each topic, and the message panel, which picks one
+  // of the 10000 point messages, is left waiting. A user reloads; so does the check, at
+  // most MAX_LOADS times, and says how often it had to.
+  let panels;
+  for (let load = 1; ; load++) {
+    await page.goto(`${origin}/`);
+    const { topicsOk, problems } = await openRecord(page);
+    // Every panel shows data; polled while the file preloads, until two rounds a second
+    // apart draw the same (a plot still filling in passes early with part of its data).
+    let previous = "";
+    let missed = false;
+    panels = await poll(async () => {
+      const checks = await checkPanels(page, point);
+      const now = checks.map((c) => c.detail).join("\n");
+      const settled = now === previous;
+      previous = now;
+      const waiting = (await panelText(page, "RawMessages!point")).includes("Waiting for next message");
+      missed = waiting && checks.find((c) => c.name.startsWith("3D!map")).ok;
+      return { ok: (checks.every((c) => c.ok) && settled) || missed, detail: checks };
+    });
+    if (missed && load < MAX_LOADS) {
+      console.log(`     (load ${load}: the message panel missed the first frame; reloading)`);
+      continue;
+    }
+    report("topics", topicsOk.ok, topicsOk.detail);
+    report("problems", problems, problems ? "the Problems tab says: No problems found" : "the Problems tab lists problems");
+    report("loads", true, `${load} (the message panel missed the first frame ${load - 1} times)`);
+    break;
+  }
+  for (const c of panels.detail) report(c.name, c.ok, c.detail);
+
+  // The picture for the README, with the sidebar closed and the 3D hint dismissed.
+  console.log(`     (every panel drawn ${((Date.now() - started) / 1000).toFixed(1)} s after the start)`);
+  await page.evaluate(() => {
+    document.querySelector('[data-sidebar-key="connection"]')?.click();
+    const hint = [...document.querySelectorAll("div")].find((d) => d.innerText === "Open settings to configure topics and layers.");
+    let box = hint;
+    while (box && !box.querySelector("button")) box = box.parentElement;
+    box?.querySelector("button")?.click();
+  });
+  await sleep(1000);
+  await poll(async () => {
+    const checks = await checkPanels(page, point);
+    return { ok: checks.every((c) => c.ok), detail: checks };
+  }, 15000);
+  const shot = await page.screenshot({ type: "png" });
+  writeFileSync(`${screenshotPath}.tmp`, shot);
+  renameSync(`${screenshotPath}.tmp`, screenshotPath);
+
+  // Change the layout variable to the regular point, as a user does in the Variables sidebar.
+  await page.click('[data-sidebar-key="variables"]');
+  const key = '[data-testid="global-variable-key-input-point"]';
+  await page.waitForSelector(key, { timeout: 10000 });
+  const valueBox = '[data-testid^="validated-input"]';
+  if (!(await page.$(valueBox))) {
+    // Collapsed: the arrow beside the name opens the value editor.
+    await page.evaluate((k) => {
+      document.querySelector(k).closest("li").querySelector('[data-testid="ArrowDropDownIcon"]').parentElement.click();
+    }, key);
+  }
+  const editor = await page.waitForSelector(valueBox, { timeout: 10000 });
+  await editor.click();
+  await page.keyboard.down("Control");
+  await page.keyboard.press("KeyA");
+  await page.keyboard.up("Control");
+  // One input event, as a paste is: typing digit by digit would pass through other points.
+  await page.keyboard.sendCharacter(String(regular));
+  await page.keyboard.press("Tab");
+  await sleep(2000);
+  const after = await poll(async () => {
+    const sep = separation(await snapshot(page));
+    const text = await panelText(page, "RawMessages!point");
+    const p = record.points.get(regular);
+    const shows = text.includes(`point ${regular}`) && text.includes(`class "${p.class}"`);
+    return { ok: sep.ok && shows && !sep.crosses, detail: { sep, shows, p, text } };
+  });
+  const { sep, shows, p, text } = after.detail;
+  report(
+    `after point = ${regular} (${REGULAR.i}, ${REGULAR.j}): message panel`,
+    shows,
+    shows ? `shows point ${regular}, class "${p.class}"` : `does not show the new point: ${text.slice(0, 120)}`,
+  );
+  report(
+    `after point = ${regular}: separation far below the threshold`,
+    sep.ok && !sep.crosses,
+    sep.detail,
+  );
+} catch (error) {
+  report("viewer", false, String(error));
+} finally {
+  await browser.close();
+  server.close();
+}
+report("console", consoleErrors.length === 0, consoleErrors.length === 0 ? "no error" : consoleErrors.slice(0, 5).join(" | "));
+
+const failed = results.filter((r) => !r.ok);
+console.log(
+  `viewer-check: ${results.length - failed.length} of ${results.length} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`,
+);
+process.exit(failed.length === 0 ? 0 : 1);
+
+/** Opens the record as a user does once the layout is up: Open connection, Remote file, the URL, Open. */
+async function openRecord(page) {
+  await page.waitForFunction(
+    (ids) => ids.every((id) => document.querySelector(`[data-testid="panel-mouseenter-container ${id}"]`)),
+    { timeout: timeoutMs },
+    panelIds,
+  );
+  await clickText(page, "Open connection");
+  await clickText(page, "Remote file");
+  const field = await page.waitForSelector('input[placeholder="https://example.com/file.bag"]', { timeout: 10000 });
+  await field.type(`${origin}/data/record.mcap`);
+  await clickText(page, "Open");
+  // The data source sidebar: topics with their message counts, then the Problems tab.
+  const topicsOk = await poll(async () => {
+    const text = await page.evaluate(() => document.body.innerText);
+    const missing = [...record.topics].filter(
+      ([topic, { schema, count: n }]) => !text.includes(`${topic}\n${schema}\n${n.toLocaleString("en-US")}`),
+    );
+    return {
+      ok: missing.length === 0,
+      detail: missing.length === 0 ? `${record.topics.size} topics with their counts` : `missing ${missing.map(([t, c]) => `${t} (${c.count})`).join(", ")}`,
+    };
+  });
+  await clickText(page, "Problems");
+  await sleep(500);
+  const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
+  await clickText(page, "Topics");
+  return { topicsOk, problems };
+}
+
+/** Re-runs `f` until it says ok or the time is up; returns its last answer. */
+async function poll(f, ms = timeoutMs) {
+  const end = Date.now() + ms;
+  for (;;) {
+    const answer = await f();
+    if (answer.ok || Date.now() > end) return answer;
+    await sleep(1000);
+  }
+}
+
+/** Clicks the button, tab or list button whose first line of text is `text`, once it appears. */
+async function clickText(page, text) {
+  await page.waitForFunction(
+    (t) => {
+      const label = (b) => b.innerText.split("\n")[0].trim();
+      const el = [...document.querySelectorAll("button, [role=button], [role=tab]")].find((b) => label(b) === t);
+      el?.click();
+      return el !== undefined;
+    },
+    { timeout: 10000 },
+    text,
+  );
+}
+
+async function panelText(page, id) {
+  return page.evaluate(
+    (i) => (document.querySelector(`[data-testid="panel-mouseenter-container ${i}"]`)?.innerText ?? "").replace(/\s+/g, " "),
+    id,
+  );
+}
+
+/**
+ * One screenshot of the whole page, and where each panel's largest canvas and the boxes
+ * of its floating legend are: every check of a round reads the same instant.
+ */
+async function snapshot(page) {
+  const layoutOf = await page.evaluate((ids) => {
+    const out = {};
+    for (const i of ids) {
+      const panel = document.querySelector(`[data-testid="panel-mouseenter-container ${i}"]`);
+      const canvases = [...(panel?.querySelectorAll("canvas") ?? [])].map((c) => c.getBoundingClientRect());
+      const best = canvases.sort((a, b) => b.width * b.height - a.width * a.height)[0];
+      if (!best || best.width === 0) continue;
+      // The legend floats over the canvas; its rows are not the plot.
+      const legend = [...panel.querySelectorAll('[class*="rootFloating"] *')]
+        .map((e) => e.getBoundingClientRect())
+        .filter((r) => r.width > 0 && r.height > 0 && r.height < 100)
+        .map((r) => ({ x: r.x - best.x, y: r.y - best.y, width: r.width, height: r.height }));
+      out[i] = { canvas: { x: best.x, y: best.y, width: best.width, height: best.height }, legend };
+    }
+    return out;
+  }, Object.keys(layout.configById));
+  const png = decodePng(await page.screenshot({ type: "png", captureBeyondViewport: false }));
+  return { png, panels: layoutOf };
+}
+
+function canvasOf(snap, id) {
+  const at = snap.panels[id];
+  return at ? crop(snap.png, at.canvas) : undefined;
+}
+
+function seriesColours(hex) {
+  const rgb = hexToRgb(hex);
+  return [rgb, darkened(rgb)];
+}
+
+/** Pixels of each configured series in a plot's canvas, the legend left out. */
+function plotSeries(snap, id) {
+  const png = canvasOf(snap, id);
+  const paths = layout.configById[id].paths.filter((p) => p.enabled);
+  return {
+    png,
+    series: paths.map((p) => {
+      const m = png ? punch(mask(png, seriesColours(p.color), TOLERANCE), png.width, snap.panels[id].legend) : new Uint8Array();
+      return { label: p.label ?? p.value, colour: p.color, mask: m, pixels: count(m) };
+    }),
+  };
+}
+
+/** Where the separation and the threshold lie in the separation plot. */
+function separation(snap) {
+  const { png, series } = plotSeries(snap, "Plot!separation");
+  const [s, t] = series;
+  if (!png || s.pixels < MIN_PIXELS || t.pixels < MIN_PIXELS) {
+    return { ok: false, crosses: undefined, detail: `separation ${s.pixels} px, threshold ${t.pixels} px` };
+  }
+  const rs = rows(s.mask, png.width);
+  const rt = rows(t.mask, png.width);
+  // Rows grow downwards: the separation reaches the threshold when its top is above the
+  // line; "far below" is a quarter of the plot's height under it.
+  const gap = (rs.top - rt.median) / png.height;
+  return {
+    ok: true,
+    crosses: gap < 0.25,
+    detail: `the separation tops out ${Math.abs(gap * 100).toFixed(0)}% of the plot height ${gap >= 0 ? "below" : "above"} the threshold line`,
+  };
+}
+
+/**
+ * The map in the 3D panel: each class's share of the drawn cells, told apart by the turbo
+ * colour the layout gives it, matches its share of the record's points.
+ */
+function mapCheck(png) {
+  const name = "3D!map draws the map, each class on its share of the cells";
+  const settings = layout.configById["3D!map"].topics["/stickslip/map"];
+  if (!png) return { name, ok: false, detail: "no canvas" };
+  const total = [...record.classes.values()].reduce((a, b) => a + b, 0);
+  const drawn = [...record.classes.keys()].sort().map((c) => {
+    const t = (c - settings.minValue) / (settings.maxValue - settings.minValue);
+    return { c, pixels: count(mask(png, [turbo(t)], MAP_TOLERANCE)), share: record.classes.get(c) / total };
+  });
+  const sum = drawn.reduce((a, d) => a + d.pixels, 0);
+  const ok = sum >= 0.01 * png.width * png.height && drawn.every((d) => Math.abs(d.pixels / sum - d.share) <= 0.03);
+  const detail = drawn
+    .map((d) => `class ${d.c}: ${((100 * d.pixels) / Math.max(sum, 1)).toFixed(1)}% drawn, ${(100 * d.share).toFixed(1)}% of the points`)
+    .join("; ");
+  return { name, ok, detail };
+}
+
+async function checkPanels(page, id) {
+  const snap = await snapshot(page);
+  const out = [];
+  for (const [panel, config] of Object.entries(layout.configById)) {
+    if (!panel.startsWith("Plot!")) continue;
+    const { png, series } = plotSeries(snap, panel);
+    const drawn = series.every((s) => s.pixels >= MIN_PIXELS);
+    out.push({
+      name: `${panel} draws every series`,
+      ok: drawn,
+      detail: series.map((s) => `${s.label}: ${s.pixels} px of ${s.colour}`).join("; "),
+    });
+    if (SCATTERS.includes(panel)) {
+      // A scatter: no drawn stroke spans more than 5% of the plot.
+      const comps = series.flatMap((s) => (s.mask ? components(s.mask, png.width) : []));
+      const longest = Math.max(0, ...comps.map((c) => Math.max(c.width / png.width, c.height / png.height)));
+      out.push({
+        name: `${panel} is a scatter`,
+        ok: drawn && comps.length >= 10 && longest <= 0.05,
+        detail: `${comps.length} separate marks, the longest spans ${(longest * 100).toFixed(1)}% of the plot`,
+      });
+    }
+  }
+  const sep = separation(snap);
+  const expect = record.points.get(id);
+  out.push({
+    name: `Plot!separation at point ${id}: ${expect.class}`,
+    ok: sep.ok && sep.crosses === expect.chaotic,
+    detail: sep.detail,
+  });
+  const text = await panelText(page, "RawMessages!point");
+  const wanted = [`point ${id}`, `class "${expect.class}"`, `t_star ${expect.t_star}`];
+  const missing = wanted.filter((w) => !text.includes(w));
+  out.push({
+    name: "RawMessages!point shows the point's verdict",
+    ok: missing.length === 0,
+    detail: missing.length === 0 ? wanted.join(", ") : `missing ${missing.join(", ")}`,
+  });
+  out.push(mapCheck(canvasOf(snap, "3D!map")));
+  return out;
+}
