@@ -106,7 +106,7 @@ try {
   let panels;
   for (let load = 1; ; load++) {
     await page.goto(`${origin}/`);
-    const { topicsOk, problems } = await openRecord(page);
+    const topicsOk = await openRecord(page);
     // Every panel shows data; polled while the file preloads, until two rounds a second
     // apart draw the same (a plot still filling in passes early with part of its data).
     let previous = "";
@@ -125,8 +125,13 @@ try {
       continue;
     }
     report("topics", topicsOk.ok, topicsOk.detail);
+    // Problems are read once the file has loaded: some appear only while it does.
+    await clickText(page, "Problems");
+    await sleep(500);
+    const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
+    await clickText(page, "Topics");
     report("problems", problems, problems ? "the Problems tab says: No problems found" : "the Problems tab lists problems");
-    report("loads", true, `${load} (the message panel missed the first frame ${load - 1} times)`);
+    console.log(`     (${load} load${load > 1 ? "s" : ""}: the message panel missed the first frame ${load - 1} times)`);
     break;
   }
   for (const c of panels.detail) report(c.name, c.ok, c.detail);
@@ -201,7 +206,12 @@ console.log(
 );
 process.exit(failed.length === 0 ? 0 : 1);
 
-/** Opens the record as a user does once the layout is up: Open connection, Remote file, the URL, Open. */
+/**
+ * Opens the record as a user does once the layout is up: Open connection, Remote file, the
+ * URL, Open; then waits for the Data source sidebar to list every topic with its count. (A
+ * deep link opens the file while the layout still loads, and panels that mount late miss
+ * the first frame.)
+ */
 async function openRecord(page) {
   await page.waitForFunction(
     (ids) => ids.every((id) => document.querySelector(`[data-testid="panel-mouseenter-container ${id}"]`)),
@@ -213,8 +223,7 @@ async function openRecord(page) {
   const field = await page.waitForSelector('input[placeholder="https://example.com/file.bag"]', { timeout: 10000 });
   await field.type(`${origin}/data/record.mcap`);
   await clickText(page, "Open");
-  // The data source sidebar: topics with their message counts, then the Problems tab.
-  const topicsOk = await poll(async () => {
+  return poll(async () => {
     const text = await page.evaluate(() => document.body.innerText);
     const missing = [...record.topics].filter(
       ([topic, { schema, count: n }]) => !text.includes(`${topic}\n${schema}\n${n.toLocaleString("en-US")}`),
@@ -224,11 +233,6 @@ async function openRecord(page) {
       detail: missing.length === 0 ? `${record.topics.size} topics with their counts` : `missing ${missing.map(([t, c]) => `${t} (${c.count})`).join(", ")}`,
     };
   });
-  await clickText(page, "Problems");
-  await sleep(500);
-  const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
-  await clickText(page, "Topics");
-  return { topicsOk, problems };
 }
 
 /** Re-runs `f` until it says ok or the time is up; returns its last answer. */
