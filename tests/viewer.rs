@@ -279,6 +279,13 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
             assert!(p.ends_with("[:]"), "{p}: an array needs the slice [:]");
         }
     }
+    // Every plotted series has its colour in the layout: viewers agree on it, and the viewer
+    // check (viewer/check) finds a series by it.
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        for p in panel["paths"].as_array().into_iter().flatten() {
+            assert!(p["color"].is_string(), "{id}: {} has no colour", p["value"]);
+        }
+    }
     // Foxglove 1.48 joins one-sample-per-message series by lines whatever `showLine` says;
     // the Poincaré section must plot arrays (one message, many marks) to be a scatter.
     let poincare = &layout["configById"]["Plot!poincare"];

@@ -308,7 +308,8 @@ function plotSeries(snap, id) {
   return {
     png,
     series: paths.map((p) => {
-      const m = png ? punch(mask(png, seriesColours(p.color), TOLERANCE), png.width, snap.panels[id].legend) : new Uint8Array();
+      // A series without a colour in the layout gets Foxglove's palette, which the check cannot know.
+      const m = png && p.color ? punch(mask(png, seriesColours(p.color), TOLERANCE), png.width, snap.panels[id].legend) : new Uint8Array();
       return { label: p.label ?? p.value, colour: p.color, mask: m, pixels: count(m) };
     }),
   };
