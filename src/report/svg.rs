@@ -436,18 +436,8 @@ pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
     p.finish()
 }
 
-/// A study's small multiples: one panel per variant in the Fig. 3 style, the first
-/// variant first, and on every other panel the points whose verdict differs from it.
-pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
-    const PW: f64 = 420.0;
-    const PH: f64 = 380.0;
-    let cols = match panels.len() {
-        0 | 1 => 1,
-        2 | 4 => 2,
-        _ => 3,
-    };
-    let rows = panels.len().div_ceil(cols);
-    let (w, h) = (PW * cols as f64, 50.0 + PH * rows as f64 + 40.0);
+/// The opening of a page of panels: a white `w` x `h` sheet with `title` centred on top.
+fn titled_page(w: f64, h: f64, title: &str) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
@@ -460,6 +450,22 @@ pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
         px(w / 2.0),
         esc(title)
     );
+    o
+}
+
+/// A study's small multiples: one panel per variant in the Fig. 3 style, the first
+/// variant first, and on every other panel the points whose verdict differs from it.
+pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
+    const PW: f64 = 420.0;
+    const PH: f64 = 380.0;
+    let cols = match panels.len() {
+        0 | 1 => 1,
+        2 | 4 => 2,
+        _ => 3,
+    };
+    let rows = panels.len().div_ceil(cols);
+    let (w, h) = (PW * cols as f64, 50.0 + PH * rows as f64 + 40.0);
+    let mut o = titled_page(w, h, title);
     let base = panels.first().map(|(_, r)| *r);
     for (n, (label, rec)) in panels.iter().enumerate() {
         let g = rec.config.grid();
@@ -543,18 +549,7 @@ pub fn indicator_maps(title: &str, rec: &Recorded, panels: &[(&str, Vec<bool>)])
     const PH: f64 = 380.0;
     let g = rec.config.grid();
     let (w, h) = (PW * panels.len() as f64, 50.0 + PH + 40.0);
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let _ = writeln!(
-        o,
-        r#"<text x="{}" y="28" text-anchor="middle" font-size="16">{}</text>"#,
-        px(w / 2.0),
-        esc(title)
-    );
+    let mut o = titled_page(w, h, title);
     let base = &panels[0].1;
     for (n, (label, chaotic)) in panels.iter().enumerate() {
         let count = chaotic.iter().filter(|&&c| c).count();
