@@ -4,8 +4,12 @@ BIN := target/release/stickslip
 MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
+# Every manifest that is not a study or a schema (maps and the other kinds), and the kinds
+# beside the map alone (friction, orbit, portrait).
+FIGURE_MANIFESTS := $(filter-out experiments/fig3.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
+KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators test bench lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds test bench lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -30,6 +34,15 @@ studies: fig3-event
 # two-trajectory artefact on every 5th node.
 indicators: build
 	for m in fig3-indicators fig3-indicators-rk4; do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
+
+# Every manifest in experiments/ of every kind (Fig. 3 first, so that fig3-event's report
+# compares with it); the full fig3-indicators map takes about 3 minutes of it.
+figures: fig3
+	for m in $(FIGURE_MANIFESTS); do $(BIN) run $$m && $(BIN) report $$m || exit 1; done
+
+# The manifests of the kinds beside the map: Fig. 2, the orbit diagrams, the portraits.
+kinds: build
+	for m in $(KIND_MANIFESTS); do $(BIN) run $$m && $(BIN) report $$m || exit 1; done
 
 # Unit, integration and doc tests (benches are run by `make bench` only).
 test:

@@ -47,12 +47,27 @@ fn add(hasher: &mut Sha256, path: &Path) {
     }
 }
 
-fn main() {
+/// What the kinds beside the map (friction, orbit, portrait) compute and record with, on
+/// top of the map's engine: a change here re-keys them and leaves the maps' keys alone.
+const FIGURE_FILES: &[&str] = &["src/experiment"];
+
+fn fingerprint(files: &[&str]) -> String {
     let mut hasher = Sha256::new();
-    for f in ENGINE_FILES {
+    for f in files {
         add(&mut hasher, Path::new(f));
     }
     let digest = hasher.finalize();
-    let hex: String = digest.iter().take(8).map(|b| format!("{b:02x}")).collect();
-    println!("cargo:rustc-env=STICKSLIP_ENGINE_FINGERPRINT={hex}");
+    digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
+}
+
+fn main() {
+    println!(
+        "cargo:rustc-env=STICKSLIP_ENGINE_FINGERPRINT={}",
+        fingerprint(ENGINE_FILES)
+    );
+    let figure: Vec<&str> = ENGINE_FILES.iter().chain(FIGURE_FILES).copied().collect();
+    println!(
+        "cargo:rustc-env=STICKSLIP_FIGURE_FINGERPRINT={}",
+        fingerprint(&figure)
+    );
 }

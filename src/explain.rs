@@ -25,6 +25,12 @@ pub enum ExplainError {
     },
     #[error("{}: a study stands for several keys ({keys}); explain takes a manifest or a results file", path.display())]
     Study { path: PathBuf, keys: String },
+    #[error("{}: a {kind} manifest (key {key}); explain compares map manifests and their results files", path.display())]
+    Kind {
+        path: PathBuf,
+        kind: &'static str,
+        key: String,
+    },
     #[error("writing output: {0}")]
     Out(#[from] std::io::Error),
 }
@@ -69,6 +75,13 @@ pub fn load(path: &Path) -> Result<Side> {
     }
     let m = match Experiment::load(path)? {
         Experiment::Manifest(m) => m,
+        Experiment::Figure(f) => {
+            return Err(ExplainError::Kind {
+                path: path.into(),
+                kind: f.config.kind(),
+                key: f.key(),
+            })
+        }
         Experiment::Study(s) => {
             return Err(ExplainError::Study {
                 path: path.into(),

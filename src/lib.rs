@@ -38,6 +38,7 @@
 //! ```
 
 pub mod classify;
+pub mod experiment;
 pub mod explain;
 pub mod grid;
 pub mod indicators;

@@ -191,6 +191,25 @@ fn print_outcome(o: &run::Outcome) {
     }
 }
 
+fn print_figure_outcome(o: &run::figure::FigureOutcome) {
+    match o {
+        run::figure::FigureOutcome::Cached { path } => println!("{}", path.display()),
+        run::figure::FigureOutcome::Computed {
+            path,
+            computed,
+            resumed,
+            seconds,
+        } => {
+            eprintln!(
+                "computed {computed} parts ({resumed} more from checkpoints) in {seconds:.2} s on {} threads; wrote {}",
+                rayon::current_num_threads(),
+                path.display()
+            );
+            println!("{}", path.display());
+        }
+    }
+}
+
 /// `STICKSLIP_SIMD=avx512|avx2|baseline` forces the kernels' instruction set.
 fn simd_from_env() -> Result<(), ExitCode> {
     use stickslip::integrate::simd::{self, SimdPath};
@@ -268,6 +287,18 @@ fn main() -> ExitCode {
                 (Experiment::Manifest(m), Some(sh)) => {
                     run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
                 }
+                (Experiment::Figure(_), Some(_)) => {
+                    return fail(2, "--shard takes a map manifest; a friction, orbit or portrait manifest runs whole")
+                }
+                (Experiment::Figure(f), None) => {
+                    return match run::figure::run_figure(f, &opts, &log) {
+                        Ok(o) => {
+                            print_figure_outcome(&o);
+                            ExitCode::SUCCESS
+                        }
+                        Err(e) => run_failed(e),
+                    }
+                }
                 (Experiment::Study(_), Some(_)) => {
                     return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
                 }
@@ -319,6 +350,7 @@ fn main() -> ExitCode {
             let written = match &exp {
                 Experiment::Manifest(m) => report::report(m, &results, &reports),
                 Experiment::Study(s) => report::study::report(s, &results, &reports),
+                Experiment::Figure(f) => report::figure::report(f, &results, &reports),
             };
             match written {
                 Ok(files) => {
@@ -338,11 +370,18 @@ fn main() -> ExitCode {
                 Ok(m) => m,
                 Err(c) => return c,
             };
+            if let Experiment::Figure(f) = &exp {
+                match canonical {
+                    true => println!("{}", f.config.canonical()),
+                    false => println!("{}", f.key()),
+                }
+                return ExitCode::SUCCESS;
+            }
             for (label, m) in exp.manifests() {
                 match (&exp, canonical) {
                     (_, true) => println!("{}", m.config.canonical()),
                     (Experiment::Manifest(_), false) => println!("{}", m.key()),
-                    (Experiment::Study(_), false) => println!("{} {label}", m.key()),
+                    (_, false) => println!("{} {label}", m.key()),
                 }
             }
             ExitCode::SUCCESS
@@ -365,9 +404,9 @@ fn main() -> ExitCode {
         Command::Explain { a, b } => {
             let side = |p: &std::path::Path| {
                 explain::load(p).map_err(|e| match e {
-                    explain::ExplainError::Manifest(_) | explain::ExplainError::Study { .. } => {
-                        fail(2, e)
-                    }
+                    explain::ExplainError::Manifest(_)
+                    | explain::ExplainError::Study { .. }
+                    | explain::ExplainError::Kind { .. } => fail(2, e),
                     _ => fail(1, e),
                 })
             };

@@ -403,6 +403,9 @@ fn the_manifest_schema_accepts_fig3_and_rejects_what_the_loader_rejects() {
         if doc.get("study").is_some() {
             continue; // tests/study.rs checks studies against their schema
         }
+        if doc.get("kind").is_some_and(|k| k != "map") {
+            continue; // tests/kinds.rs checks the other kinds against theirs
+        }
         assert!(v.is_valid(&doc), "{} fails the schema", p.display());
         Manifest::load(&p).unwrap();
         assert_eq!(

@@ -12,9 +12,11 @@
 //! with every default filled in. Numbers go through `f64` (counts through integers), so
 //! `1`, `1.0` and `1e0` give the same key.
 
+pub mod kinds;
 pub mod study;
 mod validate;
 
+pub use kinds::{Figure, FigureConfig};
 pub use study::{Experiment, Study, Variant};
 
 use crate::grid::{Axis, Grid};
@@ -269,6 +271,9 @@ impl Config {
 struct Raw {
     #[serde(rename = "$schema", default)]
     _schema: Option<String>,
+    /// `"map"` or absent (checked before parsing).
+    #[serde(rename = "kind", default)]
+    _kind: Option<String>,
     name: String,
     #[serde(default)]
     title: Option<String>,
@@ -318,6 +323,22 @@ impl Manifest {
             if e.is_syntax() || e.is_eof() {
                 return Err(study::syntax(path, &e));
             }
+        }
+        if let Some(kind) = kinds::kind_of(text).filter(|k| k != "map") {
+            let allowed = if kinds::KINDS.contains(&kind.as_str()) {
+                "\"map\" (this takes a map manifest such as experiments/fig3.json)".to_string()
+            } else {
+                format!(
+                    "one of {}",
+                    kinds::KINDS.map(|k| format!("\"{k}\"")).join(", ")
+                )
+            };
+            return Err(ManifestError::Invalid {
+                path: path.into(),
+                field: "kind".into(),
+                value: format!("{kind:?}"),
+                allowed,
+            });
         }
         let mut de = serde_json::Deserializer::from_str(text);
         let raw: Raw =
@@ -437,6 +458,14 @@ const KNOWN_KEYS: &[&str] = &[
     "periods",
     "c_values",
     "seed",
+    "kind",
+    "friction",
+    "sweep",
+    "parameter",
+    "min",
+    "at",
+    "label",
+    "node",
 ];
 
 fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> ManifestError {

@@ -80,6 +80,8 @@ pub struct Study {
 pub enum Experiment {
     Manifest(Manifest),
     Study(Study),
+    /// A manifest of another kind than the map (friction, orbit, portrait).
+    Figure(super::kinds::Figure),
 }
 
 impl Experiment {
@@ -88,17 +90,20 @@ impl Experiment {
         let bytes = read(path)?;
         let text = json_text(path, &bytes)?;
         if is_study(text) {
-            Study::parse(path, text).map(Experiment::Study)
-        } else {
-            Manifest::parse(path, &bytes).map(Experiment::Manifest)
+            return Study::parse(path, text).map(Experiment::Study);
+        }
+        match super::kinds::kind_of(text).as_deref() {
+            None | Some("map") => Manifest::parse(path, &bytes).map(Experiment::Manifest),
+            Some(kind) => super::kinds::Figure::parse(path, text, kind).map(Experiment::Figure),
         }
     }
 
-    /// `(label, manifest)` for every manifest this stands for: one for a manifest (its
-    /// name as label), the variants for a study.
+    /// `(label, manifest)` for every map manifest this stands for: one for a manifest (its
+    /// name as label), the variants for a study, none for another kind.
     pub fn manifests(&self) -> Vec<(&str, &Manifest)> {
         match self {
             Experiment::Manifest(m) => vec![(m.name.as_str(), m)],
+            Experiment::Figure(_) => vec![],
             Experiment::Study(s) => s
                 .variants
                 .iter()

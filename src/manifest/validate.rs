@@ -14,7 +14,13 @@ impl Manifest {
                 "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)",
             ));
         }
-        let m = &c.model;
+        check_dynamics(
+            &self.path,
+            &c.model,
+            &c.initial,
+            &c.integration,
+            &c.wandering,
+        )?;
         const BIG: f64 = 1e6;
         let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
             if x.is_finite() && x >= lo && x <= hi {
@@ -23,51 +29,6 @@ impl Manifest {
                 Err(self.invalid(field, x, allowed))
             }
         };
-        finite(
-            "model.a",
-            m.a,
-            f64::MIN_POSITIVE,
-            BIG,
-            "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
-        )?;
-        finite(
-            "model.b",
-            m.b,
-            f64::MIN_POSITIVE,
-            BIG,
-            "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
-        )?;
-        finite(
-            "model.alpha",
-            m.alpha,
-            -BIG,
-            BIG,
-            "a finite number with |alpha| <= 1e6",
-        )?;
-        finite(
-            "model.beta",
-            m.beta,
-            -BIG,
-            BIG,
-            "a finite number with |beta| <= 1e6",
-        )?;
-        finite("model.t0", m.t0, 0.0, BIG, "0 <= t0 <= 1e6")?;
-        finite("model.omega", m.omega, 1e-9, BIG, "0 < omega <= 1e6")?;
-        finite("model.epsilon", m.epsilon, 0.0, BIG, "0 <= epsilon <= 1e6")?;
-        finite(
-            "initial.x",
-            c.initial.x,
-            -BIG,
-            BIG,
-            "a finite number with |x| <= 1e6",
-        )?;
-        finite(
-            "initial.v",
-            c.initial.v,
-            -BIG,
-            BIG,
-            "a finite number with |v| <= 1e6",
-        )?;
         for (name, axis) in [("v_star", &c.grid.v_star), ("gamma", &c.grid.gamma)] {
             if !(axis.max > 0.0 && axis.max <= BIG) {
                 return Err(self.invalid(&format!("grid.{name}.max"), axis.max, "0 < max <= 1e6"));
@@ -89,47 +50,6 @@ impl Manifest {
             ));
         }
         let it = &c.integration;
-        if crate::integrate::Method::parse(&it.method).is_none() {
-            return Err(self.invalid(
-                "integration.method",
-                format!("{:?}", it.method),
-                "\"rk4\" (paper mode: sgn() in a fixed step) or \"rk4-event\" (exact stick phase)",
-            ));
-        }
-        finite(
-            "integration.t_end",
-            it.t_end,
-            1e-12,
-            1e9,
-            "0 < t_end <= 1e9",
-        )?;
-        if !(it.step > 0.0 && it.step <= it.t_end) {
-            return Err(self.invalid("integration.step", it.step, "0 < step <= t_end"));
-        }
-        let steps = (it.t_end / it.step).round();
-        if steps > MAX_STEPS {
-            return Err(self.invalid(
-                "integration.step",
-                it.step,
-                &format!(
-                    "t_end / step = {steps:.3e} steps; at most 1e9 (the observed window is kept in memory)"
-                ),
-            ));
-        }
-        if !(it.t_transient >= 0.0 && it.t_transient < it.t_end) {
-            return Err(self.invalid(
-                "integration.t_transient",
-                it.t_transient,
-                &format!("0 <= t_transient < t_end ({})", it.t_end),
-            ));
-        }
-        let w = &c.wandering;
-        if !(w.alpha > 0.0 && w.alpha < 2.0) {
-            return Err(self.invalid("wandering.alpha", w.alpha, "0 < alpha < 2 (paper §3)"));
-        }
-        if !(w.delta_rel > 0.0 && w.delta_rel <= 1.0) {
-            return Err(self.invalid("wandering.delta_rel", w.delta_rel, "0 < delta_rel <= 1"));
-        }
         let r = &c.record;
         if r.decimate == 0 {
             return Err(self.invalid("record.decimate", r.decimate, "a whole number >= 1"));
@@ -206,4 +126,124 @@ impl Manifest {
         }
         Ok(())
     }
+}
+
+/// The checks shared by every kind that integrates: model, initial state, integration and
+/// wandering settings, with the field names of the manifest.
+pub(crate) fn check_dynamics(
+    path: &Path,
+    m: &Model,
+    initial: &Initial,
+    it: &Integration,
+    w: &WanderingSpec,
+) -> Result<()> {
+    let invalid =
+        |field: &str, value: &dyn std::fmt::Display, allowed: &str| ManifestError::Invalid {
+            path: path.into(),
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        };
+    const BIG: f64 = 1e6;
+    let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
+        if x.is_finite() && x >= lo && x <= hi {
+            Ok(())
+        } else {
+            Err(invalid(field, &x, allowed))
+        }
+    };
+    finite(
+        "model.a",
+        m.a,
+        f64::MIN_POSITIVE,
+        BIG,
+        "0 < a <= 1e6 (the double-well potential and the Melnikov threshold need a > 0)",
+    )?;
+    finite(
+        "model.b",
+        m.b,
+        f64::MIN_POSITIVE,
+        BIG,
+        "0 < b <= 1e6 (the homoclinic orbit and the Melnikov threshold need b > 0)",
+    )?;
+    finite(
+        "model.alpha",
+        m.alpha,
+        -BIG,
+        BIG,
+        "a finite number with |alpha| <= 1e6",
+    )?;
+    finite(
+        "model.beta",
+        m.beta,
+        -BIG,
+        BIG,
+        "a finite number with |beta| <= 1e6",
+    )?;
+    finite("model.t0", m.t0, 0.0, BIG, "0 <= t0 <= 1e6")?;
+    finite("model.omega", m.omega, 1e-9, BIG, "0 < omega <= 1e6")?;
+    finite("model.epsilon", m.epsilon, 0.0, BIG, "0 <= epsilon <= 1e6")?;
+    finite(
+        "initial.x",
+        initial.x,
+        -BIG,
+        BIG,
+        "a finite number with |x| <= 1e6",
+    )?;
+    finite(
+        "initial.v",
+        initial.v,
+        -BIG,
+        BIG,
+        "a finite number with |v| <= 1e6",
+    )?;
+    if crate::integrate::Method::parse(&it.method).is_none() {
+        return Err(invalid(
+            "integration.method",
+            &format!("{:?}", it.method),
+            "\"rk4\" (paper mode: sgn() in a fixed step) or \"rk4-event\" (exact stick phase)",
+        ));
+    }
+    finite(
+        "integration.t_end",
+        it.t_end,
+        1e-12,
+        1e9,
+        "0 < t_end <= 1e9",
+    )?;
+    if !(it.step > 0.0 && it.step <= it.t_end) {
+        return Err(invalid("integration.step", &it.step, "0 < step <= t_end"));
+    }
+    let steps = (it.t_end / it.step).round();
+    if steps > MAX_STEPS {
+        return Err(invalid(
+                "integration.step",
+                &it.step,
+                &format!(
+                    "t_end / step = {steps:.3e} steps; at most 1e9 (the observed window is kept in memory)"
+                ),
+            ));
+    }
+    if !(it.t_transient >= 0.0 && it.t_transient < it.t_end) {
+        return Err(invalid(
+            "integration.t_transient",
+            &it.t_transient,
+            &format!("0 <= t_transient < t_end ({})", it.t_end),
+        ));
+    }
+    if !(w.alpha > 0.0 && w.alpha < 2.0) {
+        return Err(invalid(
+            "wandering.alpha",
+            &w.alpha,
+            "0 < alpha < 2 (paper §3)",
+        ));
+    }
+    if !(w.delta_rel > 0.0 && w.delta_rel <= 1.0) {
+        return Err(invalid(
+            "wandering.delta_rel",
+            &w.delta_rel,
+            "0 < delta_rel <= 1",
+        ));
+    }
+    Ok(())
 }

@@ -4,9 +4,14 @@
 //! `reports/<name>/`. All four files are built in memory first and then each is written
 //! atomically (temporary name, sync, rename), so no file is ever left half written.
 
+pub mod chart;
 pub mod csv;
+pub mod figure;
+pub mod friction;
 pub mod indicators;
 pub mod markdown;
+pub mod orbit;
+pub mod portrait;
 pub mod study;
 pub mod svg;
 

@@ -23,12 +23,12 @@ pub const SLIP_SLIP: &str = "#ff7f0e";
 const MELNIKOV: &str = "#d62728";
 
 /// Round to 0.01 px so the text stays short and stable.
-fn px(x: f64) -> String {
+pub(super) fn px(x: f64) -> String {
     coord((x * 100.0).round() / 100.0)
 }
 
 /// Tick spacing giving about 6 to 12 ticks over `max`.
-fn tick_step(max: f64) -> f64 {
+pub(super) fn tick_step(max: f64) -> f64 {
     let raw = max / 8.0;
     let p = 10f64.powf(raw.log10().floor());
     [1.0, 2.0, 2.5, 5.0, 10.0]
@@ -38,7 +38,7 @@ fn tick_step(max: f64) -> f64 {
         .unwrap_or(10.0 * p)
 }
 
-fn esc(s: &str) -> String {
+pub(super) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -437,7 +437,7 @@ pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
 }
 
 /// The opening of a page of panels: a white `w` x `h` sheet with `title` centred on top.
-fn titled_page(w: f64, h: f64, title: &str) -> String {
+pub(super) fn titled_page(w: f64, h: f64, title: &str) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,

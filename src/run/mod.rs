@@ -8,6 +8,7 @@
 //! it and its key and config match; a damaged one is kept aside with a message.
 
 pub mod checkpoint;
+pub mod figure;
 pub mod provenance;
 pub mod shard;
 pub mod study;
@@ -462,6 +463,7 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             inputs: vec![manifest.path.clone()],
             outputs: vec![paths.mcap.clone()],
             shard: None,
+            engine: crate::manifest::ENGINE,
         },
         log,
     );

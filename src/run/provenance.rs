@@ -8,7 +8,6 @@
 //! `additionalProperty`.
 
 use crate::integrate::simd;
-use crate::manifest::ENGINE;
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -24,6 +23,8 @@ pub struct RunInfo<'a> {
     pub outputs: Vec<PathBuf>,
     /// `K/N` for a shard.
     pub shard: Option<String>,
+    /// The engine id the results were computed with.
+    pub engine: &'a str,
 }
 
 /// `<output without .mcap>.provenance.json`.
@@ -85,7 +86,7 @@ fn utc(t: SystemTime) -> String {
 pub fn document(info: &RunInfo) -> Value {
     let args: Vec<String> = std::env::args().collect();
     let mut props = vec![
-        property("engine", ENGINE),
+        property("engine", info.engine),
         property("key", info.key),
         property("threads", rayon::current_num_threads() as u64),
         property("simd", simd::current().as_str()),
@@ -136,7 +137,7 @@ pub fn document(info: &RunInfo) -> Value {
             "@type": "SoftwareApplication",
             "name": "stickslip",
             "version": env!("CARGO_PKG_VERSION"),
-            "identifier": ENGINE
+            "identifier": info.engine
         },
         "object": info.inputs.iter().map(|p| file(p)).collect::<Vec<_>>(),
         "result": info.outputs.iter().map(|p| file(p)).collect::<Vec<_>>(),

@@ -214,6 +214,7 @@ pub fn run_shard(
             inputs: vec![manifest.path.clone()],
             outputs: vec![path.clone()],
             shard: Some(format!("{}/{}", shard.k, shard.n)),
+            engine: crate::manifest::ENGINE,
         },
         log,
     );
@@ -317,6 +318,7 @@ pub(super) fn merge_locked(
             inputs,
             outputs: vec![path.clone()],
             shard: Some(format!("merge of {n}")),
+            engine: crate::manifest::ENGINE,
         },
         log,
     );

@@ -1,0 +1,189 @@
+//! Orbit (bifurcation) diagrams: the Poincaré section `x(2 pi m / omega)` over the observed
+//! window at every value of a one-parameter sweep.
+//!
+//! Three sweeps are recorded. `initial` starts every value from the manifest's initial
+//! state and classifies it by the wandering method, through the same batch kernel as a map,
+//! so its verdicts equal a map's at the values they share. `up` and `down` are continuation
+//! sweeps that show hysteresis: each value starts from the previous value's last section
+//! point, a state at forcing phase 0 like `t = 0`, and a value whose trajectory leaves the
+//! bounds makes the next one restart from the initial state. A continuation value is a
+//! trace of one trajectory, so it is computed alone in a full SIMD batch: correct, but 32
+//! times the work its lane needs.
+
+use crate::classify::{classify_batch, trace_batch, Problem, Workspace, LANES, TRACE_POINTS};
+use crate::manifest::kinds::OrbitConfig;
+use crate::model::Point;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The three sweeps of a diagram.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sweep {
+    Initial,
+    Up,
+    Down,
+}
+
+impl Sweep {
+    pub const ALL: [Sweep; 3] = [Sweep::Initial, Sweep::Up, Sweep::Down];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Sweep::Initial => "initial",
+            Sweep::Up => "up",
+            Sweep::Down => "down",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Sweep> {
+        Sweep::ALL.into_iter().find(|w| w.as_str() == s)
+    }
+}
+
+/// One value of one sweep (`/stickslip/orbit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitMsg {
+    pub sweep: String,
+    /// The value's index `k` in `1..=n`.
+    pub k: u64,
+    pub value: f64,
+    /// The state it started from.
+    pub start_x: f64,
+    pub start_v: f64,
+    /// Whether a continuation sweep had to restart from the initial state here.
+    pub restarted: bool,
+    /// The section over the observed window: `m`, `x` and `v` at `t = 2 pi m / omega`.
+    pub m: Vec<u64>,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    /// The wandering verdict (sweep `initial` only, else empty).
+    pub class: String,
+    pub amplitude: f64,
+    pub stick_fraction: f64,
+}
+
+/// The problem and point at sweep value `value`, starting from `(x0, v0)`.
+fn problem_at(c: &OrbitConfig, base: &Problem, value: f64, x0: f64, v0: f64) -> (Problem, Point) {
+    let (model, pt) = c.at_value(value);
+    let p = if c.shares_model() {
+        Problem {
+            x0,
+            v0,
+            ..base.clone()
+        }
+    } else {
+        Problem::new(model, base.time, base.wandering, x0, v0).with_method(base.method)
+    };
+    (p, pt)
+}
+
+/// The reference's section of `items` under `p` (a trace without the neighbour's use).
+fn sections(p: &Problem, items: &[(Point, f64)]) -> Vec<crate::classify::Trace> {
+    trace_batch(p, items, p.time.n_steps.max(1))
+}
+
+pub fn compute(c: &OrbitConfig, sweep: Sweep, tick: &(dyn Fn(u64) + Sync)) -> Vec<OrbitMsg> {
+    let base = c.dynamics.problem();
+    let n = c.sweep.n;
+    match sweep {
+        Sweep::Initial => from_initial(c, &base, tick),
+        Sweep::Up => continuation(c, &base, sweep, 1..=n, tick),
+        Sweep::Down => continuation(c, &base, sweep, (1..=n).rev(), tick),
+    }
+}
+
+fn msg(
+    sweep: Sweep,
+    k: usize,
+    value: f64,
+    start: (f64, f64),
+    tr: &crate::classify::Trace,
+) -> OrbitMsg {
+    OrbitMsg {
+        sweep: sweep.as_str().into(),
+        k: k as u64,
+        value,
+        start_x: start.0,
+        start_v: start.1,
+        restarted: false,
+        m: tr.strobes.iter().map(|s| s.m as u64).collect(),
+        x: tr.strobes.iter().map(|s| s.x).collect(),
+        v: tr.strobes.iter().map(|s| s.v).collect(),
+        class: String::new(),
+        amplitude: 0.0,
+        stick_fraction: 0.0,
+    }
+}
+
+/// Every value from the initial state, classified. Values share a batch when they share a
+/// model (a sweep of v_star or gamma); otherwise each has its own problem.
+fn from_initial(c: &OrbitConfig, base: &Problem, tick: &(dyn Fn(u64) + Sync)) -> Vec<OrbitMsg> {
+    let ks: Vec<usize> = (1..=c.sweep.n).collect();
+    let batch = if c.shares_model() { LANES } else { 1 };
+    let start = (base.x0, base.v0);
+    ks.par_chunks(batch)
+        .flat_map_iter(|chunk| {
+            let value = |k: usize| c.sweep.value(k);
+            let (p, _) = problem_at(c, base, value(chunk[0]), start.0, start.1);
+            let pts: Vec<Point> = chunk.iter().map(|&k| c.at_value(value(k)).1).collect();
+            let verdicts = classify_batch(&p, &pts, &mut Workspace::new(&p.time));
+            let items: Vec<(Point, f64)> = pts
+                .iter()
+                .zip(&verdicts)
+                .map(|(pt, v)| (*pt, v.amplitude))
+                .collect();
+            let traces: Vec<_> = items
+                .chunks(TRACE_POINTS)
+                .flat_map(|it| sections(&p, it))
+                .collect();
+            tick(chunk.len() as u64);
+            chunk
+                .iter()
+                .zip(verdicts)
+                .zip(traces)
+                .map(|((&k, v), tr)| OrbitMsg {
+                    class: v.class.as_str().into(),
+                    amplitude: v.amplitude,
+                    stick_fraction: v.stick_fraction,
+                    ..msg(Sweep::Initial, k, value(k), start, &tr)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The values `ks` in order, each from the last section point of the one before.
+fn continuation(
+    c: &OrbitConfig,
+    base: &Problem,
+    sweep: Sweep,
+    ks: impl Iterator<Item = usize>,
+    tick: &(dyn Fn(u64) + Sync),
+) -> Vec<OrbitMsg> {
+    let initial = (base.x0, base.v0);
+    let mut start = initial;
+    let mut restarted = false;
+    let mut out = Vec::new();
+    for k in ks {
+        let value = c.sweep.value(k);
+        let (p, pt) = problem_at(c, base, value, start.0, start.1);
+        let tr = sections(&p, &[(pt, 0.0)]).remove(0);
+        let reached_end = tr.samples.last().is_some_and(|s| s.k == p.time.n_steps);
+        out.push(OrbitMsg {
+            restarted,
+            ..msg(sweep, k, value, start, &tr)
+        });
+        match tr.strobes.last() {
+            Some(s) if reached_end => {
+                start = (s.x, s.v);
+                restarted = false;
+            }
+            _ => {
+                start = initial;
+                restarted = true;
+            }
+        }
+        tick(1);
+    }
+    out
+}

@@ -1,0 +1,95 @@
+//! Phase portraits: a few points, each classified and replayed in full, recorded with the
+//! map's trajectory and section messages so that the viewer layout shows them too.
+
+use crate::classify::{classify_point, trace};
+use crate::manifest::kinds::PortraitConfig;
+use crate::model::Point;
+use crate::record::schema::{SectionMsg, TrajectoryMsg};
+use serde::{Deserialize, Serialize};
+
+/// One point's verdict (`/stickslip/portrait`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PortraitMsg {
+    pub point: u64,
+    pub label: String,
+    pub v_star: f64,
+    pub gamma: f64,
+    /// The base map's 1-based node, or 0 when named by value.
+    pub i: u64,
+    pub j: u64,
+    pub class: String,
+    pub amplitude: f64,
+    pub threshold: f64,
+    /// Divergence time, or -1 when the trajectories did not part.
+    pub t_star: f64,
+    pub stick_fraction: f64,
+    pub stick_episodes: u64,
+}
+
+/// Everything recorded of one point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Portrait {
+    pub summary: PortraitMsg,
+    pub trajectory: Vec<TrajectoryMsg>,
+    pub section: SectionMsg,
+}
+
+pub fn compute(c: &PortraitConfig, k: usize) -> Portrait {
+    let p = c.dynamics.problem();
+    let pp = &c.points[k];
+    let pt = Point {
+        v_star: pp.v_star,
+        gamma: pp.gamma,
+    };
+    let v = classify_point(&p, pt);
+    let tr = trace(&p, pt, v.amplitude, c.decimate);
+    let [i, j] = pp.node.map(|n| n.map(|x| x as u64)).unwrap_or([0, 0]);
+    let threshold = v.threshold(&p.wandering);
+    let trajectory = tr
+        .samples
+        .iter()
+        .map(|s| TrajectoryMsg {
+            point: k as u64,
+            i,
+            j,
+            k: s.k as u64,
+            t: s.t,
+            x: s.x,
+            v: s.v,
+            x_neighbour: s.x_n,
+            v_neighbour: s.v_n,
+            separation: (s.x - s.x_n).abs(),
+            threshold,
+            observed: s.k >= p.time.k_transient,
+        })
+        .collect();
+    let section = SectionMsg {
+        point: k as u64,
+        i,
+        j,
+        m: tr.strobes.iter().map(|s| s.m as u64).collect(),
+        t: tr.strobes.iter().map(|s| s.t).collect(),
+        x: tr.strobes.iter().map(|s| s.x).collect(),
+        v: tr.strobes.iter().map(|s| s.v).collect(),
+        x_neighbour: tr.strobes.iter().map(|s| s.x_n).collect(),
+        v_neighbour: tr.strobes.iter().map(|s| s.v_n).collect(),
+    };
+    Portrait {
+        summary: PortraitMsg {
+            point: k as u64,
+            label: pp.label.clone(),
+            v_star: pp.v_star,
+            gamma: pp.gamma,
+            i,
+            j,
+            class: v.class.as_str().into(),
+            amplitude: v.amplitude,
+            threshold,
+            t_star: v.t_star(&p.time).unwrap_or(-1.0),
+            stick_fraction: v.stick_fraction,
+            stick_episodes: v.stick_episodes as u64,
+        },
+        trajectory,
+        section,
+    }
+}

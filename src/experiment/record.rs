@@ -1,0 +1,340 @@
+//! The MCAP record of a kind: its parts as JSON messages with JSON schemas, the resolved
+//! config and key in the `stickslip` metadata record (with `kind`), the manifest as an
+//! attachment. Written with the map's deterministic writer settings and verified by the
+//! map's reader (every CRC) before anything in it is believed.
+
+use super::friction::FrictionMsg;
+use super::orbit::OrbitMsg;
+use super::portrait::{Portrait, PortraitMsg};
+use super::Part;
+use crate::manifest::kinds::{FigureConfig, FIGURE_ENGINE};
+use crate::record::schema::{
+    channels as map_channels, SectionMsg, TrajectoryMsg, ATTACHMENT_NAME, METADATA_NAME,
+    TOPIC_SECTION, TOPIC_TRAJECTORY,
+};
+use crate::record::{RecordError, Result};
+use mcap::records::{MessageHeader, Metadata};
+use serde_json::{json, Value};
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+pub const TOPIC_FRICTION: &str = "/stickslip/friction";
+pub const TOPIC_ORBIT: &str = "/stickslip/orbit";
+pub const TOPIC_PORTRAIT: &str = "/stickslip/portrait";
+/// The version of the layout of a kind's record.
+pub const FIGURE_FORMAT_VERSION: &str = "1";
+
+/// What a report gets back from a verified record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureRecord {
+    pub key: String,
+    pub engine: String,
+    pub config: FigureConfig,
+    pub data: Data,
+    /// Messages per topic.
+    pub counts: BTreeMap<String, u64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Data {
+    Friction(FrictionMsg),
+    /// Every value of every sweep, in record order.
+    Orbit(Vec<OrbitMsg>),
+    Portrait(Vec<Portrait>),
+}
+
+/// A JSON schema of an object whose every field is required; `fields` are `(name, type)`
+/// with types `number`, `integer`, `string`, `boolean`, or one of these followed by `[]`.
+fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
+    let props: serde_json::Map<String, Value> = fields
+        .iter()
+        .map(|(name, ty)| {
+            let v = match ty.strip_suffix("[]") {
+                Some(item) => json!({"type": "array", "items": {"type": item}}),
+                None => json!({ "type": ty }),
+            };
+            ((*name).to_string(), v)
+        })
+        .collect();
+    let required: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
+    json!({"title": title, "type": "object", "properties": props, "required": required})
+}
+
+fn map_schema(topic: &str) -> (&'static str, Value) {
+    map_channels()
+        .into_iter()
+        .find(|(t, _, _)| *t == topic)
+        .map(|(_, name, s)| (name, s))
+        .expect("the map records this topic")
+}
+
+/// `(topic, schema name, schema)` of every channel of a kind.
+fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
+    match config {
+        FigureConfig::Friction(_) => vec![(
+            TOPIC_FRICTION,
+            "stickslip.Friction",
+            schema(
+                "stickslip.Friction",
+                &[
+                    ("y", "number[]"),
+                    ("t", "number[]"),
+                    ("jump_min", "number"),
+                    ("jump_max", "number"),
+                ],
+            ),
+        )],
+        FigureConfig::Orbit(_) => vec![(
+            TOPIC_ORBIT,
+            "stickslip.Orbit",
+            schema(
+                "stickslip.Orbit",
+                &[
+                    ("sweep", "string"),
+                    ("k", "integer"),
+                    ("value", "number"),
+                    ("start_x", "number"),
+                    ("start_v", "number"),
+                    ("restarted", "boolean"),
+                    ("m", "integer[]"),
+                    ("x", "number[]"),
+                    ("v", "number[]"),
+                    ("class", "string"),
+                    ("amplitude", "number"),
+                    ("stick_fraction", "number"),
+                ],
+            ),
+        )],
+        FigureConfig::Portrait(_) => {
+            let (tn, ts) = map_schema(TOPIC_TRAJECTORY);
+            let (sn, ss) = map_schema(TOPIC_SECTION);
+            vec![
+                (
+                    TOPIC_PORTRAIT,
+                    "stickslip.Portrait",
+                    schema(
+                        "stickslip.Portrait",
+                        &[
+                            ("point", "integer"),
+                            ("label", "string"),
+                            ("v_star", "number"),
+                            ("gamma", "number"),
+                            ("i", "integer"),
+                            ("j", "integer"),
+                            ("class", "string"),
+                            ("amplitude", "number"),
+                            ("threshold", "number"),
+                            ("t_star", "number"),
+                            ("stick_fraction", "number"),
+                            ("stick_episodes", "integer"),
+                        ],
+                    ),
+                ),
+                (TOPIC_SECTION, sn, ss),
+                (TOPIC_TRAJECTORY, tn, ts),
+            ]
+        }
+    }
+}
+
+fn nanos(t: f64) -> u64 {
+    (t * 1e9).round().max(0.0) as u64
+}
+
+fn to_json<T: serde::Serialize>(topic: &str, msg: &T) -> Result<Vec<u8>> {
+    serde_json::to_vec(msg).map_err(|source| RecordError::Json {
+        topic: topic.into(),
+        source,
+    })
+}
+
+/// `(topic, log time, bytes)` of every message, in the order they are written: orbit
+/// values by index (each sweep's value `k` at `k` seconds), portrait summaries and sections
+/// at 0 then trajectory samples by time.
+fn messages(parts: &[Part]) -> Result<Vec<(&'static str, u64, Vec<u8>)>> {
+    let mut out = Vec::new();
+    let mut orbit: Vec<&OrbitMsg> = Vec::new();
+    let mut samples: Vec<(u64, usize, &TrajectoryMsg)> = Vec::new();
+    for part in parts {
+        match part {
+            Part::Friction(f) => out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?)),
+            Part::Orbit(values) => orbit.extend(values),
+            Part::Portrait(p) => {
+                out.push((TOPIC_PORTRAIT, 0, to_json(TOPIC_PORTRAIT, &p.summary)?));
+                out.push((TOPIC_SECTION, 0, to_json(TOPIC_SECTION, &p.section)?));
+                samples.extend(
+                    p.trajectory
+                        .iter()
+                        .map(|s| (nanos(s.t), s.point as usize, s)),
+                );
+            }
+        }
+    }
+    // A stable sort: at one k the sweeps keep their part order (initial, up, down).
+    orbit.sort_by_key(|m| m.k);
+    for m in orbit {
+        out.push((TOPIC_ORBIT, m.k * 1_000_000_000, to_json(TOPIC_ORBIT, m)?));
+    }
+    samples.sort_by_key(|(t, point, _)| (*t, *point));
+    for (t, _, s) in samples {
+        out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
+    }
+    Ok(out)
+}
+
+/// Write the record of a kind's `parts` to `w`; the bytes depend only on the inputs.
+pub fn write<W: Write + Seek>(w: W, key: &str, config: &FigureConfig, parts: &[Part]) -> Result<W> {
+    let mut out = crate::record::write::options()
+        .library(format!("stickslip {FIGURE_ENGINE}"))
+        .create(w)?;
+    let mut ids = BTreeMap::new();
+    for (topic, name, schema) in channels(config) {
+        let schema_id = out.add_schema(
+            name,
+            "jsonschema",
+            &serde_json::to_vec(&schema).expect("schema"),
+        )?;
+        ids.insert(
+            topic,
+            out.add_channel(schema_id, topic, "json", &BTreeMap::new())?,
+        );
+    }
+    let mut seq: BTreeMap<&str, u32> = BTreeMap::new();
+    for (topic, log_time, bytes) in messages(parts)? {
+        let s = seq.entry(topic).or_insert(0);
+        let header = MessageHeader {
+            channel_id: ids[topic],
+            sequence: *s,
+            log_time,
+            publish_time: log_time,
+        };
+        *s += 1;
+        out.write_to_known_channel(&header, &bytes)?;
+    }
+    let mut meta = BTreeMap::new();
+    meta.insert("key".to_string(), key.to_string());
+    meta.insert("engine".to_string(), FIGURE_ENGINE.to_string());
+    meta.insert("kind".to_string(), config.kind().to_string());
+    meta.insert(
+        "config".to_string(),
+        serde_json::to_string(config).expect("config serialises"),
+    );
+    meta.insert(
+        "format_version".to_string(),
+        FIGURE_FORMAT_VERSION.to_string(),
+    );
+    out.write_metadata(&Metadata {
+        name: METADATA_NAME.into(),
+        metadata: meta,
+    })?;
+    out.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: ATTACHMENT_NAME.into(),
+        media_type: "application/json".into(),
+        data: Cow::Owned(serde_json::to_vec_pretty(config).expect("config serialises")),
+    })?;
+    out.finish()?;
+    Ok(out.into_inner())
+}
+
+fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {
+    serde_json::from_slice(data).map_err(|source| RecordError::Json {
+        topic: topic.into(),
+        source,
+    })
+}
+
+/// Verify `bytes` completely and read back a kind's record.
+pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
+    crate::record::verify(bytes)?;
+    let meta = crate::record::read::metadata(bytes)?;
+    let get = |k: &str| {
+        meta.get(k)
+            .cloned()
+            .ok_or_else(|| RecordError::Incomplete(format!("metadata has no `{k}`")))
+    };
+    if get("format_version")? != FIGURE_FORMAT_VERSION {
+        return Err(RecordError::Mismatch(format!(
+            "it has record format {}, this program writes {FIGURE_FORMAT_VERSION}",
+            get("format_version")?
+        )));
+    }
+    let config: FigureConfig =
+        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
+            topic: "metadata `config`".into(),
+            source,
+        })?;
+    let mut counts = BTreeMap::new();
+    let mut friction = None;
+    let mut orbit = Vec::new();
+    let mut summaries: Vec<PortraitMsg> = Vec::new();
+    let mut sections: BTreeMap<u64, SectionMsg> = BTreeMap::new();
+    let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(bytes)? {
+        let m = m?;
+        let topic = m.channel.topic.as_str();
+        *counts.entry(topic.to_string()).or_insert(0) += 1;
+        match topic {
+            TOPIC_FRICTION => friction = Some(parse::<FrictionMsg>(topic, &m.data)?),
+            TOPIC_ORBIT => orbit.push(parse::<OrbitMsg>(topic, &m.data)?),
+            TOPIC_PORTRAIT => summaries.push(parse(topic, &m.data)?),
+            TOPIC_SECTION => {
+                let s: SectionMsg = parse(topic, &m.data)?;
+                sections.insert(s.point, s);
+            }
+            TOPIC_TRAJECTORY => {
+                let s: TrajectoryMsg = parse(topic, &m.data)?;
+                trajectories.entry(s.point).or_default().push(s);
+            }
+            _ => {}
+        }
+    }
+    let data =
+        match &config {
+            FigureConfig::Friction(_) => Data::Friction(friction.ok_or_else(|| {
+                RecordError::Incomplete(format!("no message on {TOPIC_FRICTION}"))
+            })?),
+            FigureConfig::Orbit(c) => {
+                if orbit.len() != 3 * c.sweep.n {
+                    return Err(RecordError::Incomplete(format!(
+                        "{} orbit messages for 3 sweeps of {} values",
+                        orbit.len(),
+                        c.sweep.n
+                    )));
+                }
+                Data::Orbit(orbit)
+            }
+            FigureConfig::Portrait(c) => {
+                summaries.sort_by_key(|s| s.point);
+                if summaries.len() != c.points.len() {
+                    return Err(RecordError::Incomplete(format!(
+                        "{} portraits for {} points",
+                        summaries.len(),
+                        c.points.len()
+                    )));
+                }
+                let mut out = Vec::new();
+                for summary in summaries {
+                    let section = sections.remove(&summary.point).ok_or_else(|| {
+                        RecordError::Incomplete(format!("no section of point {}", summary.point))
+                    })?;
+                    let trajectory = trajectories.remove(&summary.point).unwrap_or_default();
+                    out.push(Portrait {
+                        summary,
+                        trajectory,
+                        section,
+                    });
+                }
+                Data::Portrait(out)
+            }
+        };
+    Ok(FigureRecord {
+        key: get("key")?,
+        engine: get("engine")?,
+        config,
+        data,
+        counts,
+    })
+}

@@ -1,0 +1,711 @@
+//! Manifests of the kinds beside the map: `friction` (the law of the paper's Fig. 2),
+//! `orbit` (the Poincaré sections along a one-parameter sweep) and `portrait` (a few points
+//! in full).
+//!
+//! A manifest names its kind in `kind`; without one it is a map, so every map manifest and
+//! key keeps its meaning. The kinds that integrate take their model, initial state,
+//! integration and wandering settings from a `base` map manifest (relative to their own
+//! folder), from their own fields, or both (their own fields win), and are checked by the
+//! same rules as a map. The key is the sha256 of `{"config": <resolved config>, "engine":
+//! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
+
+use super::{
+    de_count, de_opt_count, field_error, study, validate::check_dynamics, Initial, Integration,
+    Manifest, ManifestError, Node, Result, WanderingSpec,
+};
+use crate::model::Model;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// Identifies the code that computes and records the kinds: the map's engine files plus
+/// `src/experiment` (see `build.rs`), so that work on a kind does not re-key the maps.
+pub const FIGURE_ENGINE: &str = concat!(
+    "stickslip-",
+    env!("CARGO_PKG_VERSION"),
+    "+",
+    env!("STICKSLIP_FIGURE_FINGERPRINT")
+);
+
+/// Every kind a manifest may name.
+pub const KINDS: [&str; 4] = ["map", "friction", "orbit", "portrait"];
+
+/// Parameters an orbit diagram may sweep.
+pub const SWEEPABLE: [&str; 9] = [
+    "v_star", "gamma", "a", "b", "alpha", "beta", "t0", "omega", "epsilon",
+];
+
+/// Largest number of values of a friction curve or a sweep.
+pub const MAX_VALUES: usize = 100_000;
+/// Largest number of points of a portrait.
+pub const MAX_PORTRAITS: usize = 64;
+/// Default decimation of a portrait's trajectories.
+pub const DEFAULT_PORTRAIT_DECIMATE: usize = 20;
+
+/// The friction law `T(y) = T0 sgn(y) - alpha y + beta y^3`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionLaw {
+    pub t0: f64,
+    pub alpha: f64,
+    pub beta: f64,
+}
+
+/// `n` samples of `[min, max]`, both ends included.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Samples {
+    pub min: f64,
+    pub max: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub n: usize,
+}
+
+impl Samples {
+    /// Sample `k` of `0..n`.
+    pub fn value(&self, k: usize) -> f64 {
+        self.min + (self.max - self.min) * k as f64 / (self.n - 1) as f64
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionConfig {
+    pub friction: FrictionLaw,
+    pub y: Samples,
+}
+
+/// `n` values of `(min, max]`: `min + (max - min) k / n` for `k = 1..=n`, the grid's
+/// left-open rule, so that a sweep from 0 hits the grid's values bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    pub parameter: String,
+    #[serde(default)]
+    pub min: f64,
+    pub max: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub n: usize,
+}
+
+impl Sweep {
+    /// Value `k` of `1..=n`.
+    pub fn value(&self, k: usize) -> f64 {
+        self.min + (self.max - self.min) * k as f64 / self.n as f64
+    }
+}
+
+/// The fixed belt speed and forcing amplitude of a sweep (the swept one is not used).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct At {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v_star: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+}
+
+/// What every integrating kind shares with a map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Dynamics {
+    pub model: Model,
+    pub initial: Initial,
+    pub integration: Integration,
+    pub wandering: WanderingSpec,
+}
+
+impl Dynamics {
+    /// The numerical problem, as a map of the same settings builds it.
+    pub fn problem(&self) -> crate::classify::Problem {
+        let it = &self.integration;
+        crate::classify::Problem::new(
+            self.model,
+            crate::integrate::TimeGrid::new(it.step, it.t_end, it.t_transient),
+            crate::classify::Wandering {
+                alpha: self.wandering.alpha,
+                delta_rel: self.wandering.delta_rel,
+            },
+            self.initial.x,
+            self.initial.v,
+        )
+        .with_method(
+            crate::integrate::Method::parse(&it.method).expect("a validated method is known"),
+        )
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitConfig {
+    #[serde(flatten)]
+    pub dynamics: Dynamics,
+    pub sweep: Sweep,
+    pub at: At,
+}
+
+impl OrbitConfig {
+    /// The model and point at sweep value `x`.
+    pub fn at_value(&self, x: f64) -> (Model, crate::model::Point) {
+        let mut m = self.dynamics.model;
+        let mut pt = crate::model::Point {
+            v_star: self.at.v_star.unwrap_or(0.0),
+            gamma: self.at.gamma.unwrap_or(0.0),
+        };
+        match self.sweep.parameter.as_str() {
+            "v_star" => pt.v_star = x,
+            "gamma" => pt.gamma = x,
+            "a" => m.a = x,
+            "b" => m.b = x,
+            "alpha" => m.alpha = x,
+            "beta" => m.beta = x,
+            "t0" => m.t0 = x,
+            "omega" => m.omega = x,
+            "epsilon" => m.epsilon = x,
+            other => unreachable!("a validated sweep names a parameter, not {other:?}"),
+        }
+        (m, pt)
+    }
+
+    /// Whether every value shares one model (the sweep is along v_star or gamma), so
+    /// values can share a SIMD batch.
+    pub fn shares_model(&self) -> bool {
+        matches!(self.sweep.parameter.as_str(), "v_star" | "gamma")
+    }
+}
+
+/// One point of a portrait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PortraitPoint {
+    pub label: String,
+    pub v_star: f64,
+    pub gamma: f64,
+    /// The base map's grid node it was named by.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<[usize; 2]>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PortraitConfig {
+    #[serde(flatten)]
+    pub dynamics: Dynamics,
+    pub points: Vec<PortraitPoint>,
+    pub decimate: usize,
+}
+
+/// The resolved settings of a kind other than the map; its JSON carries `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum FigureConfig {
+    Friction(FrictionConfig),
+    Orbit(OrbitConfig),
+    Portrait(PortraitConfig),
+}
+
+impl FigureConfig {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FigureConfig::Friction(_) => "friction",
+            FigureConfig::Orbit(_) => "orbit",
+            FigureConfig::Portrait(_) => "portrait",
+        }
+    }
+
+    /// The canonical text hashed into the key.
+    pub fn canonical(&self) -> String {
+        let value = serde_json::json!({ "config": self, "engine": FIGURE_ENGINE });
+        serde_json::to_string(&value).expect("a config always serialises")
+    }
+
+    pub fn key(&self) -> String {
+        let digest = Sha256::digest(self.canonical().as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// A loaded, validated manifest of a kind other than the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub path: PathBuf,
+    /// Names the report folder `reports/<name>/`.
+    pub name: String,
+    pub title: String,
+    pub description: Option<String>,
+    pub config: FigureConfig,
+}
+
+impl Figure {
+    pub fn key(&self) -> String {
+        self.config.key()
+    }
+}
+
+/// The `kind` of a manifest's JSON text, if it has one that is a string.
+pub(super) fn kind_of(text: &str) -> Option<String> {
+    #[derive(Deserialize)]
+    struct Peek {
+        kind: Option<serde_json::Value>,
+    }
+    let v = serde_json::from_str::<Peek>(text).ok()?.kind?;
+    Some(match v {
+        serde_json::Value::String(s) => s,
+        other => other.to_string(),
+    })
+}
+
+fn invalid(
+    path: &Path,
+    field: &str,
+    value: impl std::fmt::Display,
+    allowed: &str,
+) -> ManifestError {
+    ManifestError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+fn missing(path: &Path, field: &str, why: &str) -> ManifestError {
+    ManifestError::Field {
+        path: path.into(),
+        field: field.into(),
+        message: format!("missing; {why}"),
+    }
+}
+
+fn finite(path: &Path, field: &str, x: f64, allowed: &str) -> Result<()> {
+    if x.is_finite() && x.abs() <= 1e6 {
+        Ok(())
+    } else {
+        Err(invalid(path, field, x, allowed))
+    }
+}
+
+/// A raw manifest of one kind: the descriptive fields, then the kind's own. (serde's
+/// `flatten` cannot be combined with `deny_unknown_fields`, hence a macro.)
+macro_rules! raw_manifest {
+    ($name:ident { $($field:tt)* }) => {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct $name {
+            #[serde(rename = "$schema", default)]
+            _schema: Option<String>,
+            #[serde(rename = "kind")]
+            _kind: String,
+            name: String,
+            #[serde(default)]
+            title: Option<String>,
+            #[serde(default)]
+            description: Option<String>,
+            $($field)*
+        }
+    };
+}
+
+raw_manifest!(RawFriction {
+    friction: FrictionLaw,
+    y: Samples,
+});
+
+raw_manifest!(RawOrbit {
+    #[serde(default)]
+    base: Option<String>,
+    #[serde(default)]
+    model: Option<Model>,
+    #[serde(default)]
+    initial: Option<Initial>,
+    #[serde(default)]
+    integration: Option<Integration>,
+    #[serde(default)]
+    wandering: Option<WanderingSpec>,
+    sweep: Sweep,
+    #[serde(default)]
+    at: Option<At>,
+});
+
+raw_manifest!(RawPortrait {
+    #[serde(default)]
+    base: Option<String>,
+    #[serde(default)]
+    model: Option<Model>,
+    #[serde(default)]
+    initial: Option<Initial>,
+    #[serde(default)]
+    integration: Option<Integration>,
+    #[serde(default)]
+    wandering: Option<WanderingSpec>,
+    points: Vec<RawPoint>,
+    #[serde(default, deserialize_with = "de_opt_count")]
+    decimate: Option<usize>,
+});
+
+/// The settings an integrating kind may take from its base or give itself.
+struct RawDynamics {
+    base: Option<String>,
+    model: Option<Model>,
+    initial: Option<Initial>,
+    integration: Option<Integration>,
+    wandering: Option<WanderingSpec>,
+}
+
+macro_rules! raw_dynamics {
+    ($raw:expr) => {
+        RawDynamics {
+            base: $raw.base,
+            model: $raw.model,
+            initial: $raw.initial,
+            integration: $raw.integration,
+            wandering: $raw.wandering,
+        }
+    };
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPoint {
+    label: String,
+    #[serde(default)]
+    node: Option<Node>,
+    #[serde(default)]
+    v_star: Option<f64>,
+    #[serde(default)]
+    gamma: Option<f64>,
+}
+
+fn parse_as<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| field_error(path, e))
+}
+
+impl Figure {
+    /// Parse and validate a manifest of `kind` (one of [`KINDS`] but `map`).
+    pub(super) fn parse(path: &Path, text: &str, kind: &str) -> Result<Figure> {
+        let (name, title, description, config) = match kind {
+            "friction" => {
+                let d: RawFriction = parse_as(path, text)?;
+                let c = friction(path, d.friction, d.y)?;
+                (d.name, d.title, d.description, FigureConfig::Friction(c))
+            }
+            "orbit" => {
+                let d: RawOrbit = parse_as(path, text)?;
+                let (name, title, description) =
+                    (d.name.clone(), d.title.clone(), d.description.clone());
+                let c = orbit(path, raw_dynamics!(d), d.sweep, d.at)?;
+                (name, title, description, FigureConfig::Orbit(c))
+            }
+            "portrait" => {
+                let d: RawPortrait = parse_as(path, text)?;
+                let (name, title, description) =
+                    (d.name.clone(), d.title.clone(), d.description.clone());
+                let c = portrait(path, raw_dynamics!(d), d.points, d.decimate)?;
+                (name, title, description, FigureConfig::Portrait(c))
+            }
+            other => {
+                return Err(invalid(
+                    path,
+                    "kind",
+                    format!("{other:?}"),
+                    &format!("one of {}", quoted(&KINDS)),
+                ))
+            }
+        };
+        if !super::valid_name(&name) {
+            return Err(invalid(
+                path,
+                "name",
+                format!("{name:?}"),
+                "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)",
+            ));
+        }
+        Ok(Figure {
+            path: path.into(),
+            title: title.unwrap_or_else(|| name.clone()),
+            name,
+            description,
+            config,
+        })
+    }
+}
+
+fn quoted(names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig> {
+    let f = &law;
+    if !(f.t0.is_finite() && (0.0..=1e6).contains(&f.t0)) {
+        return Err(invalid(path, "friction.t0", f.t0, "0 <= t0 <= 1e6"));
+    }
+    finite(
+        path,
+        "friction.alpha",
+        f.alpha,
+        "a finite number with |alpha| <= 1e6",
+    )?;
+    finite(
+        path,
+        "friction.beta",
+        f.beta,
+        "a finite number with |beta| <= 1e6",
+    )?;
+    finite(path, "y.min", y.min, "a finite number with |min| <= 1e6")?;
+    finite(path, "y.max", y.max, "a finite number with |max| <= 1e6")?;
+    if !(y.min < 0.0 && y.max > 0.0) {
+        return Err(invalid(
+            path,
+            "y",
+            format!("[{}, {}]", y.min, y.max),
+            "min < 0 < max (the range must hold the jump at y = 0)",
+        ));
+    }
+    if !(2..=MAX_VALUES).contains(&y.n) {
+        return Err(invalid(path, "y.n", y.n, "a whole number from 2 to 100000"));
+    }
+    Ok(FrictionConfig { friction: law, y })
+}
+
+/// The base (if any) and the settings of the manifest itself, merged and checked.
+fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Option<Manifest>)> {
+    let base = match &raw.base {
+        None => None,
+        Some(b) => {
+            let p = path.parent().unwrap_or(Path::new("")).join(b);
+            let bytes = std::fs::read(&p).map_err(|e| ManifestError::Field {
+                path: path.into(),
+                field: "base".into(),
+                message: format!(
+                    "{b:?}: cannot read {} ({e}); the base is a map manifest, named relative to this manifest's folder",
+                    p.display()
+                ),
+            })?;
+            let text = study::json_text(&p, &bytes)?;
+            if kind_of(text).is_some_and(|k| k != "map") {
+                return Err(ManifestError::Field {
+                    path: path.into(),
+                    field: "base".into(),
+                    message: format!(
+                        "{b:?} is not a map manifest; the base must be one, such as fig3.json"
+                    ),
+                });
+            }
+            Some(Manifest::parse(&p, &bytes)?)
+        }
+    };
+    let from_base = |what: &str| {
+        missing(
+            path,
+            what,
+            "give it here or name a `base` map manifest that has it",
+        )
+    };
+    let c = base.as_ref().map(|m| &m.config);
+    let d = Dynamics {
+        model: raw
+            .model
+            .or(c.map(|c| c.model))
+            .ok_or_else(|| from_base("model"))?,
+        initial: raw
+            .initial
+            .or(c.map(|c| c.initial))
+            .ok_or_else(|| from_base("initial"))?,
+        integration: raw
+            .integration
+            .or(c.map(|c| c.integration.clone()))
+            .ok_or_else(|| from_base("integration"))?,
+        wandering: raw.wandering.or(c.map(|c| c.wandering)).unwrap_or_default(),
+    };
+    check_dynamics(path, &d.model, &d.initial, &d.integration, &d.wandering)?;
+    Ok((d, base))
+}
+
+fn orbit(path: &Path, raw: RawDynamics, sweep: Sweep, at: Option<At>) -> Result<OrbitConfig> {
+    let (dynamics, _) = dynamics(path, raw)?;
+    let s = &sweep;
+    if !SWEEPABLE.contains(&s.parameter.as_str()) {
+        return Err(invalid(
+            path,
+            "sweep.parameter",
+            format!("{:?}", s.parameter),
+            &format!("one of {}", quoted(&SWEEPABLE)),
+        ));
+    }
+    finite(
+        path,
+        "sweep.min",
+        s.min,
+        "a finite number with |min| <= 1e6",
+    )?;
+    finite(
+        path,
+        "sweep.max",
+        s.max,
+        "a finite number with |max| <= 1e6",
+    )?;
+    if s.max <= s.min {
+        return Err(invalid(
+            path,
+            "sweep.max",
+            s.max,
+            &format!("min < max (min is {})", s.min),
+        ));
+    }
+    if !(1..=MAX_VALUES).contains(&s.n) {
+        return Err(invalid(
+            path,
+            "sweep.n",
+            s.n,
+            "a whole number from 1 to 100000",
+        ));
+    }
+    let at = at.unwrap_or(At {
+        v_star: None,
+        gamma: None,
+    });
+    for (name, value) in [("v_star", at.v_star), ("gamma", at.gamma)] {
+        let field = format!("at.{name}");
+        match value {
+            None if s.parameter != name => {
+                return Err(missing(
+                    path,
+                    &field,
+                    &format!("a sweep of {} is taken at a fixed {name}", s.parameter),
+                ))
+            }
+            Some(x) => finite(path, &field, x, "a finite number with |value| <= 1e6")?,
+            None => {}
+        }
+    }
+    let config = OrbitConfig {
+        dynamics,
+        sweep,
+        at,
+    };
+    // A model parameter must be valid at both ends of the sweep.
+    if !config.shares_model() {
+        for (k, end) in [(1, "sweep.min"), (config.sweep.n, "sweep.max")] {
+            let (m, _) = config.at_value(config.sweep.value(k));
+            let d = &config.dynamics;
+            check_dynamics(path, &m, &d.initial, &d.integration, &d.wandering).map_err(
+                |e| match e {
+                    ManifestError::Invalid { allowed, .. } => invalid(
+                        path,
+                        end,
+                        config.sweep.value(k),
+                        &format!(
+                            "the swept model.{} must stay in {allowed}",
+                            config.sweep.parameter
+                        ),
+                    ),
+                    other => other,
+                },
+            )?;
+        }
+    }
+    Ok(config)
+}
+
+fn portrait(
+    path: &Path,
+    raw: RawDynamics,
+    raw_points: Vec<RawPoint>,
+    decimate: Option<usize>,
+) -> Result<PortraitConfig> {
+    let (dynamics, base) = dynamics(path, raw)?;
+    if raw_points.is_empty() || raw_points.len() > MAX_PORTRAITS {
+        return Err(invalid(
+            path,
+            "points",
+            format!("{} points", raw_points.len()),
+            "1 to 64 points",
+        ));
+    }
+    let mut points: Vec<PortraitPoint> = Vec::with_capacity(raw_points.len());
+    for (k, p) in raw_points.into_iter().enumerate() {
+        let at = |f: &str| format!("points[{k}].{f}");
+        if p.label.is_empty() || p.label.len() > 64 {
+            return Err(invalid(
+                path,
+                &at("label"),
+                format!("{:?}", p.label),
+                "1 to 64 characters",
+            ));
+        }
+        if points.iter().any(|q| q.label == p.label) {
+            return Err(ManifestError::Field {
+                path: path.into(),
+                field: at("label"),
+                message: format!(
+                    "{:?} labels another point too; labels must be unique",
+                    p.label
+                ),
+            });
+        }
+        let resolved = match (p.node, p.v_star, p.gamma) {
+            (Some(Node(i, j)), None, None) => {
+                let Some(base) = &base else {
+                    return Err(ManifestError::Field {
+                        path: path.into(),
+                        field: at("node"),
+                        message: "a node is a grid node of the `base` map manifest; name a base or give v_star and gamma".into(),
+                    });
+                };
+                let g = base.config.grid();
+                if i == 0 || i > g.v_star.n || j == 0 || j > g.gamma.n {
+                    return Err(invalid(
+                        path,
+                        &at("node"),
+                        format!("[{i}, {j}]"),
+                        &format!(
+                            "1 <= i <= {} and 1 <= j <= {} (1-based nodes of the base's grid)",
+                            g.v_star.n, g.gamma.n
+                        ),
+                    ));
+                }
+                let pt = g.point(g.id(i, j));
+                PortraitPoint {
+                    label: p.label,
+                    v_star: pt.v_star,
+                    gamma: pt.gamma,
+                    node: Some([i, j]),
+                }
+            }
+            (None, Some(v), Some(g)) => {
+                finite(
+                    path,
+                    &at("v_star"),
+                    v,
+                    "a finite number with |v_star| <= 1e6",
+                )?;
+                finite(path, &at("gamma"), g, "a finite number with |gamma| <= 1e6")?;
+                PortraitPoint {
+                    label: p.label,
+                    v_star: v,
+                    gamma: g,
+                    node: None,
+                }
+            }
+            _ => return Err(ManifestError::Field {
+                path: path.into(),
+                field: format!("points[{k}]"),
+                message:
+                    "give either `node` ([i, j] of the base's grid) or both `v_star` and `gamma`"
+                        .into(),
+            }),
+        };
+        points.push(resolved);
+    }
+    let decimate = decimate.unwrap_or(DEFAULT_PORTRAIT_DECIMATE);
+    if decimate == 0 {
+        return Err(invalid(path, "decimate", decimate, "a whole number >= 1"));
+    }
+    Ok(PortraitConfig {
+        dynamics,
+        points,
+        decimate,
+    })
+}

@@ -1,0 +1,61 @@
+//! The report of a manifest of another kind than the map, from its verified record alone:
+//! `<name>.svg`, a CSV and `report.md` under `reports/<name>/`.
+
+use super::{write_files, ReportError, Result};
+use crate::experiment::record::{Data, FigureRecord};
+use crate::manifest::{Figure, FigureConfig};
+use std::path::{Path, PathBuf};
+
+/// The verified record of `fig` under `results_dir`.
+pub fn load(fig: &Figure, results_dir: &Path) -> Result<FigureRecord> {
+    let key = fig.key();
+    let path = crate::run::Paths::new(results_dir, &key).mcap;
+    if !path.exists() {
+        return Err(ReportError::NotRun {
+            path,
+            manifest: fig.path.clone(),
+        });
+    }
+    crate::run::figure::check_cached(&path, fig, &key).map_err(|source| ReportError::Unusable {
+        path: path.clone(),
+        manifest: fig.path.clone(),
+        source,
+    })
+}
+
+/// The files of the report, by name.
+pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
+    let svg_name = format!("{}.svg", fig.name);
+    let key = rec.key.as_str();
+    let (svg, csv_name, csv, md) = match (&rec.config, &rec.data) {
+        (FigureConfig::Friction(c), Data::Friction(f)) => (
+            super::friction::svg(fig, c, f),
+            "friction.csv",
+            super::friction::csv(f),
+            super::friction::markdown(fig, c, f, &svg_name, key),
+        ),
+        (FigureConfig::Orbit(c), Data::Orbit(v)) => (
+            super::orbit::svg(fig, c, v),
+            "orbit.csv",
+            super::orbit::csv(v),
+            super::orbit::markdown(fig, c, v, &svg_name, key),
+        ),
+        (FigureConfig::Portrait(c), Data::Portrait(p)) => (
+            super::portrait::svg(fig, c, p),
+            "points.csv",
+            super::portrait::csv(p),
+            super::portrait::markdown(fig, c, p, &svg_name, key),
+        ),
+        _ => unreachable!("a record's data is of its config's kind"),
+    };
+    vec![
+        (svg_name, svg.into_bytes()),
+        (csv_name.into(), csv),
+        ("report.md".into(), md.into_bytes()),
+    ]
+}
+
+pub fn report(fig: &Figure, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
+    let rec = load(fig, results_dir)?;
+    write_files(&reports_dir.join(&fig.name), render(fig, &rec))
+}

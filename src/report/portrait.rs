@@ -1,0 +1,238 @@
+//! The report of a `portrait` manifest: for each point, the phase portrait and x(t) of the
+//! observed window, the separation of the two trajectories against the wandering
+//! threshold, and the Poincaré section, as one SVG with a row of panels per point.
+
+use super::chart::{range_of, Axes, Chart};
+use super::coord;
+use super::svg::{esc, px, titled_page, STICK_SLIP};
+use crate::experiment::portrait::Portrait;
+use crate::manifest::kinds::PortraitConfig;
+use crate::manifest::Figure;
+use std::fmt::Write;
+
+const NEIGHBOUR: &str = "#ff7f0e";
+const THRESHOLD: &str = "#d62728";
+
+fn verdict(p: &Portrait) -> String {
+    let s = &p.summary;
+    let kind = match (s.class.as_str(), s.stick_fraction > 0.0) {
+        ("chaotic", true) => "chaotic, stick-slip".to_string(),
+        ("chaotic", false) => "chaotic, slip-slip".to_string(),
+        (c, _) => c.to_string(),
+    };
+    let t_star = if s.t_star >= 0.0 {
+        format!(", t* = {}", coord(s.t_star))
+    } else {
+        String::new()
+    };
+    format!(
+        "{}: v* = {}, γ = {}{} — {kind}{t_star}, sticks {:.1}% of the window",
+        s.label,
+        coord(s.v_star),
+        coord(s.gamma),
+        if s.i > 0 {
+            format!(" (node {}, {})", s.i, s.j)
+        } else {
+            String::new()
+        },
+        100.0 * s.stick_fraction
+    )
+}
+
+pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
+    let (pw, ph, head) = (300.0, 240.0, 22.0);
+    let w = 4.0 * pw;
+    let h = 40.0 + points.len() as f64 * (ph + head) + 24.0;
+    let mut o = titled_page(w, h, &fig.title);
+    let t0 = c.dynamics.integration.t_transient;
+    for (n, p) in points.iter().enumerate() {
+        let y0 = 40.0 + n as f64 * (ph + head);
+        let _ = writeln!(
+            o,
+            r#"<text x="14" y="{}" font-size="13">{}</text>"#,
+            px(y0 + 15.0),
+            esc(&verdict(p))
+        );
+        let seen: Vec<_> = p.trajectory.iter().filter(|s| s.observed).collect();
+        let xv: Vec<(f64, f64)> = seen.iter().map(|s| (s.x, s.v)).collect();
+        let xs = range_of(seen.iter().map(|s| s.x).chain(p.section.x.iter().copied()));
+        let vs = range_of(seen.iter().map(|s| s.v).chain(p.section.v.iter().copied()));
+        let t_end = c.dynamics.integration.t_end;
+        let at = |k: f64| (k * pw, y0 + head);
+        let clip = |k: usize| format!("p{n}-{k}");
+
+        let mut ch = Chart::new(
+            at(0.0),
+            (pw, ph),
+            &Axes {
+                x: xs,
+                y: vs,
+                x_label: "x",
+                y_label: "v",
+            },
+            "phase portrait (observed window)",
+            &clip(0),
+        );
+        ch.line(&xv, STICK_SLIP, 0.8);
+        o.push_str(&ch.finish());
+
+        let xt: Vec<(f64, f64)> = seen.iter().map(|s| (s.t, s.x)).collect();
+        let mut ch = Chart::new(
+            at(1.0),
+            (pw, ph),
+            &Axes {
+                x: (t0, t_end),
+                y: xs,
+                x_label: "t",
+                y_label: "x",
+            },
+            "x(t)",
+            &clip(1),
+        );
+        ch.line(&xt, STICK_SLIP, 0.8);
+        o.push_str(&ch.finish());
+
+        let sep: Vec<(f64, f64)> = p.trajectory.iter().map(|s| (s.t, s.separation)).collect();
+        let top = p
+            .trajectory
+            .iter()
+            .map(|s| s.separation)
+            .fold(p.summary.threshold, f64::max);
+        let mut ch = Chart::new(
+            at(2.0),
+            (pw, ph),
+            &Axes {
+                x: (0.0, t_end),
+                y: (0.0, 1.05 * top.max(1e-12)),
+                x_label: "t",
+                y_label: "|x − x̃|",
+            },
+            "separation and threshold αA",
+            &clip(2),
+        );
+        ch.line(&sep, NEIGHBOUR, 0.8);
+        ch.line(
+            &[(t0, p.summary.threshold), (t_end, p.summary.threshold)],
+            THRESHOLD,
+            1.5,
+        );
+        ch.mark_x(t0, "#555", "transient ends");
+        o.push_str(&ch.finish());
+
+        let sec: Vec<(f64, f64)> = p
+            .section
+            .x
+            .iter()
+            .zip(&p.section.v)
+            .map(|(&x, &v)| (x, v))
+            .collect();
+        let mut ch = Chart::new(
+            at(3.0),
+            (pw, ph),
+            &Axes {
+                x: xs,
+                y: vs,
+                x_label: "x",
+                y_label: "v",
+            },
+            &format!("Poincaré section ({} points)", sec.len()),
+            &clip(3),
+        );
+        ch.dots(&sec, STICK_SLIP, 2.0);
+        o.push_str(&ch.finish());
+    }
+    let _ = writeln!(
+        o,
+        r##"<text x="14" y="{}" font-size="11" fill="#444">blue: reference trajectory; orange: |x − x̃| of the neighbour started δ·A away; red: the wandering threshold αA (chaotic once the separation crosses it after the transient)</text>"##,
+        px(h - 8.0)
+    );
+    let _ = writeln!(o, "</svg>");
+    o
+}
+
+pub fn csv(points: &[Portrait]) -> Vec<u8> {
+    let mut o = String::from("point,label,v_star,gamma,i,j,class,amplitude,threshold,t_star,stick_fraction,stick_episodes,section_points\n");
+    for p in points {
+        let s = &p.summary;
+        let _ = writeln!(
+            o,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            s.point,
+            s.label.replace(',', ";"),
+            coord(s.v_star),
+            coord(s.gamma),
+            s.i,
+            s.j,
+            s.class,
+            s.amplitude,
+            s.threshold,
+            if s.t_star >= 0.0 {
+                s.t_star.to_string()
+            } else {
+                String::new()
+            },
+            s.stick_fraction,
+            s.stick_episodes,
+            p.section.x.len()
+        );
+    }
+    o.into_bytes()
+}
+
+pub fn markdown(
+    fig: &Figure,
+    c: &PortraitConfig,
+    points: &[Portrait],
+    svg_name: &str,
+    key: &str,
+) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "# {}\n", fig.title);
+    if let Some(d) = &fig.description {
+        let _ = writeln!(o, "{d}\n");
+    }
+    let _ = writeln!(o, "![{}]({svg_name})\n", fig.name);
+    let it = &c.dynamics.integration;
+    let _ = writeln!(
+        o,
+        "`{}`, step {}, observed window t in [{}, {}], every {}th sample drawn.\n",
+        it.method,
+        coord(it.step),
+        coord(it.t_transient),
+        coord(it.t_end),
+        c.decimate
+    );
+    let _ = writeln!(o, "| point | v* | γ | node | verdict | t* | amplitude A | stick share | stick episodes | section points |\n|---|---|---|---|---|---|---|---|---|---|");
+    for p in points {
+        let s = &p.summary;
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {}{} | {} | {:.6} | {:.2}% | {} | {} |",
+            s.label,
+            coord(s.v_star),
+            coord(s.gamma),
+            if s.i > 0 {
+                format!("({}, {})", s.i, s.j)
+            } else {
+                "–".into()
+            },
+            s.class,
+            match (s.class.as_str(), s.stick_fraction > 0.0) {
+                ("chaotic", true) => ", stick-slip",
+                ("chaotic", false) => ", slip-slip",
+                _ => "",
+            },
+            if s.t_star >= 0.0 {
+                coord(s.t_star)
+            } else {
+                "–".into()
+            },
+            s.amplitude,
+            100.0 * s.stick_fraction,
+            s.stick_episodes,
+            p.section.x.len()
+        );
+    }
+    let _ = writeln!(o, "\nPer point: `points.csv`. Record key `{key}`.");
+    o
+}
