@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 pub enum Part {
     Friction(friction::FrictionMsg),
     Orbit(Vec<orbit::OrbitMsg>),
-    Portrait(portrait::Portrait),
+    Portrait(Box<portrait::Portrait>),
 }
 
 /// The names of the parts of `config`, in record order.
@@ -40,15 +40,11 @@ pub fn parts(config: &FigureConfig) -> Vec<String> {
     }
 }
 
-/// Units of progress of `part` (values of a sweep, points of a portrait).
-pub fn work(config: &FigureConfig, part: &str) -> u64 {
+/// Units of progress of one part: the values of a sweep, else 1.
+pub fn work(config: &FigureConfig) -> u64 {
     match config {
-        FigureConfig::Friction(_) => 1,
         FigureConfig::Orbit(c) => c.sweep.n as u64,
-        FigureConfig::Portrait(_) => {
-            let _ = part;
-            1
-        }
+        FigureConfig::Friction(_) | FigureConfig::Portrait(_) => 1,
     }
 }
 
@@ -89,7 +85,7 @@ pub fn compute(config: &FigureConfig, part: &str, tick: &(dyn Fn(u64) + Sync)) -
                 .expect("a part of a portrait is a point");
             let out = portrait::compute(c, k);
             tick(1);
-            Part::Portrait(out)
+            Part::Portrait(Box::new(out))
         }
     }
 }

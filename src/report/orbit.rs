@@ -27,7 +27,7 @@ fn shade(count: usize) -> usize {
 }
 
 /// The values of one sweep, ordered by `k`.
-pub fn sweep<'a>(values: &'a [OrbitMsg], s: Sweep) -> Vec<&'a OrbitMsg> {
+pub fn sweep(values: &[OrbitMsg], s: Sweep) -> Vec<&OrbitMsg> {
     let mut v: Vec<&OrbitMsg> = values.iter().filter(|m| m.sweep == s.as_str()).collect();
     v.sort_by_key(|m| m.k);
     v
@@ -144,6 +144,26 @@ pub fn distinct(m: &OrbitMsg) -> usize {
     xs.len()
 }
 
+/// The range `[min, max]` of a section, if it has points.
+fn span(m: &OrbitMsg) -> Option<(f64, f64)> {
+    (!m.x.is_empty()).then(|| {
+        m.x.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    })
+}
+
+/// Whether two sections lie on different attractors, told by the gap between their ranges
+/// (more than 1e-3): robust to a slow approach to a cycle, blind to attractors that overlap
+/// in x.
+pub fn apart(a: &OrbitMsg, b: &OrbitMsg) -> bool {
+    match (span(a), span(b)) {
+        (Some((la, ha)), Some((lb, hb))) => la.max(lb) - ha.min(hb) > 1e-3,
+        _ => false,
+    }
+}
+
 pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
     let mut o = String::from(
         "sweep,k,value,class,amplitude,stick_fraction,restarted,start_x,start_v,section_points,distinct_x,x_min,x_max\n",
@@ -243,15 +263,11 @@ pub fn markdown(
     let _ = writeln!(o, "## Hysteresis\n");
     let up = sweep(values, Sweep::Up);
     let down = sweep(values, Sweep::Down);
-    let differ = up
-        .iter()
-        .zip(&down)
-        .filter(|(a, b)| distinct(a).min(8) != distinct(b).min(8))
-        .count();
+    let differ = up.iter().zip(&down).filter(|(a, b)| apart(a, b)).count();
     let restarts = |v: &[&OrbitMsg]| v.iter().filter(|m| m.restarted).count();
     let _ = writeln!(
         o,
-        "The sweeps up and down start each value from the previous value's last section point (forcing phase 0, like t = 0). At {differ} of {} values their sections have a different number of distinct points (to 1e-4, counted up to 8): there the attractor reached depends on the way the sweep came. Restarts from the initial state after a trajectory left the bounds: {} up, {} down.\n",
+        "The sweeps up and down start each value from the previous value's last section point (forcing phase 0, like t = 0). At {differ} of {} values they end on different attractors: the ranges [min x, max x] of their sections are more than 1e-3 apart (attractors that overlap in x are not counted). There the attractor reached depends on the way the sweep came. Restarts from the initial state after a trajectory left the bounds: {} up, {} down.\n",
         c.sweep.n,
         restarts(&up),
         restarts(&down)

@@ -132,10 +132,7 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
         ));
     }
     let missing: Vec<usize> = (0..names.len()).filter(|&k| parts[k].is_none()).collect();
-    let total: u64 = missing
-        .iter()
-        .map(|&k| experiment::work(&fig.config, &names[k]))
-        .sum();
+    let total = missing.len() as u64 * experiment::work(&fig.config);
     let bar = progress_bar(
         opts.progress,
         total,
