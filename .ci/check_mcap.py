@@ -1,6 +1,7 @@
 """Read a stickslip MCAP with the Python `mcap` package, an implementation we did not
 write, and check topics, message counts, encodings and that log times never decrease
-within a channel. Usage: python3 check_mcap.py FILE"""
+within a channel; for a record of another kind (friction, orbit, portrait), that its messages
+are the ones its config calls for. Usage: python3 check_mcap.py FILE..."""
 import json
 import sys
 
@@ -8,6 +9,41 @@ from mcap.reader import make_reader
 
 EXPECTED = {"/stickslip/point", "/stickslip/map", "/stickslip/melnikov",
             "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section"}
+KIND_TOPICS = {
+    "friction": {"/stickslip/friction"},
+    "orbit": {"/stickslip/orbit"},
+    "portrait": {"/stickslip/portrait", "/stickslip/section", "/stickslip/trajectory"},
+}
+
+
+def check_kind(path, kind, config, key, messages, summary):
+    """The messages of a friction, orbit or portrait record against its config."""
+    topics = {c.topic for c in summary.channels.values()}
+    assert topics == KIND_TOPICS[kind], f"{kind}: topics {sorted(topics)}"
+    by_topic = {}
+    for topic, body in messages:
+        by_topic.setdefault(topic, []).append(body)
+    if kind == "friction":
+        (f,) = by_topic["/stickslip/friction"]
+        assert len(f["y"]) == len(f["t"]) == config["y"]["n"], "one T per y sample"
+        assert f["jump_min"] == -config["friction"]["t0"] and f["jump_max"] == config["friction"]["t0"]
+    elif kind == "orbit":
+        n = config["sweep"]["n"]
+        sweeps = {}
+        for m in by_topic["/stickslip/orbit"]:
+            sweeps.setdefault(m["sweep"], []).append(m["k"])
+            assert len(m["x"]) == len(m["v"]) == len(m["m"]), "one x and v per section time"
+        assert {s: sorted(ks) for s, ks in sweeps.items()} == {
+            s: list(range(1, n + 1)) for s in ("initial", "up", "down")}, "every value of every sweep"
+        assert all(m["class"] for m in by_topic["/stickslip/orbit"] if m["sweep"] == "initial")
+    else:
+        points = by_topic["/stickslip/portrait"]
+        assert [p["label"] for p in points] == [p["label"] for p in config["points"]]
+        assert sorted(s["point"] for s in by_topic["/stickslip/section"]) == list(range(len(points)))
+        assert {t["point"] for t in by_topic["/stickslip/trajectory"]} == set(range(len(points)))
+    counts = {t: len(v) for t, v in by_topic.items()}
+    print(f"python mcap: {path}: {kind} record, key {key[:12]}..., {sum(counts.values())} messages:",
+          ", ".join(f"{t} {n}" for t, n in sorted(counts.items())))
 
 
 def main(path):
@@ -15,8 +51,6 @@ def main(path):
         reader = make_reader(f)
         summary = reader.get_summary()
         assert summary is not None, "no summary section"
-        topics = {c.topic for c in summary.channels.values()}
-        assert topics == EXPECTED, f"topics {sorted(topics)}"
         for c in summary.channels.values():
             assert c.message_encoding == "json", c
             assert summary.schemas[c.schema_id].encoding == "jsonschema", c
@@ -24,6 +58,19 @@ def main(path):
         assert len(meta) == 1, "one stickslip metadata record"
         config = json.loads(meta[0].metadata["config"])
         key = meta[0].metadata["key"]
+        kind = meta[0].metadata.get("kind")
+        if kind is not None:
+            assert [a.name for a in reader.iter_attachments()] == ["manifest.json"]
+            last, messages = {}, []
+            for schema, channel, message in reader.iter_messages(log_time_order=False):
+                t = channel.topic
+                assert message.log_time >= last.get(t, 0), f"log time goes back on {t}"
+                last[t] = message.log_time
+                messages.append((t, json.loads(message.data)))
+            check_kind(path, kind, config, key, messages, summary)
+            return
+        topics = {c.topic for c in summary.channels.values()}
+        assert topics == EXPECTED, f"topics {sorted(topics)}"
         n_points = config["grid"]["v_star"]["n"] * config["grid"]["gamma"]["n"]
         attachments = [a.name for a in reader.iter_attachments()]
         assert attachments == ["manifest.json"], attachments
@@ -51,4 +98,5 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    for arg in sys.argv[1:]:
+        main(arg)

@@ -27,17 +27,39 @@ pub enum InspectError {
     },
     #[error("point ({i}, {j}) has no recorded trajectory; recorded points are listed by `stickslip inspect FILE` (field `recorded` of /stickslip/point)")]
     NotRecorded { i: usize, j: usize },
+    #[error("{}: this is a `{kind}` record, which has no grid points; --point takes a map record (`stickslip inspect FILE` shows what it holds)", path.display())]
+    NotAMap { path: PathBuf, kind: String },
     #[error("writing output: {0}")]
     Out(#[from] std::io::Error),
 }
 
 pub type Result<T, E = InspectError> = std::result::Result<T, E>;
 
-fn open(path: &Path) -> Result<(Vec<u8>, record::Recorded)> {
-    let bytes = std::fs::read(path).map_err(|source| InspectError::Io {
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| InspectError::Io {
         path: path.into(),
         source,
-    })?;
+    })
+}
+
+/// The `kind` a verified record names in its metadata; `None` for a map, which names none.
+fn kind(path: &Path, bytes: &[u8]) -> Result<Option<String>> {
+    let rerr = |source| InspectError::Record {
+        path: path.into(),
+        source,
+    };
+    record::verify(bytes).map_err(rerr)?;
+    Ok(record::read::metadata(bytes).map_err(rerr)?.remove("kind"))
+}
+
+fn open(path: &Path) -> Result<(Vec<u8>, record::Recorded)> {
+    let bytes = read_bytes(path)?;
+    if let Some(kind) = kind(path, &bytes)? {
+        return Err(InspectError::NotAMap {
+            path: path.into(),
+            kind,
+        });
+    }
     let rec = record::read(&bytes).map_err(|source| InspectError::Record {
         path: path.into(),
         source,
@@ -45,30 +67,58 @@ fn open(path: &Path) -> Result<(Vec<u8>, record::Recorded)> {
     Ok((bytes, rec))
 }
 
-/// Topics, counts, schemas, key, engine and config.
-pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
-    let (bytes, rec) = open(path)?;
-    let summary = mcap::Summary::read(&bytes)
+/// The file, key, engine and every topic with its message count and schema.
+fn header(
+    path: &Path,
+    bytes: &[u8],
+    (key, engine): (&str, &str),
+    counts: &std::collections::BTreeMap<String, u64>,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let summary = mcap::Summary::read(bytes)
         .map_err(|e| InspectError::Record {
             path: path.into(),
             source: e.into(),
         })?
         .expect("verified files have a summary");
     writeln!(out, "file:    {} ({} bytes)", path.display(), bytes.len())?;
-    writeln!(out, "key:     {}", rec.key)?;
-    writeln!(out, "engine:  {}", rec.engine)?;
+    writeln!(out, "key:     {key}")?;
+    writeln!(out, "engine:  {engine}")?;
     let mut channels: Vec<_> = summary.channels.values().collect();
     channels.sort_by_key(|c| c.id);
     writeln!(out, "topics:")?;
     for c in channels {
         let schema = c.schema.as_ref().map(|s| s.name.as_str()).unwrap_or("-");
-        let n = rec.counts.get(&c.topic).copied().unwrap_or(0);
+        let n = counts.get(&c.topic).copied().unwrap_or(0);
         writeln!(
             out,
             "  {:<24} {:>9} messages  schema {schema} ({})",
             c.topic, n, c.message_encoding
         )?;
     }
+    Ok(())
+}
+
+/// Topics, counts, schemas, key, engine and config; for a map also the points.
+pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
+    let bytes = read_bytes(path)?;
+    if let Some(kind) = kind(path, &bytes)? {
+        let rec =
+            crate::experiment::record::read(&bytes).map_err(|source| InspectError::Record {
+                path: path.into(),
+                source,
+            })?;
+        header(path, &bytes, (&rec.key, &rec.engine), &rec.counts, out)?;
+        writeln!(out, "kind:    {kind}")?;
+        writeln!(
+            out,
+            "config:\n{}",
+            serde_json::to_string_pretty(&rec.config).expect("config serialises")
+        )?;
+        return Ok(());
+    }
+    let (bytes, rec) = open(path)?;
+    header(path, &bytes, (&rec.key, &rec.engine), &rec.counts, out)?;
     let chaotic = rec.points.iter().filter(|p| p.chaotic).count();
     let recorded: Vec<String> = rec
         .points

@@ -19,7 +19,9 @@ use stickslip::{explain, inspect, report, run};
         default thread count.\n\n\
         `run` integrates every grid point of a manifest and records the results in \
         results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
-        reports/<name>/. Wherever a manifest is accepted, a study (a base manifest with \
+        reports/<name>/. A manifest with a `kind` of \"friction\" (Fig. 2), \"orbit\" (an orbit \
+        diagram along one parameter) or \"portrait\" (phase portraits of a few points) goes \
+        the same way (see experiments/fig2.json, orbit-gamma.json, fig3-points.json). Wherever a manifest is accepted, a study (a base manifest with \
         variants, e.g. experiments/fig3-alpha.json) is accepted too: `run` runs every \
         variant, `report` compares them, `key` prints one line per variant. Folders are \
         relative to the current directory.\n\n\
@@ -35,9 +37,11 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one
-    /// exists); for a study, every variant in turn.
+    /// exists); for a study, every variant in turn; for a friction, orbit or portrait
+    /// manifest, its curve, sweeps or points.
     Run {
-        /// The manifest or study, e.g. experiments/fig3.json or experiments/fig3-alpha.json.
+        /// The manifest or study, e.g. experiments/fig3.json, experiments/fig3-alpha.json or
+        /// experiments/orbit-gamma.json.
         manifest: PathBuf,
         /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
         #[arg(long)]
@@ -72,7 +76,8 @@ enum Command {
         results: PathBuf,
     },
     /// Write reports/<name>/{map.csv, grid.csv, <name>.svg, report.md} from results/<key>.mcap;
-    /// for a study, reports/<study>/{summary.csv, <study>.svg, report.md, <variant>/map.csv}.
+    /// for a study, reports/<study>/{summary.csv, <study>.svg, report.md, <variant>/map.csv};
+    /// for another kind, reports/<name>/{<name>.svg, friction.csv|orbit.csv|points.csv, report.md}.
     Report {
         /// The manifest or study, e.g. experiments/fig3.json.
         manifest: PathBuf,
@@ -440,7 +445,10 @@ fn main() -> ExitCode {
                 {
                     ExitCode::SUCCESS
                 }
-                Err(e @ inspect::InspectError::NoSuchPoint { .. }) => fail(2, e),
+                Err(
+                    e @ (inspect::InspectError::NoSuchPoint { .. }
+                    | inspect::InspectError::NotAMap { .. }),
+                ) => fail(2, e),
                 Err(e) => fail(1, e),
             }
         }

@@ -170,6 +170,29 @@ fn each_kind_runs_reports_from_its_record_and_reruns_from_cache() {
             assert_eq!(&d.read(&format!("reports/{name}/{f}")), bytes, "{f}");
         }
         assert!(!d.files().iter().any(|f| f.contains(".partial")));
+        // `inspect` shows a kind's record, and refuses a grid point it does not have.
+        let file = format!("results/{key}.mcap");
+        let o = d.run(&["inspect", &file]);
+        ok(&o);
+        let kind = if m == "law.json" {
+            "friction"
+        } else if m == "orbit.json" {
+            "orbit"
+        } else {
+            "portrait"
+        };
+        assert!(
+            stdout(&o).contains(&format!("kind:    {kind}")),
+            "{}",
+            stdout(&o)
+        );
+        let o = d.run(&["inspect", &file, "--point", "1,1"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("`{kind}` record")),
+            "{}",
+            stderr(&o)
+        );
     }
     let md = String::from_utf8(d.read("reports/law/report.md")).unwrap();
     assert!(md.contains("±0.577350"), "{md}");
