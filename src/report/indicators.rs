@@ -140,6 +140,46 @@ pub fn section(rec: &Recorded) -> String {
             .join(", ")
     );
 
+    let _ = writeln!(
+        o,
+        "\nThe wandering-chaotic points by chaos type{}, and how many of them each other indicator calls chaotic:\n",
+        if rec.config.method() == Method::Rk4 {
+            " (under `rk4` the type is the stick proxy)"
+        } else {
+            ""
+        }
+    );
+    let _ = write!(o, "| chaos type | wandering-chaotic |");
+    for (name, _) in &v[1..] {
+        let _ = write!(o, " chaotic by {name} |");
+    }
+    let _ = write!(o, " by all |\n|---|---|");
+    for _ in &v {
+        let _ = write!(o, "---|");
+    }
+    let _ = writeln!(o);
+    for kind in ["stick-slip", "slip-slip"] {
+        let ids: Vec<usize> = (0..n)
+            .filter(|&i| rec.points[i].chaotic && rec.points[i].chaos_type == kind)
+            .collect();
+        let share = |k: usize| {
+            if ids.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{k} ({:.0}%)", 100.0 * k as f64 / ids.len() as f64)
+            }
+        };
+        let _ = write!(o, "| {kind} | {} |", ids.len());
+        for (_, c) in &v[1..] {
+            let _ = write!(o, " {} |", share(ids.iter().filter(|&&i| c[i]).count()));
+        }
+        let all = ids
+            .iter()
+            .filter(|&&i| v[1..].iter().all(|(_, c)| c[i]))
+            .count();
+        let _ = writeln!(o, " {} |", share(all));
+    }
+
     // Cost in RK4 steps, from the recorded verdicts (deterministic).
     let tg = rec.config.time_grid();
     let steps = tg.n_steps as f64;
