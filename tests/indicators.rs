@@ -292,3 +292,61 @@ mod pipeline {
         }
     }
 }
+
+/// The exponent in SIMD lanes (what a run computes) is the scalar variational exponent bit
+/// for bit, on a batch that mixes chaotic, regular, sticking and slip-slip points of Fig. 3,
+/// under both methods and on every instruction set the CPU has.
+#[test]
+fn the_lane_exponent_is_the_scalar_exponent_bit_for_bit() {
+    use stickslip::integrate::simd::{self, SimdPath};
+    let grid = stickslip::grid::Grid {
+        v_star: stickslip::grid::Axis { max: 1.1, n: 100 },
+        gamma: stickslip::grid::Axis { max: 1.5, n: 100 },
+    };
+    let nodes = [
+        (10, 60),
+        (80, 20),
+        (50, 30),
+        (24, 46),
+        (12, 50),
+        (8, 3),
+        (1, 1),
+        (33, 79),
+        (27, 85),
+        (5, 51),
+        (60, 90),
+        (100, 100),
+        (2, 51),
+        (36, 70),
+        (20, 66),
+        (14, 6),
+    ];
+    let points: Vec<Point> = nodes
+        .iter()
+        .map(|&(i, j)| grid.point(grid.id(i, j)))
+        .collect();
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let p = problem(Model::FIG3, 300.0, method, 1.0, 0.4);
+        let p = Problem {
+            time: TimeGrid::new(H, 300.0, 150.0),
+            forcing: stickslip::integrate::Forcing::new(2.0, &TimeGrid::new(H, 300.0, 150.0)),
+            ..p
+        };
+        let scalar: Vec<Option<u64>> = points
+            .iter()
+            .map(|&pt| lyapunov::variational(&p, pt, 1.0).map(f64::to_bits))
+            .collect();
+        for path in SimdPath::NAMES.iter().filter_map(|n| SimdPath::parse(n)) {
+            if !path.supported() {
+                continue;
+            }
+            simd::force(path).unwrap();
+            let lanes: Vec<Option<u64>> = lyapunov::variational_batch(&p, &points, 1.0)
+                .into_iter()
+                .map(|e| e.map(f64::to_bits))
+                .collect();
+            assert_eq!(lanes, scalar, "{method:?} on {}", path.as_str());
+        }
+        simd::force(SimdPath::best()).unwrap();
+    }
+}

@@ -8,9 +8,9 @@
 //! renormalise every `every` time units and average the logarithms of the growth over the
 //! observed window only.
 
-use crate::classify::Problem;
-use crate::integrate::event::{advance_tangent, Params, StepLog};
-use crate::integrate::{rk4_step, rk4_step_tangent, BySign, Method};
+use crate::classify::{Problem, LANES};
+use crate::integrate::event::{advance_tangent, EventLanes, Params, StepLog};
+use crate::integrate::{rk4_step, rk4_step_tangent, Batch, BySign, Lanes, Method, PaperLanes};
 use crate::model::Point;
 
 /// Sums `ln` of the growth at renormalisations that close an interval inside the window.
@@ -56,21 +56,126 @@ fn bounded(x: f64, v: f64) -> bool {
     x.abs() <= crate::classify::BOUND && v.abs() <= crate::classify::BOUND
 }
 
+/// The tangent vector a point starts with: along the diagonal, or `(1, 0)` when the
+/// event integrator starts it in stick (where `dv` is 0).
+fn start_tangent(p: &Problem, pt: Point) -> (f64, f64) {
+    let sticking =
+        p.method == Method::Rk4Event && Params::new(p.model, pt).start(p.x0, p.v0).sticking();
+    if sticking {
+        (1.0, 0.0)
+    } else {
+        (
+            std::f64::consts::FRAC_1_SQRT_2,
+            std::f64::consts::FRAC_1_SQRT_2,
+        )
+    }
+}
+
+/// The tangent vector after a renormalisation with `norm`.
+fn renormalised(d: (f64, f64), norm: f64) -> (f64, f64) {
+    if norm > 0.0 && norm.is_finite() {
+        (d.0 / norm, d.1 / norm)
+    } else {
+        (1.0, 0.0)
+    }
+}
+
+/// [`variational`] for up to [`LANES`] points at once, in the SIMD lanes of the method
+/// (events are resolved lane by lane with the saltation jump); the same bits as
+/// `variational` point by point.
+pub fn variational_batch(p: &Problem, points: &[Point], every: f64) -> Vec<Option<f64>> {
+    assert!(!points.is_empty() && points.len() <= LANES);
+    let last = points[points.len() - 1];
+    let pick = |l: usize| points.get(l).copied().unwrap_or(last);
+    let v_star: [f64; LANES] = std::array::from_fn(|l| pick(l).v_star);
+    let gamma: [f64; LANES] = std::array::from_fn(|l| pick(l).gamma);
+    let mut out = tangent_kernel(p, &v_star, &gamma, every).to_vec();
+    out.truncate(points.len());
+    out
+}
+
+crate::simd_dispatch! {
+    fn tangent_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], every: f64) -> [Option<f64>; LANES] => tangent_by_method
+}
+
+#[inline(always)]
+fn tangent_by_method(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
+    every: f64,
+) -> [Option<f64>; LANES] {
+    match p.method {
+        Method::Rk4 => tangent_lanes::<PaperLanes<LANES>>(p, v_star, gamma, every),
+        Method::Rk4Event => tangent_lanes::<EventLanes<LANES>>(p, v_star, gamma, every),
+    }
+}
+
+#[inline(always)]
+fn tangent_lanes<S: Lanes<LANES>>(
+    p: &Problem,
+    v_star: &[f64; LANES],
+    gamma: &[f64; LANES],
+    every: f64,
+) -> [Option<f64>; LANES] {
+    let tg = &p.time;
+    let b = Batch {
+        model: &p.model,
+        time: &p.time,
+        forcing: &p.forcing,
+        v_star: *v_star,
+        gamma: *gamma,
+    };
+    let mut x = [p.x0; LANES];
+    let mut v = [p.v0; LANES];
+    let mut lanes = S::start(&b, &x, &v, usize::MAX);
+    let mut dx = [0.0; LANES];
+    let mut dv = [0.0; LANES];
+    for l in 0..LANES {
+        let pt = Point {
+            v_star: v_star[l],
+            gamma: gamma[l],
+        };
+        (dx[l], dv[l]) = start_tangent(p, pt);
+    }
+    let mut avg: [Average; LANES] = std::array::from_fn(|_| Average::new(p, every));
+    let mut bad = [false; LANES];
+    for k in 0..tg.n_steps {
+        lanes.step_tangent(&b, k, (&mut x, &mut v), (&mut dx, &mut dv));
+        for l in 0..LANES {
+            bad[l] |= !bounded(x[l], v[l]);
+        }
+        if bad.iter().all(|&b| b) {
+            break;
+        }
+        let j = k + 1;
+        if avg[0].due(j) {
+            for l in 0..LANES {
+                let norm = dx[l].hypot(dv[l]);
+                avg[l].add(j, norm);
+                (dx[l], dv[l]) = renormalised((dx[l], dv[l]), norm);
+            }
+        }
+    }
+    let failed = lanes.failed();
+    std::array::from_fn(|l| {
+        if bad[l] || failed[l] {
+            None
+        } else {
+            avg[l].exponent(tg.h)
+        }
+    })
+}
+
 /// The variational estimate for `pt`; `None` if the trajectory leaves every bound.
 pub fn variational(p: &Problem, pt: Point, every: f64) -> Option<f64> {
     let tg = &p.time;
     let m = &p.model;
     let mut avg = Average::new(p, every);
     let (mut x, mut v) = (p.x0, p.v0);
-    let mut d = (
-        std::f64::consts::FRAC_1_SQRT_2,
-        std::f64::consts::FRAC_1_SQRT_2,
-    );
+    let mut d = start_tangent(p, pt);
     let params = Params::new(*m, pt);
     let mut mode = params.start(x, v);
-    if p.method == Method::Rk4Event && mode.sticking() {
-        d = (1.0, 0.0);
-    }
     for k in 0..tg.n_steps {
         match p.method {
             Method::Rk4 => {
@@ -98,11 +203,7 @@ pub fn variational(p: &Problem, pt: Point, every: f64) -> Option<f64> {
         if avg.due(j) {
             let norm = d.0.hypot(d.1);
             avg.add(j, norm);
-            d = if norm > 0.0 && norm.is_finite() {
-                (d.0 / norm, d.1 / norm)
-            } else {
-                (1.0, 0.0)
-            };
+            d = renormalised(d, norm);
         }
     }
     avg.exponent(tg.h)

@@ -113,8 +113,13 @@ impl Prepared {
     pub fn values(&self, p: &Problem, points: &[Point]) -> Vec<Values> {
         let mut out = vec![Values::default(); points.len()];
         if let Some(l) = self.spec.lyapunov {
+            for (o, e) in out
+                .iter_mut()
+                .zip(lyapunov::variational_batch(p, points, l.every))
+            {
+                o.lyapunov = e;
+            }
             for (o, &pt) in out.iter_mut().zip(points) {
-                o.lyapunov = lyapunov::variational(p, pt, l.every);
                 if p.method == crate::integrate::Method::Rk4 {
                     let a = lyapunov::two_trajectory(p, pt, l.d0[0], l.every);
                     let b = lyapunov::two_trajectory(p, pt, l.d0[1], l.every);

@@ -131,6 +131,17 @@ pub trait Lanes<const L: usize>: Sized {
     /// Advance every lane from sample `k` to sample `k + 1`.
     fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]);
 
+    /// [`Lanes::step`] carrying a tangent vector `(dx, dv)` per lane, by the variational
+    /// equations of the method (with the saltation jump at events). The state is the same
+    /// bits as `step`'s; no stick statistics are kept.
+    fn step_tangent(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        state: (&mut [f64; L], &mut [f64; L]),
+        tangent: (&mut [f64; L], &mut [f64; L]),
+    );
+
     /// The state at time `ts` in `[t_k, t_k+1)`, reached from sample `k` without changing
     /// the lanes (for stroboscopic samples between two grid times).
     fn peek(

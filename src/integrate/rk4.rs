@@ -135,6 +135,29 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
         }
     }
 
+    #[inline(always)]
+    fn step_tangent(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        (x, v): (&mut [f64; L], &mut [f64; L]),
+        (dx, dv): (&mut [f64; L], &mut [f64; L]),
+    ) {
+        let c = b.forcing.stage(k);
+        for l in 0..L {
+            ((x[l], v[l]), (dx[l], dv[l])) = rk4_step_tangent(
+                b.model,
+                BySign,
+                b.v_star[l],
+                b.gamma[l],
+                (x[l], v[l]),
+                (dx[l], dv[l]),
+                b.time.h,
+                c,
+            );
+        }
+    }
+
     fn peek(
         &self,
         b: &Batch<L>,
