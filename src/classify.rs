@@ -396,6 +396,38 @@ pub fn trace_batch(p: &Problem, items: &[(Point, f64)], decimate: usize) -> Vec<
     out
 }
 
+/// The reference's section, x at `t = 2 pi m / omega` after the transient, for up to
+/// [`LANES`] points from the problem's start (no neighbour): a long observation at one
+/// trajectory per lane. The bits are those of [`trace_batch`]'s strobes of each point,
+/// which stop where its trajectory leaves every bound.
+pub fn section_batch(p: &Problem, points: &[Point]) -> Vec<Vec<f64>> {
+    assert!(!points.is_empty() && points.len() <= LANES);
+    let last = points[points.len() - 1];
+    let pick = |l: usize| points.get(l).copied().unwrap_or(last);
+    let v_star: [f64; LANES] = std::array::from_fn(|l| pick(l).v_star);
+    let gamma: [f64; LANES] = std::array::from_fn(|l| pick(l).gamma);
+    // Lane l + TRACE_POINTS, the "neighbour" of trace l, is the reference of another
+    // point here; both start at x0, as a neighbour at distance 0 would.
+    let n = p.time.n_steps;
+    let traces = trace_kernel(p, &v_star, &gamma, [p.x0; LANES], n.max(1));
+    let whole = |tr: &Trace| tr.samples.last().is_some_and(|s| s.k == n);
+    (0..points.len())
+        .map(|l| {
+            let (tr, own) = (&traces[l % TRACE_POINTS], l < TRACE_POINTS);
+            if whole(tr) {
+                return tr
+                    .strobes
+                    .iter()
+                    .map(|s| if own { s.x } else { s.x_n })
+                    .collect();
+            }
+            // The pair stopped early: replay the point with its own (zero-distance) pair.
+            let tr = trace_batch(p, &[(points[l], 0.0)], n.max(1)).remove(0);
+            tr.strobes.iter().map(|s| s.x).collect()
+        })
+        .collect()
+}
+
 crate::simd_dispatch! {
     fn trace_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], x: [f64; LANES], decimate: usize) -> Vec<Trace> => replay_by_method
 }

@@ -350,3 +350,33 @@ fn the_lane_exponent_is_the_scalar_exponent_bit_for_bit() {
         simd::force(SimdPath::best()).unwrap();
     }
 }
+
+/// The 0-1 test's observation, one trajectory per lane, gives each point the section
+/// `trace_batch` gives it, also when the point sharing its pair of lanes leaves the bounds.
+#[test]
+fn a_section_batch_is_each_points_own_section() {
+    use stickslip::classify::{section_batch, trace_batch, LANES};
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let p = problem(Model::FIG3, 60.0, method, 1.0, 0.4);
+        let mut points: Vec<Point> = (0..LANES)
+            .map(|l| Point {
+                v_star: 0.03 * (l + 1) as f64,
+                gamma: 0.9 - 0.02 * l as f64,
+            })
+            .collect();
+        // Lane 20 is paired with lane 4; this forcing throws it out of the bounds.
+        points[20].gamma = 1e9;
+        let batch = section_batch(&p, &points);
+        for (l, pt) in points.iter().enumerate() {
+            let own = trace_batch(&p, &[(*pt, 0.0)], p.time.n_steps).remove(0);
+            let want: Vec<u64> = own.strobes.iter().map(|s| s.x.to_bits()).collect();
+            let got: Vec<u64> = batch[l].iter().map(|x| x.to_bits()).collect();
+            assert_eq!(got, want, "{method:?}, lane {l}");
+        }
+        assert!(
+            batch[20].len() < batch[4].len(),
+            "lane 20 left the bounds early"
+        );
+        assert!(!batch[4].is_empty());
+    }
+}

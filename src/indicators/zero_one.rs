@@ -3,7 +3,7 @@
 //! the transient, over its own observation length: the Fig. 3 window has only about 48
 //! periods, far too few.
 
-use crate::classify::{trace_batch, Problem, TRACE_POINTS};
+use crate::classify::{section_batch, Problem, LANES};
 use crate::integrate::{Forcing, TimeGrid};
 use crate::model::Point;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -92,15 +92,13 @@ pub fn observation_problem(p: &Problem, periods: usize) -> Problem {
 /// problem's own integrator.
 pub fn observe(long: &Problem, points: &[Point], periods: usize) -> Vec<Option<Vec<f64>>> {
     points
-        .chunks(TRACE_POINTS)
-        .flat_map(|chunk| {
-            let items: Vec<(Point, f64)> = chunk.iter().map(|&pt| (pt, 0.0)).collect();
-            trace_batch(long, &items, long.time.n_steps)
-                .into_iter()
-                .map(|tr| {
-                    (tr.strobes.len() >= periods)
-                        .then(|| tr.strobes[..periods].iter().map(|s| s.x).collect())
-                })
+        .chunks(LANES)
+        .flat_map(|chunk| section_batch(long, chunk))
+        .map(|mut x| {
+            (x.len() >= periods).then(|| {
+                x.truncate(periods);
+                x
+            })
         })
         .collect()
 }
