@@ -89,12 +89,7 @@ pub fn markdown(
     key: &str,
 ) -> String {
     let fr = &c.friction;
-    let mut o = String::new();
-    let _ = writeln!(o, "# {}\n", fig.title);
-    if let Some(d) = &fig.description {
-        let _ = writeln!(o, "{d}\n");
-    }
-    let _ = writeln!(o, "![{}]({svg_name})\n", fig.name);
+    let mut o = super::figure::heading(fig, svg_name);
     let _ = writeln!(
         o,
         "{}, sampled at {} values of y in [{}, {}]. At y = 0 the law is the set [−T0, T0] = [{}, {}]: the paper draws it as a vertical segment, and a sticking mass gets any force in it.\n",

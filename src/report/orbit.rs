@@ -212,25 +212,17 @@ pub fn markdown(
     svg_name: &str,
     key: &str,
 ) -> String {
-    let mut o = String::new();
-    let _ = writeln!(o, "# {}\n", fig.title);
-    if let Some(d) = &fig.description {
-        let _ = writeln!(o, "{d}\n");
-    }
-    let _ = writeln!(o, "![{}]({svg_name})\n", fig.name);
+    let mut o = super::figure::heading(fig, svg_name);
     let it = &c.dynamics.integration;
     let _ = writeln!(
         o,
-        "{} values of {} in ({}, {}] at {}; `{}`, step {}, observed window t in [{}, {}]. Each value's section is x at t = 2πm/ω over the observed window.\n",
+        "{} values of {} in ({}, {}] at {}; {}. Each value's section is x at t = 2πm/ω over the observed window.\n",
         c.sweep.n,
         label(c),
         coord(c.sweep.min),
         coord(c.sweep.max),
         fixed(c),
-        it.method,
-        coord(it.step),
-        coord(it.t_transient),
-        coord(it.t_end)
+        super::figure::settings(it)
     );
     let init = sweep(values, Sweep::Initial);
     let count = |class: &str| init.iter().filter(|m| m.class == class).count();

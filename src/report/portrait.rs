@@ -186,20 +186,12 @@ pub fn markdown(
     svg_name: &str,
     key: &str,
 ) -> String {
-    let mut o = String::new();
-    let _ = writeln!(o, "# {}\n", fig.title);
-    if let Some(d) = &fig.description {
-        let _ = writeln!(o, "{d}\n");
-    }
-    let _ = writeln!(o, "![{}]({svg_name})\n", fig.name);
+    let mut o = super::figure::heading(fig, svg_name);
     let it = &c.dynamics.integration;
     let _ = writeln!(
         o,
-        "`{}`, step {}, observed window t in [{}, {}], every {}th sample drawn.\n",
-        it.method,
-        coord(it.step),
-        coord(it.t_transient),
-        coord(it.t_end),
+        "{}, every {}th sample drawn.\n",
+        super::figure::settings(it),
         c.decimate
     );
     let _ = writeln!(o, "| point | v* | γ | node | verdict | t* | amplitude A | stick share | stick episodes | section points |\n|---|---|---|---|---|---|---|---|---|---|");
