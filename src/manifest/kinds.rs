@@ -301,6 +301,22 @@ macro_rules! raw_manifest {
             $($field)*
         }
     };
+    // A kind that integrates: the settings it may take from a base map manifest.
+    ($name:ident dynamics { $($field:tt)* }) => {
+        raw_manifest!($name {
+            #[serde(default)]
+            base: Option<String>,
+            #[serde(default)]
+            model: Option<Model>,
+            #[serde(default)]
+            initial: Option<Initial>,
+            #[serde(default)]
+            integration: Option<Integration>,
+            #[serde(default)]
+            wandering: Option<WanderingSpec>,
+            $($field)*
+        });
+    };
 }
 
 raw_manifest!(RawFriction {
@@ -308,33 +324,13 @@ raw_manifest!(RawFriction {
     y: Samples,
 });
 
-raw_manifest!(RawOrbit {
-    #[serde(default)]
-    base: Option<String>,
-    #[serde(default)]
-    model: Option<Model>,
-    #[serde(default)]
-    initial: Option<Initial>,
-    #[serde(default)]
-    integration: Option<Integration>,
-    #[serde(default)]
-    wandering: Option<WanderingSpec>,
+raw_manifest!(RawOrbit dynamics {
     sweep: Sweep,
     #[serde(default)]
     at: Option<At>,
 });
 
-raw_manifest!(RawPortrait {
-    #[serde(default)]
-    base: Option<String>,
-    #[serde(default)]
-    model: Option<Model>,
-    #[serde(default)]
-    initial: Option<Initial>,
-    #[serde(default)]
-    integration: Option<Integration>,
-    #[serde(default)]
-    wandering: Option<WanderingSpec>,
+raw_manifest!(RawPortrait dynamics {
     points: Vec<RawPoint>,
     #[serde(default, deserialize_with = "de_opt_count")]
     decimate: Option<usize>,

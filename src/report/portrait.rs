@@ -58,36 +58,35 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
         let xs = range_of(seen.iter().map(|s| s.x).chain(p.section.x.iter().copied()));
         let vs = range_of(seen.iter().map(|s| s.v).chain(p.section.v.iter().copied()));
         let t_end = c.dynamics.integration.t_end;
-        let at = |k: f64| (k * pw, y0 + head);
-        let clip = |k: usize| format!("p{n}-{k}");
+        // Panel k of this point's row.
+        let panel = |k: usize, axes: Axes, title: &str| {
+            let at = (k as f64 * pw, y0 + head);
+            Chart::new(at, (pw, ph), &axes, title, &format!("p{n}-{k}"))
+        };
 
-        let mut ch = Chart::new(
-            at(0.0),
-            (pw, ph),
-            &Axes {
+        let mut ch = panel(
+            0,
+            Axes {
                 x: xs,
                 y: vs,
                 x_label: "x",
                 y_label: "v",
             },
             "phase portrait (observed window)",
-            &clip(0),
         );
         ch.line(&xv, STICK_SLIP, 0.8);
         o.push_str(&ch.finish());
 
         let xt: Vec<(f64, f64)> = seen.iter().map(|s| (s.t, s.x)).collect();
-        let mut ch = Chart::new(
-            at(1.0),
-            (pw, ph),
-            &Axes {
+        let mut ch = panel(
+            1,
+            Axes {
                 x: (t0, t_end),
                 y: xs,
                 x_label: "t",
                 y_label: "x",
             },
             "x(t)",
-            &clip(1),
         );
         ch.line(&xt, STICK_SLIP, 0.8);
         o.push_str(&ch.finish());
@@ -98,17 +97,15 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
             .iter()
             .map(|s| s.separation)
             .fold(p.summary.threshold, f64::max);
-        let mut ch = Chart::new(
-            at(2.0),
-            (pw, ph),
-            &Axes {
+        let mut ch = panel(
+            2,
+            Axes {
                 x: (0.0, t_end),
                 y: (0.0, 1.05 * top.max(1e-12)),
                 x_label: "t",
                 y_label: "|x − x̃|",
             },
             "separation and threshold αA",
-            &clip(2),
         );
         ch.line(&sep, NEIGHBOUR, 0.8);
         ch.line(
@@ -126,17 +123,15 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
             .zip(&p.section.v)
             .map(|(&x, &v)| (x, v))
             .collect();
-        let mut ch = Chart::new(
-            at(3.0),
-            (pw, ph),
-            &Axes {
+        let mut ch = panel(
+            3,
+            Axes {
                 x: xs,
                 y: vs,
                 x_label: "x",
                 y_label: "v",
             },
             &format!("Poincaré section ({} points)", sec.len()),
-            &clip(3),
         );
         ch.dots(&sec, STICK_SLIP, 2.0);
         o.push_str(&ch.finish());
