@@ -1,23 +1,26 @@
-//! `make bench`: the kernel's speed (trajectory-steps per second on one core) against a
-//! straightforward scalar baseline written here, the Fig. 3 run end to end against the
-//! same baseline over the whole grid, and a scaling series in grid size and t_end.
+//! `make bench`: the kernel's speed (trajectory-steps per second on one core) on each SIMD
+//! path this CPU has, against a straightforward scalar baseline written here; the Fig. 3
+//! run end to end against the same baseline over the whole grid, as a ratio from the same
+//! run; what each indicator adds; and a scaling series in grid size and t_end.
 //!
-//! The baseline is the tests' reference model (`tests/common/reference.rs`), the
+//! The baseline is the tests' reference model (`tests/it/common/reference.rs`), the
 //! straightforward version issue 5 describes: one point at a time, `cos` evaluated at every
 //! RK4 stage, three integrations per point, here run in parallel over points with rayon.
 //!
+//! Timings on a shared 2-core machine spread by 10-15% from run to run, so every figure is
+//! the median of several runs, and the ratios compare medians taken in the same sitting.
 //! Set `STICKSLIP_BENCH_SKIP_BASELINE=1` to skip the (about a minute long) full-grid
 //! baseline.
 
-#[path = "../tests/common/reference.rs"]
+#[path = "../tests/it/common/reference.rs"]
 mod reference;
 
-use criterion::{BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 use stickslip::classify::{classify_batch, Class, Workspace, LANES};
+use stickslip::integrate::simd::{self, SimdPath};
 use stickslip::manifest::Manifest;
 use stickslip::model::Point;
 
@@ -44,36 +47,57 @@ fn with(m: &Manifest, n: usize, t_end: f64) -> Manifest {
     m
 }
 
-fn kernel_benches(c: &mut Criterion) {
+/// The median of `runs` timings of `f`, in seconds.
+fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[runs / 2]
+}
+
+/// Trajectory-steps per second on one core: the kernel on each SIMD path the CPU has
+/// (forced, as `STICKSLIP_SIMD` does), and the scalar baseline, on one batch of regular
+/// points (no early stop: every lane runs both passes in full).
+fn kernel() {
     let m = with(&fig3(), 100, 30.0);
     let problem = m.config.problem();
     let grid = m.config.grid();
-    // A row of regular points (no early stop): every lane runs both passes in full.
     let pts: Vec<Point> = (0..LANES)
         .map(|l| grid.point(grid.id(50 + l % 50, 30)))
         .collect();
-    let steps = (2 * problem.time.n_steps * LANES) as u64;
-    let mut g = c.benchmark_group("one core");
-    g.throughput(Throughput::Elements(steps));
-    g.sample_size(20);
+    // The baseline does three integrations for a regular point; its rate is counted in the
+    // same two-integration steps, so the two rates compare the work of a verdict.
+    let steps = (2 * problem.time.n_steps * LANES) as f64;
+    println!("== kernel, one core ({LANES} regular points, t_end 30, median of 15 runs)");
+    println!("| path | trajectory-steps/s | x baseline |");
+    println!("|---|---|---|");
+    let base = steps
+        / median_seconds(7, || {
+            for &pt in &pts {
+                black_box(reference::reference_verdict(&problem, black_box(pt)));
+            }
+        });
     let mut ws = Workspace::new(&problem.time);
-    g.bench_function(
-        BenchmarkId::new("kernel", format!("{LANES} points, t_end 30")),
-        |b| b.iter(|| black_box(classify_batch(&problem, black_box(&pts), &mut ws))),
-    );
-    // The baseline does three integrations for a regular point; throughput is counted in
-    // the same two-integration steps so the two rates compare the work of a verdict.
-    g.bench_function(
-        BenchmarkId::new("baseline", format!("{LANES} points, t_end 30")),
-        |b| {
-            b.iter(|| {
-                for &pt in &pts {
-                    black_box(reference::reference_verdict(&problem, black_box(pt)));
-                }
-            })
-        },
-    );
-    g.finish();
+    for name in SimdPath::NAMES {
+        let path = SimdPath::parse(name).expect("a path name");
+        if !path.supported() {
+            println!("| {name} | (not on this CPU) | |");
+            continue;
+        }
+        simd::force(path).expect("a supported path");
+        let rate = steps
+            / median_seconds(15, || {
+                black_box(classify_batch(&problem, black_box(&pts), &mut ws));
+            });
+        println!("| {name} | {rate:.3e} | {:.1} |", rate / base);
+    }
+    simd::force(SimdPath::best()).expect("the best path");
+    println!("| scalar baseline | {base:.3e} | 1.0 |");
 }
 
 fn time_run(m: &Manifest) -> f64 {
@@ -94,11 +118,11 @@ fn end_to_end() {
     let m = fig3();
     let threads = rayon::current_num_threads();
     println!("\n== Fig. 3 end to end ({threads} threads, recording included)");
-    let mut times: Vec<f64> = (0..3).map(|_| time_run(&m)).collect();
+    let mut times: Vec<f64> = (0..5).map(|_| time_run(&m)).collect();
     times.sort_by(f64::total_cmp);
     println!(
-        "stickslip run --force: min {:.2} s, median {:.2} s, max {:.2} s",
-        times[0], times[1], times[2]
+        "stickslip run --force (5 runs): min {:.2} s, median {:.2} s, max {:.2} s",
+        times[0], times[2], times[4]
     );
     let event = experiment("fig3-event");
     let mut event_times: Vec<f64> = (0..3).map(|_| time_run(&event)).collect();
@@ -108,7 +132,7 @@ fn end_to_end() {
         event_times[0],
         event_times[1],
         event_times[2],
-        event_times[1] / times[1]
+        event_times[1] / times[2]
     );
 
     if std::env::var_os("STICKSLIP_BENCH_SKIP_BASELINE").is_none() {
@@ -144,8 +168,8 @@ fn end_to_end() {
             steps as f64 / t
         );
         println!(
-            "speed-up of stickslip over the baseline: {:.1}x (median run)",
-            t / times[1]
+            "Fig. 3 run / full-grid baseline: {:.1}x faster (median run, same sitting)",
+            t / times[2]
         );
         println!(
             "verdicts equal to the baseline's: {agree} of {}",
@@ -202,8 +226,6 @@ fn end_to_end() {
 }
 
 fn main() {
-    let mut c = Criterion::default().configure_from_args();
-    kernel_benches(&mut c);
-    c.final_summary();
+    kernel();
     end_to_end();
 }

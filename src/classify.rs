@@ -170,7 +170,8 @@ impl Workspace {
 
 #[inline(always)]
 fn out_of_bounds(x: f64, v: f64) -> bool {
-    !(x.abs() <= BOUND && v.abs() <= BOUND)
+    // `&`, not `&&`: both compares in every lane, with no branch to split the vector.
+    !((x.abs() <= BOUND) & (v.abs() <= BOUND))
 }
 
 /// Classify up to [`LANES`] points. Missing lanes are padded with the last point and
@@ -229,10 +230,16 @@ fn passes<S: Lanes<LANES>>(
     let mut lanes = S::start(&b, &x, &v, k1);
     let mut lo = [f64::INFINITY; LANES];
     let mut hi = [f64::NEG_INFINITY; LANES];
-    let mut bad = [false; LANES];
+    // Blow-up flags are 0.0/1.0 in f64 lanes (as in `PaperLanes`): bool lanes beside the
+    // f64 state kept these checks out of the vector registers.
+    let mut bad = [0.0f64; LANES];
     for k in 0..=n {
         for l in 0..LANES {
-            bad[l] |= out_of_bounds(x[l], v[l]);
+            bad[l] = if out_of_bounds(x[l], v[l]) {
+                1.0
+            } else {
+                bad[l]
+            };
         }
         if k >= k1 {
             window[k - k1] = x;
@@ -252,7 +259,11 @@ fn passes<S: Lanes<LANES>>(
     let mut amp = [0.0f64; LANES];
     let mut thr = [0.0; LANES];
     for l in 0..LANES {
-        amp[l] = if bad[l] { 0.0 } else { 0.5 * (hi[l] - lo[l]) };
+        amp[l] = if bad[l] != 0.0 {
+            0.0
+        } else {
+            0.5 * (hi[l] - lo[l])
+        };
         thr[l] = p.wandering.alpha * amp[l];
     }
 
@@ -273,7 +284,8 @@ fn passes<S: Lanes<LANES>>(
         // Only undecided lanes can still blow up: a lane that diverged keeps being
         // stepped while its batch-mates run on, and that must not change its verdict.
         for l in 0..LANES {
-            bad2[l] |= k_star[l] == NOT_YET && out_of_bounds(x[l], v[l]);
+            let blew_up = (k_star[l] == NOT_YET) & out_of_bounds(x[l], v[l]);
+            bad2[l] = if blew_up { 1.0 } else { bad2[l] };
         }
         if k >= k1 {
             let r = &window[k - k1];
@@ -287,7 +299,9 @@ fn passes<S: Lanes<LANES>>(
                     k_star[l] = k as f64;
                 }
             }
-            if (k - k1) % STOP_CHECK == 0 && (0..LANES).all(|l| k_star[l] != NOT_YET || bad2[l]) {
+            if (k - k1) % STOP_CHECK == 0
+                && (0..LANES).all(|l| k_star[l] != NOT_YET || bad2[l] != 0.0)
+            {
                 break;
             }
         }
@@ -305,7 +319,7 @@ fn passes<S: Lanes<LANES>>(
     std::array::from_fn(|l| {
         let class = if zeno[l] {
             Class::Zeno
-        } else if bad2[l] {
+        } else if bad2[l] != 0.0 {
             Class::Unbounded
         } else if k_star[l] != NOT_YET {
             Class::Chaotic

@@ -88,11 +88,16 @@ pub fn step_lanes<const L: usize, C: Coulomb>(
 /// `L` lanes in paper mode. Paper mode never really sticks, so its stick statistics are a
 /// proxy: the time of the steps over which `y` changes sign or is zero, and the number of
 /// runs of such steps that begin after `stats_from`.
+///
+/// The counters are `f64` (exact far beyond any step count) and the flags `0.0`/`1.0`, so
+/// that the proxy runs in the same vector lanes as the step instead of in byte and 32-bit
+/// lanes beside it: this bookkeeping in mixed lane types cost about 13% of the paper-mode
+/// kernel (callgrind, against commit `2d96cad`).
 pub struct PaperLanes<const L: usize> {
     y: [f64; L],
-    in_run: [bool; L],
-    steps: [u32; L],
-    runs: [u32; L],
+    in_run: [f64; L],
+    steps: [f64; L],
+    runs: [f64; L],
     h: f64,
     stats_from: usize,
 }
@@ -101,9 +106,9 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
     fn start(b: &Batch<L>, _x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
         PaperLanes {
             y: std::array::from_fn(|l| v[l] - b.v_star[l]),
-            in_run: [false; L],
-            steps: [0; L],
-            runs: [0; L],
+            in_run: [0.0; L],
+            steps: [0.0; L],
+            runs: [0.0; L],
             h: b.time.h,
             stats_from,
         }
@@ -123,12 +128,12 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
             b.forcing.stage(k),
         );
         if k + 1 >= self.stats_from {
-            let count = k >= self.stats_from;
+            let count = if k >= self.stats_from { 1.0 } else { 0.0 };
             for l in 0..L {
                 let y = v[l] - b.v_star[l];
-                let flag = count && self.y[l] * y <= 0.0;
-                self.steps[l] += u32::from(flag);
-                self.runs[l] += u32::from(flag && !self.in_run[l]);
+                let flag = if self.y[l] * y <= 0.0 { count } else { 0.0 };
+                self.steps[l] += flag;
+                self.runs[l] += flag * (1.0 - self.in_run[l]);
                 self.in_run[l] = flag;
                 self.y[l] = y;
             }
@@ -196,8 +201,8 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
 
     fn stick(&self) -> ([f64; L], [u32; L]) {
         (
-            std::array::from_fn(|l| self.steps[l] as f64 * self.h),
-            self.runs,
+            std::array::from_fn(|l| self.steps[l] * self.h),
+            std::array::from_fn(|l| self.runs[l] as u32),
         )
     }
 }

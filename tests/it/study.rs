@@ -1,8 +1,7 @@
 //! Studies end to end: keys per variant, reuse of an existing results file, one report
 //! for the study, and clear errors for bad study files.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn study(base: &str, variants: &str) -> String {
     format!(

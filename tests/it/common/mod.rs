@@ -2,6 +2,9 @@
 //! temporary folder.
 #![allow(dead_code)]
 
+pub mod event_reference;
+pub mod reference;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -2,8 +2,7 @@
 //! of a single run; a merge refuses missing, damaged, foreign and mixed shards and writes
 //! nothing; Slurm array variables map onto shards; a killed shard resumes.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 struct Setup {
     d: Dir,

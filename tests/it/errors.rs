@@ -2,8 +2,7 @@
 //! names the field, the value and what is allowed, with nothing written; runtime faults
 //! give clear errors and leave nothing that could pass for a result.
 
-mod common;
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use std::path::Path;
 use stickslip::manifest::Manifest;

@@ -1,7 +1,6 @@
 //! End to end: run, report, re-read, on small manifests in temporary folders.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 #[test]
 fn run_then_report_writes_the_four_files_from_the_record() {

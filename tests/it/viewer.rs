@@ -3,8 +3,7 @@
 //! proper foxglove.Grid, and a layout file whose message paths exist. Checked on the full
 //! Fig. 3 record, the file people open.
 
-mod common;
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

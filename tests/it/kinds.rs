@@ -2,7 +2,7 @@
 //! orbit diagram against Fig. 3, the pipeline (cache, checkpoints, determinism) and the
 //! errors of bad manifests.
 
-mod common;
+use crate::common;
 
 use common::{stderr, stdout, Dir};
 use std::path::Path;

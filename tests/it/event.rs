@@ -2,8 +2,7 @@
 //! independent implementation of numerics.md §6, and against the two edges of the
 //! paper-mode contract that an integrator landing on `y = 0` exposes.
 
-#[path = "common/event_reference.rs"]
-mod event_reference;
+use crate::common::event_reference;
 
 use rayon::prelude::*;
 

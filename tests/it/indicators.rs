@@ -199,10 +199,8 @@ fn fig3_points_are_chaotic_and_regular_by_every_indicator() {
     }
 }
 
-mod common;
-
 mod pipeline {
-    use super::common::*;
+    use crate::common::*;
 
     fn with_indicators(method: &str) -> String {
         small_manifest(6, 6, 60.0)

@@ -1,8 +1,7 @@
 //! The cache: keys, reruns that cost nothing, byte-identical outputs, verification of
 //! cached files, resumption after `kill -9`, and the lock.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 #[test]
 fn key_ignores_spelling_order_and_descriptions_but_not_parameters() {

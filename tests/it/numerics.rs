@@ -2,8 +2,7 @@
 //! quadrature, the classifier on Fig. 3 points, and the SIMD batch against a scalar
 //! reference model written here from the contract alone.
 
-#[path = "common/reference.rs"]
-mod reference;
+use crate::common::reference;
 
 use reference::reference_verdict;
 use stickslip::classify::*;

@@ -1,0 +1,17 @@
+//! The integration tests: one crate, so one binary to build and link, with a module per
+//! area of the pipeline. `common` holds the helpers and the two independent reference
+//! implementations (paper mode and the exact stick phase) that the numerics are checked
+//! against.
+
+mod common;
+
+mod cache;
+mod errors;
+mod event;
+mod indicators;
+mod kinds;
+mod numerics;
+mod pipeline;
+mod shard;
+mod study;
+mod viewer;
