@@ -1,22 +1,16 @@
 //! Fingerprints the code that decides what a run records, so that the cache key changes
-//! by itself whenever that code (or a dependency version) changes. The report code is
-//! deliberately left out: reports are always regenerated from the recorded file.
+//! by itself whenever that code, or a crate it runs, changes. The report code and the CLI
+//! are left out on purpose: reports are always regenerated from the recorded file. What
+//! the fingerprint takes from `Cargo.lock` is in `build/fingerprint.rs`.
+
+#[path = "build/fingerprint.rs"]
+mod fingerprint;
 
 use sha2::{Digest, Sha256};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-const ENGINE_FILES: &[&str] = &[
-    "Cargo.lock",
-    "src/model.rs",
-    "src/integrate",
-    "src/indicators",
-    "src/classify.rs",
-    "src/grid.rs",
-    "src/melnikov.rs",
-    "src/record",
-];
-
-fn add(hasher: &mut Sha256, path: &Path) {
+/// Every file under `path`, sorted, with a rerun line for each.
+fn files(path: &Path, out: &mut Vec<PathBuf>) {
     println!("cargo:rerun-if-changed={}", path.display());
     if path.is_dir() {
         let mut entries: Vec<_> = std::fs::read_dir(path)
@@ -25,49 +19,57 @@ fn add(hasher: &mut Sha256, path: &Path) {
             .collect();
         entries.sort();
         for e in entries {
-            add(hasher, &e);
+            files(&e, out);
         }
-    } else if let Ok(bytes) = std::fs::read(path) {
-        // Normalise line endings so a checkout with CRLF gets the same key, and leave out
-        // whole-line comments in Rust sources so that editing documentation does not
-        // invalidate results.
-        let text = String::from_utf8_lossy(&bytes).replace("\r\n", "\n");
-        let text: String = if path.extension().is_some_and(|e| e == "rs") {
-            text.lines()
-                .filter(|l| !l.trim_start().starts_with("//"))
-                .map(|l| format!("{l}\n"))
-                .collect()
+    } else if path.exists() {
+        out.push(path.to_path_buf());
+    }
+}
+
+fn fingerprint(roots: &[&str], lock: &str, manifest: &str) -> String {
+    let mut paths = Vec::new();
+    for r in roots {
+        files(Path::new(r), &mut paths);
+    }
+    let mut hasher = Sha256::new();
+    let mut sources = Vec::new();
+    for path in &paths {
+        let bytes = std::fs::read(path).expect("read engine source");
+        let text = String::from_utf8_lossy(&bytes);
+        let text = if path.extension().is_some_and(|e| e == "rs") {
+            fingerprint::normalise_source(&text)
         } else {
-            text
+            text.replace("\r\n", "\n")
         };
         hasher.update(path.to_string_lossy().replace('\\', "/").as_bytes());
         hasher.update([0]);
         hasher.update(text.as_bytes());
         hasher.update([0]);
+        sources.push(text);
     }
-}
-
-/// What the kinds beside the map (friction, orbit, portrait) compute and record with, on
-/// top of the map's engine: a change here re-keys them and leaves the maps' keys alone.
-const FIGURE_FILES: &[&str] = &["src/experiment"];
-
-fn fingerprint(files: &[&str]) -> String {
-    let mut hasher = Sha256::new();
-    for f in files {
-        add(&mut hasher, Path::new(f));
-    }
+    hasher.update(b"Cargo.lock (runtime closure of the engine)\0");
+    hasher.update(fingerprint::locked_runtime(lock, manifest, &sources).as_bytes());
     let digest = hasher.finalize();
     digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
 }
 
 fn main() {
+    println!("cargo:rerun-if-changed=Cargo.lock");
+    println!("cargo:rerun-if-changed=Cargo.toml");
+    println!("cargo:rerun-if-changed=build/fingerprint.rs");
+    let lock = std::fs::read_to_string("Cargo.lock").expect("read Cargo.lock");
+    let manifest = std::fs::read_to_string("Cargo.toml").expect("read Cargo.toml");
     println!(
         "cargo:rustc-env=STICKSLIP_ENGINE_FINGERPRINT={}",
-        fingerprint(ENGINE_FILES)
+        fingerprint(fingerprint::ENGINE_FILES, &lock, &manifest)
     );
-    let figure: Vec<&str> = ENGINE_FILES.iter().chain(FIGURE_FILES).copied().collect();
+    let figure: Vec<&str> = fingerprint::ENGINE_FILES
+        .iter()
+        .chain(fingerprint::FIGURE_FILES)
+        .copied()
+        .collect();
     println!(
         "cargo:rustc-env=STICKSLIP_FIGURE_FINGERPRINT={}",
-        fingerprint(&figure)
+        fingerprint(&figure, &lock, &manifest)
     );
 }

@@ -8,6 +8,7 @@ mod common;
 mod cache;
 mod errors;
 mod event;
+mod fingerprint;
 mod indicators;
 mod kinds;
 mod numerics;

@@ -1,0 +1,123 @@
+//! The engine fingerprint takes from the lock file only what the engine runs: a new
+//! dev-dependency (or a crate only the reports use) leaves every key alone, a new version
+//! of a crate the engine links changes it.
+
+#[path = "../../build/fingerprint.rs"]
+#[allow(dead_code)]
+mod fingerprint;
+
+use fingerprint::*;
+use std::path::Path;
+
+fn root(p: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn read(p: &str) -> String {
+    std::fs::read_to_string(root(p)).unwrap_or_else(|e| panic!("{p}: {e}"))
+}
+
+fn sources(dirs: &[&str]) -> Vec<String> {
+    fn walk(p: &Path, out: &mut Vec<String>) {
+        if p.is_dir() {
+            for e in std::fs::read_dir(p).unwrap() {
+                walk(&e.unwrap().path(), out);
+            }
+        } else {
+            out.push(normalise_source(&std::fs::read_to_string(p).unwrap()));
+        }
+    }
+    let mut out = Vec::new();
+    for d in dirs {
+        walk(&root(d), &mut out);
+    }
+    out
+}
+
+fn names(locked: &str) -> Vec<&str> {
+    locked
+        .lines()
+        .map(|l| l.split(' ').next().unwrap())
+        .collect()
+}
+
+/// The lock and manifest with a dev-dependency `itoa` added, as `cargo add --dev` writes it.
+fn with_dev_dependency(lock: &str, manifest: &str) -> (String, String) {
+    let manifest = manifest.replace("[dev-dependencies]\n", "[dev-dependencies]\nitoa = \"1\"\n");
+    let lock = lock.replacen(
+        "name = \"stickslip\"\nversion = \"0.1.0\"\ndependencies = [\n",
+        "name = \"stickslip\"\nversion = \"0.1.0\"\ndependencies = [\n \"itoa\",\n",
+        1,
+    ) + "\n[[package]]\nname = \"itoa\"\nversion = \"1.0.15\"\nsource = \"registry+https://github.com/rust-lang/crates.io-index\"\nchecksum = \"4a5f13b858c8d314ee3e8f639011f7ccefe71f97f96e50151fb991f267928e2c\"\n";
+    (lock, manifest)
+}
+
+#[test]
+fn the_key_takes_the_runtime_closure_of_the_engine_and_nothing_else() {
+    let (lock, manifest) = (read("Cargo.lock"), read("Cargo.toml"));
+    let src = sources(ENGINE_FILES);
+    let locked = locked_runtime(&lock, &manifest, &src);
+    let n = names(&locked);
+    for runtime in ["libm", "mcap", "zstd-sys", "serde_json", "rand_chacha"] {
+        assert!(n.contains(&runtime), "{runtime} missing from {n:?}");
+    }
+    for outside in [
+        "proptest",
+        "jsonschema",
+        "tempfile",
+        "clap",
+        "indicatif",
+        "csv",
+        "sha2",
+    ] {
+        assert!(
+            !n.contains(&outside),
+            "{outside} is not run by the engine: {n:?}"
+        );
+    }
+
+    // A dev-dependency leaves it unchanged (it would not if the whole lock were hashed).
+    let (lock2, manifest2) = with_dev_dependency(&lock, &manifest);
+    assert_ne!(lock2, lock);
+    assert_eq!(locked_runtime(&lock2, &manifest2, &src), locked);
+
+    // A new version of a crate the engine runs changes it.
+    let i = lock
+        .find("name = \"libm\"\nversion = \"")
+        .expect("libm in the lock");
+    let start = i + "name = \"libm\"\nversion = \"".len();
+    let end = start + lock[start..].find('"').unwrap();
+    let bumped = format!("{}9.9.9{}", &lock[..start], &lock[end..]);
+    assert_ne!(locked_runtime(&bumped, &manifest, &src), locked);
+    // ... and so does a crate deep in the closure (zstd's C library).
+    let bumped = lock.replacen(
+        "name = \"zstd-sys\"\nversion = \"",
+        "name = \"zstd-sys\"\nversion = \"0.0.0-",
+        1,
+    );
+    assert_ne!(locked_runtime(&bumped, &manifest, &src), locked);
+}
+
+#[test]
+fn a_crate_only_the_reports_use_is_not_in_the_key() {
+    let (lock, manifest) = (read("Cargo.lock"), read("Cargo.toml"));
+    // csv writes map.csv only; indicatif draws the progress bar.
+    let with_report_files = sources(&["src/report", "src/run"]);
+    let roots = used_by(&normal_dependencies(&manifest), &with_report_files);
+    assert!(
+        roots.contains("csv") && roots.contains("indicatif"),
+        "{roots:?}"
+    );
+    let engine = locked_runtime(&lock, &manifest, &sources(ENGINE_FILES));
+    assert!(!names(&engine).contains(&"csv"));
+    assert!(normal_dependencies(&manifest).contains("csv"));
+    assert!(!normal_dependencies(&manifest).contains("proptest"));
+}
+
+#[test]
+fn a_comment_does_not_re_key() {
+    assert_eq!(
+        normalise_source("let a = 1;\r\n    // why\nlet b = 2;\n"),
+        normalise_source("let a = 1;\nlet b = 2;\n")
+    );
+}
