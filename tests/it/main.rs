@@ -6,6 +6,7 @@
 mod common;
 
 mod cache;
+mod definitions;
 mod errors;
 mod event;
 mod fingerprint;
