@@ -92,7 +92,7 @@ pub struct Verdict {
     /// steps over which `y` changes sign or is zero).
     pub stick_episodes: u32,
     /// The indicators the manifest asked for (filled in by the run, not the classifier).
-    pub indicators: crate::indicators::Values,
+    pub indicators: crate::indicators::values::Values,
 }
 
 impl Verdict {

@@ -4,7 +4,10 @@
 //! wandering verdict alone, and the key means what it meant before).
 
 pub mod lyapunov;
+pub mod values;
 pub mod zero_one;
+
+pub use values::Values;
 
 use crate::classify::Problem;
 use crate::model::Point;
@@ -75,18 +78,6 @@ pub struct Indicators {
     pub lyapunov: Option<LyapunovSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zero_one: Option<ZeroOneSpec>,
-}
-
-/// One point's indicator values (each `None` when not asked for, or when a trajectory
-/// left every bound).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Values {
-    /// Largest exponent, variational (with saltation under `rk4-event`), per unit time.
-    pub lyapunov: Option<f64>,
-    /// Two-trajectory estimates at the two `d0` (`rk4` only).
-    pub lyapunov_d0: Option<[f64; 2]>,
-    /// The 0-1 test's K.
-    pub k01: Option<f64>,
 }
 
 /// What one run needs to compute the indicators: the 0-1 test's longer problem and its

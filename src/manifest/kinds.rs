@@ -10,7 +10,7 @@
 //! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
 
 use super::{
-    de_count, de_opt_count, field_error, study, validate::check_dynamics, Initial, Integration,
+    de_count, de_opt_count, field_error, json_text, validate::check_dynamics, Initial, Integration,
     Manifest, ManifestError, Node, Result, WanderingSpec,
 };
 use crate::model::Model;
@@ -479,7 +479,7 @@ fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Option<Manifest>
                     p.display()
                 ),
             })?;
-            let text = study::json_text(&p, &bytes)?;
+            let text = json_text(&p, &bytes)?;
             if kind_of(text).is_some_and(|k| k != "map") {
                 return Err(ManifestError::Field {
                     path: path.into(),

@@ -317,7 +317,7 @@ impl Manifest {
 
     /// Parse and validate manifest bytes; `path` is only used in messages.
     pub fn parse(path: &Path, bytes: &[u8]) -> Result<Manifest> {
-        let text = study::json_text(path, bytes)?;
+        let text = json_text(path, bytes)?;
         // Syntax first, so a broken file is reported as such and not as a type error.
         if let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(text) {
             if e.is_syntax() || e.is_eof() {
@@ -538,4 +538,21 @@ impl Config {
         )
         .with_method(self.method())
     }
+}
+
+/// The file as UTF-8 text that is not empty, or the error a manifest gets.
+pub(crate) fn json_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let (line, column) = line_col(bytes, e.valid_up_to());
+        ManifestError::Syntax {
+            path: path.into(),
+            line,
+            column,
+            message: "the file is not UTF-8 text".into(),
+        }
+    })?;
+    if text.trim().is_empty() {
+        return Err(ManifestError::Empty { path: path.into() });
+    }
+    Ok(text)
 }

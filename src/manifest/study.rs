@@ -12,7 +12,7 @@
 //! A study adds no path through the pipeline: `run` runs its variants one after another
 //! and `report` summarises their records.
 
-use super::{field_error, line_col, strip_position, Manifest, ManifestError, Result};
+use super::{field_error, json_text, strip_position, Manifest, ManifestError, Result};
 use serde::Deserialize;
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
@@ -132,23 +132,6 @@ fn read(path: &Path) -> Result<Vec<u8>> {
         path: path.into(),
         source,
     })
-}
-
-/// The file as UTF-8 text that is not empty, or the error a manifest gets.
-pub(super) fn json_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let (line, column) = line_col(bytes, e.valid_up_to());
-        ManifestError::Syntax {
-            path: path.into(),
-            line,
-            column,
-            message: "the file is not UTF-8 text".into(),
-        }
-    })?;
-    if text.trim().is_empty() {
-        return Err(ManifestError::Empty { path: path.into() });
-    }
-    Ok(text)
 }
 
 pub(super) fn syntax(path: &Path, e: &serde_json::Error) -> ManifestError {

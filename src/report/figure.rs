@@ -23,28 +23,6 @@ pub fn load(fig: &Figure, results_dir: &Path) -> Result<FigureRecord> {
     })
 }
 
-/// The top of a kind's `report.md`: title, description and figure.
-pub(super) fn heading(fig: &Figure, svg_name: &str) -> String {
-    let mut o = format!("# {}\n\n", fig.title);
-    if let Some(d) = &fig.description {
-        o.push_str(&format!("{d}\n\n"));
-    }
-    o.push_str(&format!("![{}]({svg_name})\n\n", fig.name));
-    o
-}
-
-/// "`method`, step h, observed window t in [t_transient, t_end]".
-pub(super) fn settings(it: &crate::manifest::Integration) -> String {
-    use super::coord;
-    format!(
-        "`{}`, step {}, observed window t in [{}, {}]",
-        it.method,
-        coord(it.step),
-        coord(it.t_transient),
-        coord(it.t_end)
-    )
-}
-
 /// The files of the report, by name.
 pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
     let svg_name = format!("{}.svg", fig.name);

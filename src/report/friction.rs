@@ -89,7 +89,7 @@ pub fn markdown(
     key: &str,
 ) -> String {
     let fr = &c.friction;
-    let mut o = super::figure::heading(fig, svg_name);
+    let mut o = super::heading::heading(fig, svg_name);
     let _ = writeln!(
         o,
         "{}, sampled at {} values of y in [{}, {}]. At y = 0 the law is the set [−T0, T0] = [{}, {}]: the paper draws it as a vertical segment, and a sticking mass gets any force in it.\n",

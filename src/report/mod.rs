@@ -8,6 +8,7 @@ pub mod chart;
 pub mod csv;
 pub mod figure;
 pub mod friction;
+pub mod heading;
 pub mod indicators;
 pub mod markdown;
 pub mod orbit;

@@ -212,7 +212,7 @@ pub fn markdown(
     svg_name: &str,
     key: &str,
 ) -> String {
-    let mut o = super::figure::heading(fig, svg_name);
+    let mut o = super::heading::heading(fig, svg_name);
     let it = &c.dynamics.integration;
     let _ = writeln!(
         o,
@@ -222,7 +222,7 @@ pub fn markdown(
         coord(c.sweep.min),
         coord(c.sweep.max),
         fixed(c),
-        super::figure::settings(it)
+        super::heading::settings(it)
     );
     let init = sweep(values, Sweep::Initial);
     let count = |class: &str| init.iter().filter(|m| m.class == class).count();

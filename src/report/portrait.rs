@@ -181,12 +181,12 @@ pub fn markdown(
     svg_name: &str,
     key: &str,
 ) -> String {
-    let mut o = super::figure::heading(fig, svg_name);
+    let mut o = super::heading::heading(fig, svg_name);
     let it = &c.dynamics.integration;
     let _ = writeln!(
         o,
         "{}, every {}th sample drawn.\n",
-        super::figure::settings(it),
+        super::heading::settings(it),
         c.decimate
     );
     let _ = writeln!(o, "| point | v* | γ | node | verdict | t* | amplitude A | stick share | stick episodes | section points |\n|---|---|---|---|---|---|---|---|---|---|");

@@ -13,8 +13,16 @@ const PI: f64 = std::f64::consts::PI;
 /// displacement, correlation with the lag) with `n_cut` given.
 fn k_c_plain(phi: &[f64], c: f64, n_cut: usize) -> f64 {
     let n = phi.len();
-    let p = |j: usize| (0..j).map(|i| phi[i] * ((i + 1) as f64 * c).cos()).sum::<f64>();
-    let q = |j: usize| (0..j).map(|i| phi[i] * ((i + 1) as f64 * c).sin()).sum::<f64>();
+    let p = |j: usize| {
+        (0..j)
+            .map(|i| phi[i] * ((i + 1) as f64 * c).cos())
+            .sum::<f64>()
+    };
+    let q = |j: usize| {
+        (0..j)
+            .map(|i| phi[i] * ((i + 1) as f64 * c).sin())
+            .sum::<f64>()
+    };
     let (ps, qs): (Vec<f64>, Vec<f64>) = (0..=n).map(|j| (p(j), q(j))).unzip();
     let mean = phi.iter().sum::<f64>() / n as f64;
     let d: Vec<f64> = (1..=n_cut)
@@ -76,7 +84,10 @@ fn k_c_takes_lags_up_to_a_tenth_of_the_observation() {
     for c in [0.7, 1.3, 2.2] {
         let ours = zero_one::k_c(&phi, c);
         let plain = k_c_plain(&phi, c, 40);
-        assert!((ours - plain).abs() < 1e-9, "c = {c}: {ours} against {plain}");
+        assert!(
+            (ours - plain).abs() < 1e-9,
+            "c = {c}: {ours} against {plain}"
+        );
         for other in [39, 41] {
             let k = k_c_plain(&phi, c, other);
             assert!((k - plain).abs() > 1e-6, "n_cut = {other} must differ: {k}");
@@ -90,12 +101,24 @@ fn c_is_drawn_over_the_whole_interval_pi_5_to_4_pi_5() {
     let cs = zero_one::c_values(7, 20000);
     let (lo, hi) = cs
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| (a.min(c), b.max(c)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
+            (a.min(c), b.max(c))
+        });
     assert!(lo > PI / 5.0 && hi < 4.0 * PI / 5.0, "{lo} .. {hi}");
-    assert!(lo < PI / 5.0 + 1e-3 && hi > 4.0 * PI / 5.0 - 1e-3, "{lo} .. {hi}");
+    assert!(
+        lo < PI / 5.0 + 1e-3 && hi > 4.0 * PI / 5.0 - 1e-3,
+        "{lo} .. {hi}"
+    );
     let mid = cs.iter().filter(|&&c| c < PI / 2.0).count();
-    assert!((9500..10500).contains(&mid), "uniform: {mid} of 20000 below pi/2");
-    assert_ne!(zero_one::c_values(7, 10), zero_one::c_values(8, 10), "the seed counts");
+    assert!(
+        (9500..10500).contains(&mid),
+        "uniform: {mid} of 20000 below pi/2"
+    );
+    assert_ne!(
+        zero_one::c_values(7, 10),
+        zero_one::c_values(8, 10),
+        "the seed counts"
+    );
 }
 
 fn fig3_problem(t_end: f64, t_transient: f64) -> Problem {
@@ -118,7 +141,10 @@ fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
     let tg = &p.time;
     let stride = (every / tg.h).round() as usize;
     let (mut x, mut v) = (p.x0, p.v0);
-    let mut d = (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2);
+    let mut d = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
     let mut sum = 0.0;
     for k in 0..tg.n_steps {
         ((x, v), d) = rk4_step_tangent(
@@ -134,7 +160,7 @@ fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
         let j = k + 1;
         let due = j == tg.k_transient
             || j == tg.n_steps
-            || (j > tg.k_transient && (j - tg.k_transient) % stride == 0);
+            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
         if due {
             let norm = d.0.hypot(d.1);
             if j > tg.k_transient {
@@ -151,9 +177,27 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
     // Mutants: renormalising off the interval, counting the transient, another divisor.
     let p = fig3_problem(60.0, 30.0);
     for (pt, every) in [
-        (Point { v_star: 0.11, gamma: 0.9 }, 1.0),
-        (Point { v_star: 0.11, gamma: 0.9 }, 0.5),
-        (Point { v_star: 0.88, gamma: 0.3 }, 2.0),
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            1.0,
+        ),
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            0.5,
+        ),
+        (
+            Point {
+                v_star: 0.88,
+                gamma: 0.3,
+            },
+            2.0,
+        ),
     ] {
         let ours = lyapunov::variational(&p, pt, every).expect("bounded");
         let plain = exponent_plain(&p, pt, every);
@@ -163,7 +207,10 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
         );
     }
     // The window matters: the same point over another window gives another exponent.
-    let pt = Point { v_star: 0.11, gamma: 0.9 };
+    let pt = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
     let a = lyapunov::variational(&fig3_problem(60.0, 30.0), pt, 1.0).unwrap();
     let b = lyapunov::variational(&fig3_problem(60.0, 20.0), pt, 1.0).unwrap();
     assert!((a - b).abs() > 1e-3, "{a} against {b}");

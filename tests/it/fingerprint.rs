@@ -4,9 +4,9 @@
 
 #[path = "../../build/fingerprint.rs"]
 #[allow(dead_code)]
-mod fingerprint;
+mod key;
 
-use fingerprint::*;
+use key::*;
 use std::path::Path;
 
 fn root(p: &str) -> std::path::PathBuf {

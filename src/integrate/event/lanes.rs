@@ -1,0 +1,231 @@
+//! The lane shortcut of `rk4-event`: every lane takes the ordinary RK4 step (or the stick
+//! flow) together, and only a lane whose step shows an event is handed to the exact step
+//! of the parent module, which does the same operations on an event-free step.
+
+use super::{advance, step, Fixed, Mode, Params, StepLog, Zeno};
+use crate::integrate::rk4::{rk4_step_tangent, step_lanes};
+use crate::integrate::{Batch, Lanes};
+use crate::model::Point;
+
+/// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`.
+pub struct EventLanes<const L: usize> {
+    mode: [Mode; L],
+    coulomb: [Fixed; L],
+    zeno: [bool; L],
+    stick_time: [f64; L],
+    stick_starts: [u32; L],
+    stats_from: usize,
+}
+
+impl<const L: usize> EventLanes<L> {
+    fn params(b: &Batch<L>, l: usize) -> Params {
+        Params::new(
+            *b.model,
+            Point {
+                v_star: b.v_star[l],
+                gamma: b.gamma[l],
+            },
+        )
+    }
+
+    fn set_mode(&mut self, b: &Batch<L>, l: usize, mode: Mode) {
+        self.mode[l] = mode;
+        self.coulomb[l] = Fixed(mode.side * b.model.t0);
+    }
+
+    /// Hand lane `l` to [`advance`] (or [`advance_tangent`] with `tangent`) for step `k`
+    /// from `(x, v)`.
+    #[cold]
+    #[inline(never)]
+    fn resolve(
+        &mut self,
+        b: &Batch<L>,
+        l: usize,
+        k: usize,
+        (x, v): (f64, f64),
+        tangent: Option<&mut (f64, f64)>,
+    ) -> (f64, f64) {
+        let p = Self::params(b, l);
+        let mut mode = self.mode[l];
+        let mut log = StepLog::default();
+        match step(
+            &p,
+            &mut mode,
+            x,
+            v,
+            b.time.t(k),
+            b.time.h,
+            &mut log,
+            tangent,
+        ) {
+            Ok(xv) => {
+                self.set_mode(b, l, mode);
+                if k >= self.stats_from {
+                    self.stick_time[l] += log.stick_time;
+                    self.stick_starts[l] += log.stick_starts;
+                }
+                xv
+            }
+            Err(Zeno) => {
+                // The lane stops here: NaN state, slip mode, so it never asks again.
+                self.zeno[l] = true;
+                self.set_mode(b, l, Mode::slip(1.0));
+                (f64::NAN, f64::NAN)
+            }
+        }
+    }
+}
+
+impl<const L: usize> EventLanes<L> {
+    /// After the RK4 step of every lane: put the sticking lanes on the belt, count their
+    /// stick time (when `stats`), and flag the lanes whose step holds an event.
+    #[inline(always)]
+    fn settle(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        stats: bool,
+    ) -> [bool; L] {
+        let m = b.model;
+        let (h, t, c) = (b.time.h, b.time.t(k), b.forcing.stage(k));
+        let limit = m.static_limit();
+        let stats = stats && k >= self.stats_from;
+        let mut event = [false; L];
+        for l in 0..L {
+            let md = &self.mode[l];
+            let stick = md.side == 0.0;
+            let vs = b.v_star[l];
+            let x_mid = md.x_e + vs * ((t + 0.5 * h) - md.t_e);
+            let x_end = md.x_e + vs * ((t + h) - md.t_e);
+            let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
+            let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
+            let e = if stick {
+                g_mid > 0.0 || g_end > 0.0
+            } else {
+                md.side * (v[l] - vs) <= 0.0
+            };
+            if stick {
+                x[l] = x_end;
+                v[l] = vs;
+            }
+            if stick && stats && !e {
+                self.stick_time[l] += h;
+            }
+            event[l] = e;
+        }
+        event
+    }
+}
+
+impl<const L: usize> Lanes<L> for EventLanes<L> {
+    fn start(b: &Batch<L>, x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
+        let mut lanes = EventLanes {
+            mode: [Mode::slip(1.0); L],
+            coulomb: [Fixed(0.0); L],
+            zeno: [false; L],
+            stick_time: [0.0; L],
+            stick_starts: [0; L],
+            stats_from,
+        };
+        for l in 0..L {
+            let mode = Self::params(b, l).start(x[l], v[l]);
+            lanes.set_mode(b, l, mode);
+        }
+        lanes
+    }
+
+    #[inline(always)]
+    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]) {
+        let (x0, v0) = (*x, *v);
+        let c = b.forcing.stage(k);
+        step_lanes(
+            b.model,
+            &self.coulomb,
+            &b.v_star,
+            &b.gamma,
+            x,
+            v,
+            b.time.h,
+            c,
+        );
+        let event = self.settle(b, k, x, v, true);
+        if event.iter().any(|&e| e) {
+            for l in (0..L).filter(|&l| event[l]) {
+                (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), None);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn step_tangent(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        (x, v): (&mut [f64; L], &mut [f64; L]),
+        (dx, dv): (&mut [f64; L], &mut [f64; L]),
+    ) {
+        let (x0, v0, dx0, dv0) = (*x, *v, *dx, *dv);
+        let c = b.forcing.stage(k);
+        for l in 0..L {
+            ((x[l], v[l]), (dx[l], dv[l])) = rk4_step_tangent(
+                b.model,
+                self.coulomb[l],
+                b.v_star[l],
+                b.gamma[l],
+                (x[l], v[l]),
+                (dx[l], dv[l]),
+                b.time.h,
+                c,
+            );
+            // In stick the tangent is carried unchanged (dv is 0 there).
+            if self.mode[l].side == 0.0 {
+                (dx[l], dv[l]) = (dx0[l], dv0[l]);
+            }
+        }
+        let event = self.settle(b, k, x, v, false);
+        if event.iter().any(|&e| e) {
+            for l in (0..L).filter(|&l| event[l]) {
+                let mut d = (dx0[l], dv0[l]);
+                (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), Some(&mut d));
+                (dx[l], dv[l]) = d;
+            }
+        }
+    }
+
+    fn peek(
+        &self,
+        b: &Batch<L>,
+        k: usize,
+        x: &[f64; L],
+        v: &[f64; L],
+        ts: f64,
+    ) -> ([f64; L], [f64; L]) {
+        let (mut px, mut pv) = (*x, *v);
+        let dt = ts - b.time.t(k);
+        for l in 0..L {
+            let mut mode = self.mode[l];
+            let mut log = StepLog::default();
+            (px[l], pv[l]) = advance(
+                &Self::params(b, l),
+                &mut mode,
+                x[l],
+                v[l],
+                b.time.t(k),
+                dt,
+                &mut log,
+            )
+            .unwrap_or((f64::NAN, f64::NAN));
+        }
+        (px, pv)
+    }
+
+    fn failed(&self) -> [bool; L] {
+        self.zeno
+    }
+
+    fn stick(&self) -> ([f64; L], [u32; L]) {
+        (self.stick_time, self.stick_starts)
+    }
+}
