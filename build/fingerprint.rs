@@ -16,6 +16,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// The engine of a map: the numerics and the record writer.
 pub const ENGINE_FILES: &[&str] = &[
     "src/model.rs",
+    "src/attractor.rs",
     "src/integrate",
     "src/indicators",
     "src/classify.rs",

@@ -10,6 +10,7 @@
 //! the same step and forcing table, so its separation crosses the threshold at exactly the
 //! `t_star` of the verdict.
 
+use crate::attractor::{period, PeriodRule};
 use crate::integrate::event::EventLanes;
 use crate::integrate::{Batch, Forcing, Lanes, Method, PaperLanes, TimeGrid};
 use crate::model::{Model, Point};
@@ -91,6 +92,10 @@ pub struct Verdict {
     /// Sticks of the reference that begin in the observed window (paper mode: runs of
     /// steps over which `y` changes sign or is zero).
     pub stick_episodes: u32,
+    /// The period of the reference's attractor, from its Poincaré section over the observed
+    /// window ([`crate::attractor::period`]); 0 when aperiodic, longer than `p_max`, or not
+    /// chaotic-or-regular.
+    pub period: u32,
     /// The indicators the manifest asked for (filled in by the run, not the classifier).
     pub indicators: crate::indicators::values::Values,
 }
@@ -120,6 +125,8 @@ pub struct Problem {
     pub time: TimeGrid,
     pub forcing: Forcing,
     pub wandering: Wandering,
+    /// How the period of the reference's attractor is read.
+    pub period: PeriodRule,
     pub x0: f64,
     pub v0: f64,
 }
@@ -134,9 +141,14 @@ impl Problem {
             time,
             forcing,
             wandering,
+            period: PeriodRule::default(),
             x0,
             v0,
         }
+    }
+
+    pub fn with_period(self, period: PeriodRule) -> Self {
+        Problem { period, ..self }
     }
 
     pub fn with_method(self, method: Method) -> Self {
@@ -154,16 +166,18 @@ impl Problem {
     }
 }
 
-/// Scratch memory of one worker: the reference's observed window, reused across batches
-/// so the hot loop allocates nothing.
+/// Scratch memory of one worker: the reference's observed window and its Poincaré
+/// section, reused across batches so the hot loop allocates nothing.
 pub struct Workspace {
     window: Vec<[f64; LANES]>,
+    section: Vec<([f64; LANES], [f64; LANES])>,
 }
 
 impl Workspace {
     pub fn new(tg: &TimeGrid) -> Self {
         Workspace {
             window: vec![[0.0; LANES]; tg.window_len()],
+            section: Vec::new(),
         }
     }
 }
@@ -185,7 +199,7 @@ pub fn classify_batch(p: &Problem, points: &[Point], ws: &mut Workspace) -> Vec<
         v_star[l] = pt.v_star;
         gamma[l] = pt.gamma;
     }
-    let lanes = batch_kernel(p, &v_star, &gamma, &mut ws.window);
+    let lanes = batch_kernel(p, &v_star, &gamma, &mut ws.window, &mut ws.section);
     lanes.into_iter().take(points.len()).collect()
 }
 
@@ -197,7 +211,7 @@ pub fn classify_point(p: &Problem, point: Point) -> Verdict {
 crate::simd_dispatch! {
     /// The two passes over one full batch, compiled for each instruction set of
     /// [`crate::integrate::simd`] (the results are the same on each; only the speed differs).
-    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut [[f64; LANES]]) -> [Verdict; LANES] => by_method
+    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut [[f64; LANES]], section: &mut Vec<([f64; LANES], [f64; LANES])>) -> [Verdict; LANES] => by_method
 }
 
 #[inline(always)]
@@ -206,11 +220,45 @@ fn by_method(
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
     window: &mut [[f64; LANES]],
+    section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     match p.method {
-        Method::Rk4 => passes::<PaperLanes<LANES>>(p, v_star, gamma, window),
-        Method::Rk4Event => passes::<EventLanes<LANES>>(p, v_star, gamma, window),
+        Method::Rk4 => passes::<PaperLanes<LANES>>(p, v_star, gamma, window, section),
+        Method::Rk4Event => passes::<EventLanes<LANES>>(p, v_star, gamma, window, section),
     }
+}
+
+/// The strobe times `t = 2 pi m / omega` that fall in `[t_k, t_k+1)` (at the last sample,
+/// `t <= t_N`), from strobe `*m` on; advances `*m` past them. The reference pass and the
+/// replay take the section at the same times, so the recorded section is the one the
+/// period was read from.
+#[inline(always)]
+fn strobes_in_step(
+    tg: &TimeGrid,
+    strobe_period: f64,
+    k: usize,
+    m: &mut usize,
+    mut at: impl FnMut(usize, f64),
+) {
+    let t = tg.t(k);
+    loop {
+        let ts = *m as f64 * strobe_period;
+        let before_next = if k == tg.n_steps {
+            ts <= t
+        } else {
+            ts < tg.t(k + 1)
+        };
+        if !before_next {
+            break;
+        }
+        at(*m, ts);
+        *m += 1;
+    }
+}
+
+/// The first strobe index at or after the start of the observed window.
+fn first_strobe(tg: &TimeGrid, strobe_period: f64) -> usize {
+    (tg.t(tg.k_transient) / strobe_period).ceil() as usize
 }
 
 #[inline(always)]
@@ -219,10 +267,14 @@ fn passes<S: Lanes<LANES>>(
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
     window: &mut [[f64; LANES]],
+    section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     let b = p.batch(*v_star, *gamma);
     let tg = &p.time;
     let (n, k1) = (tg.n_steps, tg.k_transient);
+    let strobe_period = 2.0 * std::f64::consts::PI / p.model.omega;
+    let mut strobe_m = first_strobe(tg, strobe_period);
+    section.clear();
 
     // Pass 1: the reference, keeping x over the observed window.
     let mut x = [p.x0; LANES];
@@ -248,6 +300,9 @@ fn passes<S: Lanes<LANES>>(
                 hi[l] = hi[l].max(x[l]);
             }
         }
+        strobes_in_step(tg, strobe_period, k, &mut strobe_m, |_, ts| {
+            section.push(lanes.peek(&b, k, &x, &v, ts));
+        });
         if k == n {
             break;
         }
@@ -342,6 +397,13 @@ fn passes<S: Lanes<LANES>>(
                 0.0
             },
             stick_episodes: if valid { stick_episodes[l] } else { 0 },
+            period: if valid {
+                let xs: Vec<f64> = section.iter().map(|s| s.0[l]).collect();
+                let vs: Vec<f64> = section.iter().map(|s| s.1[l]).collect();
+                period(&xs, &vs, amp[l], &p.period)
+            } else {
+                0
+            },
             indicators: Default::default(),
         }
     })
@@ -475,8 +537,8 @@ fn replay<S: Lanes<LANES>>(
     let n = tg.n_steps;
     let mut v = [p.v0; LANES];
     let mut lanes = S::start(&b, &x, &v, usize::MAX);
-    let period = 2.0 * std::f64::consts::PI / m.omega;
-    let mut strobe_m = (tg.t(tg.k_transient) / period).ceil() as usize;
+    let strobe_period = 2.0 * std::f64::consts::PI / m.omega;
+    let mut strobe_m = first_strobe(tg, strobe_period);
     let mut out = vec![Trace::default(); H];
     let mut alive = [true; H];
     for k in 0..=n {
@@ -496,17 +558,11 @@ fn replay<S: Lanes<LANES>>(
                 });
             }
         }
-        // Strobe times in [t_k, t_{k+1}) (or exactly t_N at the end).
-        loop {
-            let ts = strobe_m as f64 * period;
-            let before_next = if k == n { ts <= t } else { ts < tg.t(k + 1) };
-            if !before_next {
-                break;
-            }
+        strobes_in_step(tg, strobe_period, k, &mut strobe_m, |sm, ts| {
             let (sx, sv) = lanes.peek(&b, k, &x, &v, ts);
             for l in (0..H).filter(|&l| alive[l]) {
                 out[l].strobes.push(Strobe {
-                    m: strobe_m,
+                    m: sm,
                     t: ts,
                     x: sx[l],
                     v: sv[l],
@@ -514,8 +570,7 @@ fn replay<S: Lanes<LANES>>(
                     v_n: sv[l + H],
                 });
             }
-            strobe_m += 1;
-        }
+        });
         if k == n || !alive.iter().any(|&a| a) {
             break;
         }

@@ -39,6 +39,7 @@
 //! assert!((v.amplitude - 0.188128).abs() < 1e-6);
 //! ```
 
+pub mod attractor;
 pub mod classify;
 pub mod experiment;
 pub mod explain;

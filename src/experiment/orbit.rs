@@ -60,6 +60,9 @@ pub struct OrbitMsg {
     pub class: String,
     pub amplitude: f64,
     pub stick_fraction: f64,
+    /// The period of the attractor the section settles on (0: aperiodic or longer than
+    /// `period.p_max`), read as a map reads it.
+    pub period: u64,
 }
 
 /// The problem and point at sweep value `value`, starting from `(x0, v0)`.
@@ -112,6 +115,7 @@ fn msg(
         class: String::new(),
         amplitude: 0.0,
         stick_fraction: 0.0,
+        period: 0,
     }
 }
 
@@ -145,11 +149,28 @@ fn from_initial(c: &OrbitConfig, base: &Problem, tick: &(dyn Fn(u64) + Sync)) ->
                     class: v.class.as_str().into(),
                     amplitude: v.amplitude,
                     stick_fraction: v.stick_fraction,
+                    period: v.period as u64,
                     ..msg(Sweep::Initial, k, value(k), start, &tr)
                 })
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// Half the range of the reference's x over the observed window, as the verdict's A.
+fn window_amplitude(tr: &crate::classify::Trace, k1: usize) -> f64 {
+    let (lo, hi) = tr
+        .samples
+        .iter()
+        .filter(|s| s.k >= k1)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.x), b.max(s.x))
+        });
+    if lo <= hi {
+        0.5 * (hi - lo)
+    } else {
+        0.0
+    }
 }
 
 /// The values `ks` in order, each from the last section point of the one before.
@@ -167,10 +188,20 @@ fn continuation(
     for k in ks {
         let value = c.sweep.value(k);
         let (p, pt) = problem_at(c, base, value, start.0, start.1);
-        let tr = sections(&p, &[(pt, 0.0)]).remove(0);
+        // Every sample, for the amplitude that the period's tolerance is relative to.
+        let mut tr = trace_batch(&p, &[(pt, 0.0)], 1).remove(0);
         let reached_end = tr.samples.last().is_some_and(|s| s.k == p.time.n_steps);
+        let amplitude = window_amplitude(&tr, p.time.k_transient);
+        tr.samples.clear();
+        let xs: Vec<f64> = tr.strobes.iter().map(|s| s.x).collect();
+        let vs: Vec<f64> = tr.strobes.iter().map(|s| s.v).collect();
         out.push(OrbitMsg {
             restarted,
+            period: if reached_end {
+                crate::attractor::period(&xs, &vs, amplitude, &p.period) as u64
+            } else {
+                0
+            },
             ..msg(sweep, k, value, start, &tr)
         });
         match tr.strobes.last() {

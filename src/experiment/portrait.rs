@@ -24,6 +24,8 @@ pub struct PortraitMsg {
     pub t_star: f64,
     pub stick_fraction: f64,
     pub stick_episodes: u64,
+    /// The period of the reference's attractor (0: aperiodic), as a map reads it.
+    pub period: u64,
 }
 
 /// Everything recorded of one point.
@@ -88,6 +90,7 @@ pub fn compute(c: &PortraitConfig, k: usize) -> Portrait {
             t_star: v.t_star(&p.time).unwrap_or(-1.0),
             stick_fraction: v.stick_fraction,
             stick_episodes: v.stick_episodes as u64,
+            period: v.period as u64,
         },
         trajectory,
         section,

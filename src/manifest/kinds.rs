@@ -112,6 +112,8 @@ pub struct Dynamics {
     pub initial: Initial,
     pub integration: Integration,
     pub wandering: WanderingSpec,
+    #[serde(default)]
+    pub period: crate::attractor::PeriodRule,
 }
 
 impl Dynamics {
@@ -131,6 +133,7 @@ impl Dynamics {
         .with_method(
             crate::integrate::Method::parse(&it.method).expect("a validated method is known"),
         )
+        .with_period(self.period)
     }
 }
 
@@ -314,6 +317,8 @@ macro_rules! raw_manifest {
             integration: Option<Integration>,
             #[serde(default)]
             wandering: Option<WanderingSpec>,
+            #[serde(default)]
+            period: Option<crate::attractor::PeriodRule>,
             $($field)*
         });
     };
@@ -343,6 +348,7 @@ struct RawDynamics {
     initial: Option<Initial>,
     integration: Option<Integration>,
     wandering: Option<WanderingSpec>,
+    period: Option<crate::attractor::PeriodRule>,
 }
 
 macro_rules! raw_dynamics {
@@ -353,6 +359,7 @@ macro_rules! raw_dynamics {
             initial: $raw.initial,
             integration: $raw.integration,
             wandering: $raw.wandering,
+            period: $raw.period,
         }
     };
 }
@@ -514,8 +521,10 @@ fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Option<Manifest>
             .or(c.map(|c| c.integration.clone()))
             .ok_or_else(|| from_base("integration"))?,
         wandering: raw.wandering.or(c.map(|c| c.wandering)).unwrap_or_default(),
+        period: raw.period.or(c.map(|c| c.period)).unwrap_or_default(),
     };
     check_dynamics(path, &d.model, &d.initial, &d.integration, &d.wandering)?;
+    super::validate::check_period(path, &d.period)?;
     Ok((d, base))
 }
 

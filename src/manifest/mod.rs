@@ -231,6 +231,9 @@ pub struct Config {
     pub grid: GridSpec,
     pub integration: Integration,
     pub wandering: WanderingSpec,
+    /// How the period of each point's attractor is read from its section.
+    #[serde(default)]
+    pub period: crate::attractor::PeriodRule,
     pub record: Record,
     /// Chaos indicators beside the wandering verdict; absent from the canonical form when
     /// not asked for, so that the keys of manifests without them keep their meaning.
@@ -285,6 +288,8 @@ struct Raw {
     integration: Integration,
     #[serde(default)]
     wandering: WanderingSpec,
+    #[serde(default)]
+    period: crate::attractor::PeriodRule,
     #[serde(default)]
     record: RecordSpec,
     #[serde(default)]
@@ -355,6 +360,7 @@ impl Manifest {
                 grid: raw.grid,
                 integration: raw.integration,
                 wandering: raw.wandering,
+                period: raw.period,
                 record,
                 indicators: raw.indicators,
             },
@@ -418,6 +424,9 @@ const KNOWN_KEYS: &[&str] = &[
     "grid",
     "integration",
     "wandering",
+    "period",
+    "p_max",
+    "tolerance",
     "record",
     "a",
     "b",
@@ -537,6 +546,7 @@ impl Config {
             self.initial.v,
         )
         .with_method(self.method())
+        .with_period(self.period)
     }
 }
 

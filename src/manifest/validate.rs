@@ -73,6 +73,7 @@ impl Manifest {
                 "at most 100000 explicit and edge points in all",
             ));
         }
+        check_period(&self.path, &c.period)?;
         if let Some(ind) = &c.indicators {
             let window = it.t_end - it.t_transient;
             if let Some(l) = &ind.lyapunov {
@@ -243,6 +244,31 @@ pub(crate) fn check_dynamics(
             "wandering.delta_rel",
             &w.delta_rel,
             "0 < delta_rel <= 1",
+        ));
+    }
+    Ok(())
+}
+
+/// `period.p_max` and `period.tolerance`, for a map and every integrating kind.
+pub(crate) fn check_period(path: &Path, p: &crate::attractor::PeriodRule) -> Result<()> {
+    let invalid = |field: &str, value: String, allowed: &str| ManifestError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value,
+        allowed: allowed.into(),
+    };
+    if !(1..=64).contains(&p.p_max) {
+        return Err(invalid(
+            "period.p_max",
+            p.p_max.to_string(),
+            "a whole number from 1 to 64 (forcing periods)",
+        ));
+    }
+    if !(p.tolerance.is_finite() && p.tolerance > 0.0 && p.tolerance <= 0.5) {
+        return Err(invalid(
+            "period.tolerance",
+            p.tolerance.to_string(),
+            "0 < tolerance <= 0.5 (a fraction of the amplitude)",
         ));
     }
     Ok(())

@@ -55,6 +55,10 @@ pub struct PointMsg {
     /// Sticks of the reference that begin in the observed window (`rk4`: runs of such
     /// steps).
     pub stick_episodes: u64,
+    /// The period of the reference's attractor in forcing periods, from its Poincaré
+    /// section over the second half of the window; 0 for an aperiodic one (or one longer
+    /// than `period.p_max`).
+    pub period: u64,
     /// "stick-slip" or "slip-slip" for a chaotic point (whether its reference sticks in
     /// the observed window), "none" otherwise.
     pub chaos_type: String,
@@ -273,6 +277,7 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
             ("recorded", boolean()),
             ("stick_fraction", num()),
             ("stick_episodes", int()),
+            ("period", int()),
             ("chaos_type", string()),
         ],
     );

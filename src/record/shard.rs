@@ -29,6 +29,7 @@ pub struct VerdictMsg {
     pub k_star: u64,
     pub stick_fraction: f64,
     pub stick_episodes: u64,
+    pub period: u64,
     pub indicators: crate::indicators::Values,
 }
 
@@ -43,6 +44,7 @@ impl VerdictMsg {
             k_star: v.k_star.unwrap_or(0) as u64,
             stick_fraction: v.stick_fraction,
             stick_episodes: v.stick_episodes as u64,
+            period: v.period as u64,
             indicators: v.indicators,
         }
     }
@@ -59,6 +61,7 @@ impl VerdictMsg {
             k_star: self.diverged.then_some(self.k_star as usize),
             stick_fraction: self.stick_fraction,
             stick_episodes: self.stick_episodes as u32,
+            period: self.period as u32,
             indicators: self.indicators,
         })
     }
@@ -93,6 +96,7 @@ pub fn write_shard<W: Write + Seek>(
             "amplitude": {"type": "number"}, "max_separation": {"type": "number"},
             "diverged": {"type": "boolean"}, "k_star": {"type": "integer"},
             "stick_fraction": {"type": "number"}, "stick_episodes": {"type": "integer"},
+            "period": {"type": "integer"},
             "indicators": {"type": "object", "properties": {}}
         }
     });

@@ -55,6 +55,7 @@ pub fn point_msg(config: &Config, id: usize, v: &Verdict, recorded: bool) -> Poi
         recorded,
         stick_fraction: v.stick_fraction,
         stick_episodes: v.stick_episodes as u64,
+        period: v.period as u64,
         lyapunov: v.indicators.lyapunov,
         lyapunov_chaotic: config
             .indicators
@@ -87,10 +88,16 @@ fn map_msg(config: &Config, verdicts: &[Verdict]) -> GridMsg {
         grid.v_star.max / grid.v_star.n as f64,
         grid.gamma.max / grid.gamma.n as f64,
     );
-    let mut data = Vec::with_capacity(verdicts.len() * 12);
+    let mut data = Vec::with_capacity(verdicts.len() * 16);
     for v in verdicts {
         let t_star = v.t_star(&tg).unwrap_or(-1.0);
-        for f in [v.class.code() as f32, t_star as f32, v.amplitude as f32] {
+        let fields = [
+            v.class.code() as f32,
+            t_star as f32,
+            v.amplitude as f32,
+            v.period as f32,
+        ];
+        for f in fields {
             data.extend_from_slice(&f.to_le_bytes());
         }
     }
@@ -118,9 +125,14 @@ fn map_msg(config: &Config, verdicts: &[Verdict]) -> GridMsg {
         },
         column_count: grid.v_star.n as u64,
         cell_size: Vector2 { x: dv, y: dg },
-        row_stride: 12 * grid.v_star.n as u64,
-        cell_stride: 12,
-        fields: vec![field("class", 0), field("t_star", 4), field("amplitude", 8)],
+        row_stride: 16 * grid.v_star.n as u64,
+        cell_stride: 16,
+        fields: vec![
+            field("class", 0),
+            field("t_star", 4),
+            field("amplitude", 8),
+            field("period", 12),
+        ],
         data: base64::engine::general_purpose::STANDARD.encode(&data),
     }
 }

@@ -48,6 +48,7 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
         "stick_fraction",
         "stick_episodes",
         "chaos_type",
+        "period",
     ];
     w.write_record(header.iter().chain(&extra))
         .expect("in-memory csv");
@@ -72,6 +73,7 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
             p.stick_fraction.to_string(),
             p.stick_episodes.to_string(),
             p.chaos_type.clone(),
+            p.period.to_string(),
         ];
         if lyap {
             row.push(num(p.lyapunov));

@@ -172,6 +172,7 @@ pub fn report(
         comparison(&mut o, rec, paper);
     }
 
+    o.push_str(&super::period::section(rec));
     o.push_str(&super::indicators::section(rec));
 
     let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
@@ -182,7 +183,7 @@ pub fn report(
     let _ = writeln!(o, "\n## Melnikov threshold, two ways\n");
     let _ = writeln!(
         o,
-        "The closed form (numerics.md §5) and a quadrature of the Melnikov integral along the homoclinic orbit (split at the jumps of sgn) differ by at most {worst:.1e} in gamma_c over the {} grid speeds (`stickslip melnikov {}` prints the table).",
+        "The closed form (docs/numerics.md §5) and a quadrature of the Melnikov integral along the homoclinic orbit (split at the jumps of sgn) differ by at most {worst:.1e} in gamma_c over the {} grid speeds (`stickslip melnikov {}` prints the table).",
         g.v_star.n,
         manifest.path.display()
     );

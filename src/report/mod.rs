@@ -12,6 +12,8 @@ pub mod heading;
 pub mod indicators;
 pub mod markdown;
 pub mod orbit;
+pub mod period;
+pub mod plane;
 pub mod portrait;
 pub mod study;
 pub mod svg;
@@ -53,6 +55,10 @@ pub fn render(
         ("map.csv".into(), csv::map(rec)),
         ("grid.csv".into(), csv::grid(rec)),
         (svg_name.clone(), svg::figure(manifest, rec).into_bytes()),
+        (
+            period::SVG.into(),
+            period::svg(&manifest.title, rec).into_bytes(),
+        ),
         (
             "report.md".into(),
             markdown::report(manifest, rec, &svg_name, paper).into_bytes(),

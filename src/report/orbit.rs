@@ -166,7 +166,7 @@ pub fn apart(a: &OrbitMsg, b: &OrbitMsg) -> bool {
 
 pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
     let mut o = String::from(
-        "sweep,k,value,class,amplitude,stick_fraction,restarted,start_x,start_v,section_points,distinct_x,x_min,x_max\n",
+        "sweep,k,value,class,amplitude,stick_fraction,restarted,start_x,start_v,section_points,distinct_x,x_min,x_max,period\n",
     );
     for s in Sweep::ALL {
         for m in sweep(values, s) {
@@ -177,7 +177,7 @@ pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
                     });
             let _ = writeln!(
                 o,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 m.sweep,
                 m.k,
                 coord(m.value),
@@ -198,7 +198,8 @@ pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
                     String::new()
                 } else {
                     hi.to_string()
-                }
+                },
+                m.period
             );
         }
     }
@@ -252,6 +253,7 @@ pub fn markdown(
             init.len() - above
         );
     }
+    o.push_str(&periods(values, c));
     let _ = writeln!(o, "## Hysteresis\n");
     let up = sweep(values, Sweep::Up);
     let down = sweep(values, Sweep::Down);
@@ -265,5 +267,59 @@ pub fn markdown(
         restarts(&down)
     );
     let _ = writeln!(o, "Per value: `orbit.csv`. Record key `{key}`.");
+    o
+}
+
+/// Periodic windows of each sweep: maximal runs of values with the same period p > 1.
+fn periods(values: &[OrbitMsg], c: &OrbitConfig) -> String {
+    let mut o = String::from("## Periods\n\n");
+    let _ = writeln!(
+        o,
+        "The period of the attractor at each value, read from its section as a map reads it (p <= {}, within {} of the amplitude; `period` in `orbit.csv`).\n",
+        c.dynamics.period.p_max, c.dynamics.period.tolerance
+    );
+    let _ = writeln!(
+        o,
+        "| sweep | period 1 | period 2-{} | aperiodic | windows of period > 1 (at least 3 values) |\n|---|---|---|---|---|",
+        c.dynamics.period.p_max
+    );
+    for s in Sweep::ALL {
+        let v = sweep(values, s);
+        let ones = v.iter().filter(|m| m.period == 1).count();
+        let zeros = v.iter().filter(|m| m.period == 0).count();
+        let mut windows = Vec::new();
+        let mut i = 0;
+        while i < v.len() {
+            let mut j = i;
+            while j + 1 < v.len() && v[j + 1].period == v[i].period {
+                j += 1;
+            }
+            if v[i].period > 1 && j - i + 1 >= 3 {
+                let (a, b) = (v[i].value.min(v[j].value), v[i].value.max(v[j].value));
+                windows.push(format!(
+                    "period {} for {} in [{}, {}] ({} values)",
+                    v[i].period,
+                    label(c),
+                    coord(a),
+                    coord(b),
+                    j - i + 1
+                ));
+            }
+            i = j + 1;
+        }
+        let shown = windows.len().min(6);
+        let mut text = windows[..shown].join("; ");
+        if windows.len() > shown {
+            text.push_str(&format!("; and {} more", windows.len() - shown));
+        }
+        let _ = writeln!(
+            o,
+            "| {} | {ones} | {} | {zeros} | {} |",
+            s.as_str(),
+            v.len() - ones - zeros,
+            if text.is_empty() { "none".into() } else { text }
+        );
+    }
+    o.push('\n');
     o
 }

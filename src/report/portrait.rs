@@ -146,12 +146,12 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
 }
 
 pub fn csv(points: &[Portrait]) -> Vec<u8> {
-    let mut o = String::from("point,label,v_star,gamma,i,j,class,amplitude,threshold,t_star,stick_fraction,stick_episodes,section_points\n");
+    let mut o = String::from("point,label,v_star,gamma,i,j,class,amplitude,threshold,t_star,stick_fraction,stick_episodes,section_points,period\n");
     for p in points {
         let s = &p.summary;
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.point,
             s.label.replace(',', ";"),
             coord(s.v_star),
@@ -168,7 +168,8 @@ pub fn csv(points: &[Portrait]) -> Vec<u8> {
             },
             s.stick_fraction,
             s.stick_episodes,
-            p.section.x.len()
+            p.section.x.len(),
+            s.period
         );
     }
     o.into_bytes()
@@ -189,12 +190,12 @@ pub fn markdown(
         super::heading::settings(it),
         c.decimate
     );
-    let _ = writeln!(o, "| point | v* | γ | node | verdict | t* | amplitude A | stick share | stick episodes | section points |\n|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| point | v* | γ | node | verdict | t* | amplitude A | stick share | stick episodes | section points | period |\n|---|---|---|---|---|---|---|---|---|---|---|");
     for p in points {
         let s = &p.summary;
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {} | {}{} | {} | {:.6} | {:.2}% | {} | {} |",
+            "| {} | {} | {} | {} | {}{} | {} | {:.6} | {:.2}% | {} | {} | {} |",
             s.label,
             coord(s.v_star),
             coord(s.gamma),
@@ -217,7 +218,12 @@ pub fn markdown(
             s.amplitude,
             100.0 * s.stick_fraction,
             s.stick_episodes,
-            p.section.x.len()
+            p.section.x.len(),
+            if s.period == 0 {
+                "aperiodic".to_string()
+            } else {
+                s.period.to_string()
+            }
         );
     }
     let _ = writeln!(o, "\nPer point: `points.csv`. Record key `{key}`.");

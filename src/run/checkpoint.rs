@@ -13,8 +13,8 @@ struct Stored {
     block: usize,
     first: usize,
     /// `[class code, amplitude, max_separation, k_star or -1, stick_fraction,
-    /// stick_episodes]` per point.
-    verdicts: Vec<(u8, f64, f64, i64, f64, u32)>,
+    /// stick_episodes, period]` per point.
+    verdicts: Vec<(u8, f64, f64, i64, f64, u32, u32)>,
     /// The indicator values, point by point.
     indicators: Vec<crate::indicators::Values>,
 }
@@ -45,6 +45,7 @@ pub fn save(
                     v.k_star.map(|k| k as i64).unwrap_or(-1),
                     v.stick_fraction,
                     v.stick_episodes,
+                    v.period,
                 )
             })
             .collect(),
@@ -92,7 +93,10 @@ fn parse(
         .into_iter()
         .zip(s.indicators)
         .map(
-            |((c, amplitude, max_separation, k, stick_fraction, stick_episodes), indicators)| {
+            |(
+                (c, amplitude, max_separation, k, stick_fraction, stick_episodes, period),
+                indicators,
+            )| {
                 let class = Class::from_code(c).ok_or(format!("unknown class code {c}"))?;
                 Ok(Verdict {
                     class,
@@ -101,6 +105,7 @@ fn parse(
                     k_star: (k >= 0).then_some(k as usize),
                     stick_fraction,
                     stick_episodes,
+                    period,
                     indicators,
                 })
             },

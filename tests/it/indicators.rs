@@ -245,11 +245,15 @@ mod pipeline {
             } else {
                 &["lyapunov", "lyapunov_chaotic", "k01", "k01_chaotic"]
             };
-            assert_eq!(&header[15..], want);
+            assert_eq!(
+                header[15], "period",
+                "the period column comes before the indicators"
+            );
+            assert_eq!(&header[16..], want);
             for line in map.lines().skip(1) {
                 let c: Vec<&str> = line.split(',').collect();
-                let l: f64 = c[15].parse().unwrap();
-                assert_eq!(c[16], if l > 0.02 { "1" } else { "0" }, "{line}");
+                let l: f64 = c[16].parse().unwrap();
+                assert_eq!(c[17], if l > 0.02 { "1" } else { "0" }, "{line}");
                 let k: f64 = c[header.len() - 2].parse().unwrap();
                 assert!((-1.0..=1.0).contains(&k), "{line}");
             }

@@ -5,6 +5,7 @@
 
 mod common;
 
+mod attractor;
 mod cache;
 mod definitions;
 mod errors;

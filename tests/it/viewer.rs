@@ -196,21 +196,26 @@ fn the_fig3_record_is_valid_for_viewers() {
         recorded.contains(&5909),
         "(10, 60), the layout's default point, is recorded"
     );
-    // The grid: 100 x 100 cells of 3 float32 fields, class matching the point messages.
+    // The grid: 100 x 100 cells of 4 float32 fields, class and period matching the point
+    // messages.
     let g = grid.unwrap();
     assert_eq!(
         (g.column_count, g.cell_stride, g.row_stride),
-        (100, 12, 1200)
+        (100, 16, 1600)
     );
+    let names: Vec<&str> = g.fields.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["class", "t_star", "amplitude", "period"]);
     use base64::Engine as _;
     let data = base64::engine::general_purpose::STANDARD
         .decode(&g.data)
         .unwrap();
-    assert_eq!(data.len(), 100 * 1200);
+    assert_eq!(data.len(), 100 * 1600);
     for p in &points {
-        let at = p.point as usize * 12;
+        let at = p.point as usize * 16;
         let class = f32::from_le_bytes(data[at..at + 4].try_into().unwrap());
         assert_eq!(class as u64, p.class_id);
+        let period = f32::from_le_bytes(data[at + 12..at + 16].try_into().unwrap());
+        assert_eq!(period as u64, p.period);
     }
     let attachments: Vec<&str> = summary
         .attachment_indexes
