@@ -38,17 +38,25 @@ impl Default for PeriodRule {
 }
 
 /// The period of the section `(x[i], v[i])` of a trajectory with amplitude `scale` (0 when
-/// aperiodic or longer than `rule.p_max`).
+/// aperiodic or longer than `rule.p_max`), read over the section's second half.
 pub fn period(x: &[f64], v: &[f64], scale: f64, rule: &PeriodRule) -> u32 {
     let n = x.len().min(v.len());
     let half = n / 2;
-    let (x, v) = (&x[half..n], &v[half..n]);
+    repeat_period(&x[half..n], &v[half..n], scale, rule)
+}
+
+/// The smallest p whose repeat holds over the whole of `(x, v)`, which must hold two full
+/// repeats of it; 0 when none does. For a section that is already past its transient (the
+/// basin kind's settled starts).
+pub fn repeat_period(x: &[f64], v: &[f64], scale: f64, rule: &PeriodRule) -> u32 {
+    let n = x.len().min(v.len());
+    let (x, v) = (&x[..n], &v[..n]);
     let tol = rule.tolerance * scale;
     let repeats = |p: usize| {
-        (0..x.len() - p).all(|i| (x[i + p] - x[i]).abs() <= tol && (v[i + p] - v[i]).abs() <= tol)
+        (0..n - p).all(|i| (x[i + p] - x[i]).abs() <= tol && (v[i + p] - v[i]).abs() <= tol)
     };
     (1..=rule.p_max as usize)
-        .take_while(|&p| x.len() >= 2 * p)
+        .take_while(|&p| n >= 2 * p)
         .find(|&p| repeats(p))
         .map_or(0, |p| p as u32)
 }

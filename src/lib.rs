@@ -40,6 +40,7 @@
 //! ```
 
 pub mod attractor;
+pub mod basin;
 pub mod classify;
 pub mod experiment;
 pub mod explain;

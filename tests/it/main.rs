@@ -6,6 +6,7 @@
 mod common;
 
 mod attractor;
+mod basin;
 mod cache;
 mod definitions;
 mod errors;
