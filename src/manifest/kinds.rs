@@ -9,9 +9,12 @@
 //! same rules as a map. The key is the sha256 of `{"config": <resolved config>, "engine":
 //! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
 
+pub(crate) use super::dynamics::kind_of;
+use super::dynamics::{dynamics, finite, invalid, missing, parse_as, quoted, RawDynamics};
+pub use super::dynamics::{At, Dynamics, Sweep};
 use super::{
-    de_count, de_opt_count, field_error, json_text, validate::check_dynamics, Initial, Integration,
-    Manifest, ManifestError, Node, Result, WanderingSpec,
+    de_count, de_opt_count, validate::check_dynamics, Initial, Integration, ManifestError, Node,
+    Result, WanderingSpec,
 };
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
@@ -73,68 +76,6 @@ impl Samples {
 pub struct FrictionConfig {
     pub friction: FrictionLaw,
     pub y: Samples,
-}
-
-/// `n` values of `(min, max]`: `min + (max - min) k / n` for `k = 1..=n`, the grid's
-/// left-open rule, so that a sweep from 0 hits the grid's values bit for bit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Sweep {
-    pub parameter: String,
-    #[serde(default)]
-    pub min: f64,
-    pub max: f64,
-    #[serde(deserialize_with = "de_count")]
-    pub n: usize,
-}
-
-impl Sweep {
-    /// Value `k` of `1..=n`.
-    pub fn value(&self, k: usize) -> f64 {
-        self.min + (self.max - self.min) * k as f64 / self.n as f64
-    }
-}
-
-/// The fixed belt speed and forcing amplitude of a sweep (the swept one is not used).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct At {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub v_star: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gamma: Option<f64>,
-}
-
-/// What every integrating kind shares with a map.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Dynamics {
-    pub model: Model,
-    pub initial: Initial,
-    pub integration: Integration,
-    pub wandering: WanderingSpec,
-    #[serde(default)]
-    pub period: crate::attractor::PeriodRule,
-}
-
-impl Dynamics {
-    /// The numerical problem, as a map of the same settings builds it.
-    pub fn problem(&self) -> crate::classify::Problem {
-        let it = &self.integration;
-        crate::classify::Problem::new(
-            self.model,
-            crate::integrate::TimeGrid::new(it.step, it.t_end, it.t_transient),
-            crate::classify::Wandering {
-                alpha: self.wandering.alpha,
-                delta_rel: self.wandering.delta_rel,
-            },
-            self.initial.x,
-            self.initial.v,
-        )
-        .with_method(
-            crate::integrate::Method::parse(&it.method).expect("a validated method is known"),
-        )
-        .with_period(self.period)
-    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -242,88 +183,6 @@ impl Figure {
     }
 }
 
-/// The `kind` of a manifest's JSON text, if it has one that is a string.
-pub(super) fn kind_of(text: &str) -> Option<String> {
-    #[derive(Deserialize)]
-    struct Peek {
-        kind: Option<serde_json::Value>,
-    }
-    let v = serde_json::from_str::<Peek>(text).ok()?.kind?;
-    Some(match v {
-        serde_json::Value::String(s) => s,
-        other => other.to_string(),
-    })
-}
-
-fn invalid(
-    path: &Path,
-    field: &str,
-    value: impl std::fmt::Display,
-    allowed: &str,
-) -> ManifestError {
-    ManifestError::Invalid {
-        path: path.into(),
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
-
-fn missing(path: &Path, field: &str, why: &str) -> ManifestError {
-    ManifestError::Field {
-        path: path.into(),
-        field: field.into(),
-        message: format!("missing; {why}"),
-    }
-}
-
-fn finite(path: &Path, field: &str, x: f64, allowed: &str) -> Result<()> {
-    if x.is_finite() && x.abs() <= 1e6 {
-        Ok(())
-    } else {
-        Err(invalid(path, field, x, allowed))
-    }
-}
-
-/// A raw manifest of one kind: the descriptive fields, then the kind's own. (serde's
-/// `flatten` cannot be combined with `deny_unknown_fields`, hence a macro.)
-macro_rules! raw_manifest {
-    ($name:ident { $($field:tt)* }) => {
-        #[derive(Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct $name {
-            #[serde(rename = "$schema", default)]
-            _schema: Option<String>,
-            #[serde(rename = "kind")]
-            _kind: String,
-            name: String,
-            #[serde(default)]
-            title: Option<String>,
-            #[serde(default)]
-            description: Option<String>,
-            $($field)*
-        }
-    };
-    // A kind that integrates: the settings it may take from a base map manifest.
-    ($name:ident dynamics { $($field:tt)* }) => {
-        raw_manifest!($name {
-            #[serde(default)]
-            base: Option<String>,
-            #[serde(default)]
-            model: Option<Model>,
-            #[serde(default)]
-            initial: Option<Initial>,
-            #[serde(default)]
-            integration: Option<Integration>,
-            #[serde(default)]
-            wandering: Option<WanderingSpec>,
-            #[serde(default)]
-            period: Option<crate::attractor::PeriodRule>,
-            $($field)*
-        });
-    };
-}
-
 raw_manifest!(RawFriction {
     friction: FrictionLaw,
     y: Samples,
@@ -341,29 +200,6 @@ raw_manifest!(RawPortrait dynamics {
     decimate: Option<usize>,
 });
 
-/// The settings an integrating kind may take from its base or give itself.
-struct RawDynamics {
-    base: Option<String>,
-    model: Option<Model>,
-    initial: Option<Initial>,
-    integration: Option<Integration>,
-    wandering: Option<WanderingSpec>,
-    period: Option<crate::attractor::PeriodRule>,
-}
-
-macro_rules! raw_dynamics {
-    ($raw:expr) => {
-        RawDynamics {
-            base: $raw.base,
-            model: $raw.model,
-            initial: $raw.initial,
-            integration: $raw.integration,
-            wandering: $raw.wandering,
-            period: $raw.period,
-        }
-    };
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawPoint {
@@ -374,11 +210,6 @@ struct RawPoint {
     v_star: Option<f64>,
     #[serde(default)]
     gamma: Option<f64>,
-}
-
-fn parse_as<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
-    let mut de = serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(&mut de).map_err(|e| field_error(path, e))
 }
 
 impl Figure {
@@ -431,14 +262,6 @@ impl Figure {
     }
 }
 
-fn quoted(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("\"{n}\""))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig> {
     let f = &law;
     if !(f.t0.is_finite() && (0.0..=1e6).contains(&f.t0)) {
@@ -470,62 +293,6 @@ fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig>
         return Err(invalid(path, "y.n", y.n, "a whole number from 2 to 100000"));
     }
     Ok(FrictionConfig { friction: law, y })
-}
-
-/// The base (if any) and the settings of the manifest itself, merged and checked.
-fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Option<Manifest>)> {
-    let base = match &raw.base {
-        None => None,
-        Some(b) => {
-            let p = path.parent().unwrap_or(Path::new("")).join(b);
-            let bytes = std::fs::read(&p).map_err(|e| ManifestError::Field {
-                path: path.into(),
-                field: "base".into(),
-                message: format!(
-                    "{b:?}: cannot read {} ({e}); the base is a map manifest, named relative to this manifest's folder",
-                    p.display()
-                ),
-            })?;
-            let text = json_text(&p, &bytes)?;
-            if kind_of(text).is_some_and(|k| k != "map") {
-                return Err(ManifestError::Field {
-                    path: path.into(),
-                    field: "base".into(),
-                    message: format!(
-                        "{b:?} is not a map manifest; the base must be one, such as fig3.json"
-                    ),
-                });
-            }
-            Some(Manifest::parse(&p, &bytes)?)
-        }
-    };
-    let from_base = |what: &str| {
-        missing(
-            path,
-            what,
-            "give it here or name a `base` map manifest that has it",
-        )
-    };
-    let c = base.as_ref().map(|m| &m.config);
-    let d = Dynamics {
-        model: raw
-            .model
-            .or(c.map(|c| c.model))
-            .ok_or_else(|| from_base("model"))?,
-        initial: raw
-            .initial
-            .or(c.map(|c| c.initial))
-            .ok_or_else(|| from_base("initial"))?,
-        integration: raw
-            .integration
-            .or(c.map(|c| c.integration.clone()))
-            .ok_or_else(|| from_base("integration"))?,
-        wandering: raw.wandering.or(c.map(|c| c.wandering)).unwrap_or_default(),
-        period: raw.period.or(c.map(|c| c.period)).unwrap_or_default(),
-    };
-    check_dynamics(path, &d.model, &d.initial, &d.integration, &d.wandering)?;
-    super::validate::check_period(path, &d.period)?;
-    Ok((d, base))
 }
 
 fn orbit(path: &Path, raw: RawDynamics, sweep: Sweep, at: Option<At>) -> Result<OrbitConfig> {

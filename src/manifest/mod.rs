@@ -12,6 +12,8 @@
 //! with every default filled in. Numbers go through `f64` (counts through integers), so
 //! `1`, `1.0` and `1e0` give the same key.
 
+#[macro_use]
+mod dynamics;
 pub mod kinds;
 pub mod study;
 mod validate;
