@@ -9,7 +9,7 @@ STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators figures kinds golden test bench mutants lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins test bench mutants lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -45,8 +45,9 @@ kinds: build
 	for m in $(KIND_MANIFESTS); do $(BIN) run $$m && $(BIN) report $$m || exit 1; done
 
 # Small golden records of the engine paths that no other report in CI covers (rk4-event with
-# the Lyapunov exponent and the 0-1 test): seconds to run, compared byte for byte in CI.
-GOLDEN := golden-indicators
+# the Lyapunov exponent and the 0-1 test; the basin kind): seconds to run, compared byte for
+# byte in CI.
+GOLDEN := golden-indicators golden-basin
 golden: build
 	for m in $(GOLDEN); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
@@ -66,6 +67,12 @@ viewer-check: build
 
 bench:
 	$(CARGO) bench --locked --bench kernel
+
+# The basins of attraction and the uncertainty exponent at v* = 0.11: one basin at
+# gamma = 0.74 and the scan across the Melnikov threshold (a few minutes on 2 cores).
+BASINS := basin-gamma basins-gamma
+basins: build
+	for m in $(BASINS); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # cargo-mutants (install: cargo install cargo-mutants --locked) over the numerics, with the
 # incremental `mutants` profile; each mutant rebuilds the library and runs every test.

@@ -6,13 +6,14 @@
 //! end of its time grid, and its Poincaré section (x and v at t = 2 pi m / omega) over the
 //! last `periods` forcing periods is kept, with its amplitude and stick time there.
 //!
-//! [`Attractors`] tells the settled states apart: two starts are on the same attractor when
-//! their sections have the same period p (read by [`crate::attractor::repeat_period`] over
-//! the whole settled section) and every
-//! point of one lies within the tolerance of some point of the other (a periodic attractor
-//! is the set of its p points, whatever the phase the start reached it at); aperiodic
-//! sections (chaotic, or of a period above `p_max`) are told apart only by their well. Ids
-//! are given in order of first appearance, so they do not depend on threads or batches.
+//! [`Attractors`] tells the settled states apart. A section is periodic when
+//! [`crate::attractor::repeat_period`] finds a p over the whole settled section; a periodic
+//! attractor is the set of its last p points, and two are the same when every point of
+//! one lies within the tolerance of some point of the other (so neither the phase a start
+//! reached it at nor a cycle read at a multiple of its period while it settles counts).
+//! Aperiodic sections (chaotic, or of a period above `p_max`) are told apart only by their
+//! well. Ids are given in order of first appearance, so they do not depend on threads or
+//! batches.
 
 pub mod uncertainty;
 
@@ -198,17 +199,21 @@ pub struct Attractors {
     /// The least scale of the tolerance: a start that settles on an equilibrium has an
     /// amplitude that keeps shrinking, so a tolerance relative to it alone never matches.
     pub floor: f64,
+    /// The tolerance of matching two sections, as a fraction of that scale.
+    pub matching: f64,
     pub found: Vec<Attractor>,
     pub unbounded: u64,
 }
 
 impl Attractors {
-    /// A table for starts in a box whose larger side is `extent`: the tolerance is
-    /// `rule.tolerance` times the larger of the amplitude and a tenth of the box.
-    pub fn new(rule: PeriodRule, extent: f64) -> Attractors {
+    /// A table for starts in a box whose larger side is `extent`: the period is read with
+    /// `rule.tolerance`, and two sections match within `matching`, each times the larger
+    /// of the amplitude and a tenth of the box.
+    pub fn new(rule: PeriodRule, extent: f64, matching: f64) -> Attractors {
         Attractors {
             rule,
             floor: 0.1 * extent,
+            matching,
             found: Vec::new(),
             unbounded: 0,
         }
@@ -223,14 +228,16 @@ impl Attractors {
         let (xs, vs): (Vec<f64>, Vec<f64>) = s.section.iter().copied().unzip();
         let p = repeat_period(&xs, &vs, s.amplitude.max(self.floor), &self.rule);
         let well = Well::of(&s.section);
-        let tol = self.rule.tolerance;
+        let tol = self.matching;
         let cycle: Vec<(f64, f64)> = if p > 0 {
             s.section[s.section.len() - p as usize..].to_vec()
         } else {
             s.section.clone()
         };
+        // Periodic sections are compared as sets of points, whatever period was read: a
+        // start still settling onto a cycle may read as a multiple of its period.
         let same = |a: &Attractor| {
-            if a.period != p || a.well != well {
+            if (a.period == 0) != (p == 0) || a.well != well {
                 return false;
             }
             if p == 0 {

@@ -12,6 +12,7 @@
 //! this module's code is fingerprinted into [`FIGURE_ENGINE`](crate::manifest::kinds::FIGURE_ENGINE)
 //! only, so working on a kind does not re-key a map.
 
+pub mod basin;
 pub mod friction;
 pub mod orbit;
 pub mod portrait;
@@ -26,6 +27,7 @@ pub enum Part {
     Friction(friction::FrictionMsg),
     Orbit(Vec<orbit::OrbitMsg>),
     Portrait(Box<portrait::Portrait>),
+    Basin(Box<basin::BasinPart>),
 }
 
 /// The names of the parts of `config`, in record order.
@@ -37,6 +39,7 @@ pub fn parts(config: &FigureConfig) -> Vec<String> {
             .map(|s| s.as_str().to_string())
             .collect(),
         FigureConfig::Portrait(c) => (0..c.points.len()).map(|k| format!("point-{k}")).collect(),
+        FigureConfig::Basin(c) => (1..=c.values()).map(|k| format!("value-{k}")).collect(),
     }
 }
 
@@ -45,6 +48,7 @@ pub fn work(config: &FigureConfig) -> u64 {
     match config {
         FigureConfig::Orbit(c) => c.sweep.n as u64,
         FigureConfig::Friction(_) | FigureConfig::Portrait(_) => 1,
+        FigureConfig::Basin(c) => basin::work(c),
     }
 }
 
@@ -63,6 +67,7 @@ pub fn trajectory_steps(config: &FigureConfig) -> f64 {
             let steps = (c.dynamics.integration.t_end / c.dynamics.integration.step).round();
             steps * c.points.len() as f64 * crate::classify::LANES as f64
         }
+        FigureConfig::Basin(c) => basin::trajectory_steps(c),
     }
 }
 
@@ -86,6 +91,13 @@ pub fn compute(config: &FigureConfig, part: &str, tick: &(dyn Fn(u64) + Sync)) -
             let out = portrait::compute(c, k);
             tick(1);
             Part::Portrait(Box::new(out))
+        }
+        FigureConfig::Basin(c) => {
+            let k: usize = part
+                .strip_prefix("value-")
+                .and_then(|k| k.parse().ok())
+                .expect("a part of a basin is a value");
+            Part::Basin(Box::new(basin::compute(c, k, tick)))
         }
     }
 }

@@ -3,16 +3,20 @@
 //! attachment. Written with the map's deterministic writer settings and verified by the
 //! map's reader (every CRC) before anything in it is believed.
 
+use super::basin::{AttractorsMsg, BasinPart, UncertaintyMsg};
 use super::friction::FrictionMsg;
 use super::orbit::OrbitMsg;
 use super::portrait::{Portrait, PortraitMsg};
 use super::Part;
+use crate::manifest::basin::BasinConfig;
 use crate::manifest::kinds::{FigureConfig, FIGURE_ENGINE};
 use crate::record::schema::{
-    channels as map_channels, SectionMsg, TrajectoryMsg, ATTACHMENT_NAME, METADATA_NAME,
+    channels as map_channels, GridMsg, PackedElementField, Pose, Quaternion, SectionMsg, Time,
+    TrajectoryMsg, Vector2, Vector3, ATTACHMENT_NAME, FLOAT32, METADATA_NAME, TOPIC_MAP,
     TOPIC_SECTION, TOPIC_TRAJECTORY,
 };
 use crate::record::{RecordError, Result};
+use base64::Engine as _;
 use mcap::records::{MessageHeader, Metadata};
 use serde_json::{json, Value};
 use std::borrow::Cow;
@@ -22,6 +26,9 @@ use std::io::{Seek, Write};
 pub const TOPIC_FRICTION: &str = "/stickslip/friction";
 pub const TOPIC_ORBIT: &str = "/stickslip/orbit";
 pub const TOPIC_PORTRAIT: &str = "/stickslip/portrait";
+pub const TOPIC_BASIN: &str = "/stickslip/basin";
+pub const TOPIC_ATTRACTORS: &str = "/stickslip/attractors";
+pub const TOPIC_UNCERTAINTY: &str = "/stickslip/uncertainty";
 /// The version of the layout of a kind's record.
 pub const FIGURE_FORMAT_VERSION: &str = "1";
 
@@ -42,6 +49,8 @@ pub enum Data {
     /// Every value of every sweep, in record order.
     Orbit(Vec<OrbitMsg>),
     Portrait(Vec<Portrait>),
+    /// Every value, in order.
+    Basin(Vec<BasinPart>),
 }
 
 /// A JSON schema of an object whose every field is required; `fields` are `(name, type)`
@@ -137,7 +146,120 @@ fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
                 (TOPIC_TRAJECTORY, tn, ts),
             ]
         }
+        FigureConfig::Basin(c) => {
+            let (gn, gs) = map_schema(TOPIC_MAP);
+            let mut out = Vec::new();
+            if !c.draw.is_empty() {
+                out.push((TOPIC_BASIN, gn, gs));
+            }
+            out.push((
+                TOPIC_ATTRACTORS,
+                "stickslip.Attractors",
+                schema(
+                    "stickslip.Attractors",
+                    &[
+                        ("k", "integer"),
+                        ("value", "number"),
+                        ("v_star", "number"),
+                        ("gamma", "number"),
+                        ("drawn", "boolean"),
+                        ("starts", "integer"),
+                        ("unbounded", "integer"),
+                        ("id", "integer[]"),
+                        ("period", "integer[]"),
+                        ("well", "string[]"),
+                        ("sticks", "boolean[]"),
+                        ("grid_starts", "integer[]"),
+                        ("share", "number[]"),
+                        ("point_attractor", "integer[]"),
+                        ("point_x", "number[]"),
+                        ("point_v", "number[]"),
+                    ],
+                ),
+            ));
+            if c.uncertainty.is_some() {
+                out.push((
+                    TOPIC_UNCERTAINTY,
+                    "stickslip.Uncertainty",
+                    schema(
+                        "stickslip.Uncertainty",
+                        &[
+                            ("k", "integer"),
+                            ("value", "number"),
+                            ("v_star", "number"),
+                            ("gamma", "number"),
+                            ("starts", "integer"),
+                            ("epsilons", "number[]"),
+                            ("uncertain", "integer[]"),
+                            ("used", "boolean[]"),
+                            ("fitted", "boolean"),
+                            ("uncertainty_exponent", "number"),
+                            ("interval_low", "number"),
+                            ("interval_high", "number"),
+                            ("boundary_dimension", "number"),
+                        ],
+                    ),
+                ));
+            }
+            out
+        }
     }
+}
+
+/// The basin of one value as a `foxglove.Grid` in frame `basin`: one cell per start, laid
+/// out over (x0, v0) with the box's corner as origin, float32 field `attractor` (the id; 0
+/// for a start that left the bounds).
+fn basin_grid(c: &BasinConfig, b: &BasinPart) -> GridMsg {
+    let s = &c.starts;
+    let (dx, dv) = (
+        (s.x.max - s.x.min) / s.x.n as f64,
+        (s.v.max - s.v.min) / s.v.n as f64,
+    );
+    let mut data = Vec::with_capacity(4 * b.grid.len());
+    for &id in &b.grid {
+        data.extend_from_slice(&(id as f32).to_le_bytes());
+    }
+    GridMsg {
+        timestamp: Time {
+            sec: b.attractors.k,
+            nsec: 0,
+        },
+        frame_id: "basin".into(),
+        pose: Pose {
+            position: Vector3 {
+                x: s.x.min,
+                y: s.v.min,
+                z: 0.0,
+            },
+            orientation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            },
+        },
+        column_count: s.x.n as u64,
+        cell_size: Vector2 { x: dx, y: dv },
+        row_stride: 4 * s.x.n as u64,
+        cell_stride: 4,
+        fields: vec![PackedElementField {
+            name: "attractor".into(),
+            offset: 0,
+            kind: FLOAT32,
+        }],
+        data: base64::engine::general_purpose::STANDARD.encode(&data),
+    }
+}
+
+/// The attractor ids of a basin grid read back.
+fn grid_ids(g: &GridMsg) -> Result<Vec<u32>> {
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(&g.data)
+        .map_err(|e| RecordError::Incomplete(format!("a basin grid that is not base64: {e}")))?;
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as u32)
+        .collect())
 }
 
 fn nanos(t: f64) -> u64 {
@@ -154,7 +276,7 @@ fn to_json<T: serde::Serialize>(topic: &str, msg: &T) -> Result<Vec<u8>> {
 /// `(topic, log time, bytes)` of every message, in the order they are written: orbit
 /// values by index (each sweep's value `k` at `k` seconds), portrait summaries and sections
 /// at 0 then trajectory samples by time.
-fn messages(parts: &[Part]) -> Result<Vec<(&'static str, u64, Vec<u8>)>> {
+fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, u64, Vec<u8>)>> {
     let mut out = Vec::new();
     let mut orbit: Vec<&OrbitMsg> = Vec::new();
     let mut samples: Vec<(u64, usize, &TrajectoryMsg)> = Vec::new();
@@ -162,6 +284,20 @@ fn messages(parts: &[Part]) -> Result<Vec<(&'static str, u64, Vec<u8>)>> {
         match part {
             Part::Friction(f) => out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?)),
             Part::Orbit(values) => orbit.extend(values),
+            Part::Basin(b) => {
+                let t = b.attractors.k * 1_000_000_000;
+                if let (true, FigureConfig::Basin(c)) = (b.attractors.drawn, config) {
+                    out.push((TOPIC_BASIN, t, to_json(TOPIC_BASIN, &basin_grid(c, b))?));
+                }
+                out.push((
+                    TOPIC_ATTRACTORS,
+                    t,
+                    to_json(TOPIC_ATTRACTORS, &b.attractors)?,
+                ));
+                if let Some(u) = &b.uncertainty {
+                    out.push((TOPIC_UNCERTAINTY, t, to_json(TOPIC_UNCERTAINTY, u)?));
+                }
+            }
             Part::Portrait(p) => {
                 out.push((TOPIC_PORTRAIT, 0, to_json(TOPIC_PORTRAIT, &p.summary)?));
                 out.push((TOPIC_SECTION, 0, to_json(TOPIC_SECTION, &p.section)?));
@@ -203,7 +339,7 @@ pub fn write<W: Write + Seek>(w: W, key: &str, config: &FigureConfig, parts: &[P
         );
     }
     let mut seq: BTreeMap<&str, u32> = BTreeMap::new();
-    for (topic, log_time, bytes) in messages(parts)? {
+    for (topic, log_time, bytes) in messages(config, parts)? {
         let s = seq.entry(topic).or_insert(0);
         let header = MessageHeader {
             channel_id: ids[topic],
@@ -274,6 +410,9 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
     let mut summaries: Vec<PortraitMsg> = Vec::new();
     let mut sections: BTreeMap<u64, SectionMsg> = BTreeMap::new();
     let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
+    let mut attractors: Vec<AttractorsMsg> = Vec::new();
+    let mut grids: BTreeMap<u64, Vec<u32>> = BTreeMap::new();
+    let mut uncertainties: BTreeMap<u64, UncertaintyMsg> = BTreeMap::new();
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         let topic = m.channel.topic.as_str();
@@ -282,6 +421,15 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
             TOPIC_FRICTION => friction = Some(parse::<FrictionMsg>(topic, &m.data)?),
             TOPIC_ORBIT => orbit.push(parse::<OrbitMsg>(topic, &m.data)?),
             TOPIC_PORTRAIT => summaries.push(parse(topic, &m.data)?),
+            TOPIC_ATTRACTORS => attractors.push(parse(topic, &m.data)?),
+            TOPIC_UNCERTAINTY => {
+                let u: UncertaintyMsg = parse(topic, &m.data)?;
+                uncertainties.insert(u.k, u);
+            }
+            TOPIC_BASIN => {
+                let g: GridMsg = parse(topic, &m.data)?;
+                grids.insert(g.timestamp.sec, grid_ids(&g)?);
+            }
             TOPIC_SECTION => {
                 let s: SectionMsg = parse(topic, &m.data)?;
                 sections.insert(s.point, s);
@@ -330,6 +478,40 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
                     });
                 }
                 Data::Portrait(out)
+            }
+            FigureConfig::Basin(c) => {
+                if attractors.len() != c.values() {
+                    return Err(RecordError::Incomplete(format!(
+                        "{} attractor tables for {} values",
+                        attractors.len(),
+                        c.values()
+                    )));
+                }
+                let mut out = Vec::new();
+                for a in attractors {
+                    let grid = grids.remove(&a.k).unwrap_or_default();
+                    if a.drawn && grid.len() != c.starts.len() {
+                        return Err(RecordError::Incomplete(format!(
+                            "the basin of value {} has {} of {} starts",
+                            a.k,
+                            grid.len(),
+                            c.starts.len()
+                        )));
+                    }
+                    let uncertainty = uncertainties.remove(&a.k);
+                    if c.uncertainty.is_some() != uncertainty.is_some() {
+                        return Err(RecordError::Incomplete(format!(
+                            "value {} has no uncertainty exponent",
+                            a.k
+                        )));
+                    }
+                    out.push(BasinPart {
+                        attractors: a,
+                        grid,
+                        uncertainty,
+                    });
+                }
+                Data::Basin(out)
             }
         };
     Ok(FigureRecord {

@@ -31,7 +31,7 @@ pub const FIGURE_ENGINE: &str = concat!(
 );
 
 /// Every kind a manifest may name.
-pub const KINDS: [&str; 4] = ["map", "friction", "orbit", "portrait"];
+pub const KINDS: [&str; 5] = ["map", "friction", "orbit", "portrait", "basin"];
 
 /// Parameters an orbit diagram may sweep.
 pub const SWEEPABLE: [&str; 9] = [
@@ -143,6 +143,7 @@ pub enum FigureConfig {
     Friction(FrictionConfig),
     Orbit(OrbitConfig),
     Portrait(PortraitConfig),
+    Basin(super::basin::BasinConfig),
 }
 
 impl FigureConfig {
@@ -151,6 +152,7 @@ impl FigureConfig {
             FigureConfig::Friction(_) => "friction",
             FigureConfig::Orbit(_) => "orbit",
             FigureConfig::Portrait(_) => "portrait",
+            FigureConfig::Basin(_) => "basin",
         }
     }
 
@@ -194,6 +196,19 @@ raw_manifest!(RawOrbit dynamics {
     at: Option<At>,
 });
 
+raw_manifest!(RawBasinManifest dynamics {
+    #[serde(default)]
+    at: Option<At>,
+    #[serde(default)]
+    sweep: Option<Sweep>,
+    starts: super::basin::Starts,
+    settle: super::basin::Settle,
+    #[serde(default)]
+    uncertainty: Option<super::basin::Uncertainty>,
+    #[serde(default)]
+    draw: Option<Vec<usize>>,
+});
+
 raw_manifest!(RawPortrait dynamics {
     points: Vec<RawPoint>,
     #[serde(default, deserialize_with = "de_opt_count")]
@@ -234,6 +249,21 @@ impl Figure {
                     (d.name.clone(), d.title.clone(), d.description.clone());
                 let c = portrait(path, raw_dynamics!(d), d.points, d.decimate)?;
                 (name, title, description, FigureConfig::Portrait(c))
+            }
+            "basin" => {
+                let d: RawBasinManifest = parse_as(path, text)?;
+                let (name, title, description) =
+                    (d.name.clone(), d.title.clone(), d.description.clone());
+                let raw = super::basin::RawBasin {
+                    at: d.at,
+                    sweep: d.sweep.clone(),
+                    starts: d.starts,
+                    settle: d.settle,
+                    uncertainty: d.uncertainty.clone(),
+                    draw: d.draw.clone(),
+                };
+                let c = super::basin::basin(path, raw_dynamics!(d), raw)?;
+                (name, title, description, FigureConfig::Basin(c))
             }
             other => {
                 return Err(invalid(

@@ -14,6 +14,7 @@
 
 #[macro_use]
 mod dynamics;
+pub mod basin;
 pub mod kinds;
 pub mod study;
 mod validate;
@@ -470,6 +471,11 @@ const KNOWN_KEYS: &[&str] = &[
     "c_values",
     "seed",
     "kind",
+    "starts",
+    "settle",
+    "uncertainty",
+    "epsilons",
+    "draw",
     "friction",
     "sweep",
     "parameter",

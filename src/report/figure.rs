@@ -25,6 +25,33 @@ pub fn load(fig: &Figure, results_dir: &Path) -> Result<FigureRecord> {
 
 /// The files of the report, by name.
 pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
+    if let (FigureConfig::Basin(c), Data::Basin(parts)) = (&rec.config, &rec.data) {
+        let mut files = vec![
+            (
+                "basins.svg".to_string(),
+                super::basin::basins_svg(fig, c, parts).into_bytes(),
+            ),
+            ("basins.csv".into(), super::basin::basins_csv(c, parts)),
+            ("attractors.csv".into(), super::basin::attractors_csv(parts)),
+        ];
+        if c.uncertainty.is_some() {
+            files.push((
+                "uncertainty.csv".into(),
+                super::basin::uncertainty_csv(parts),
+            ));
+            if c.sweep.is_some() {
+                files.push((
+                    "uncertainty.svg".into(),
+                    super::basin::uncertainty_svg(fig, c, parts).into_bytes(),
+                ));
+            }
+        }
+        files.push((
+            "report.md".into(),
+            super::basin::markdown(fig, c, parts, &rec.key).into_bytes(),
+        ));
+        return files;
+    }
     let svg_name = format!("{}.svg", fig.name);
     let key = rec.key.as_str();
     let (svg, csv_name, csv, md) = match (&rec.config, &rec.data) {

@@ -4,6 +4,7 @@
 //! `reports/<name>/`. All four files are built in memory first and then each is written
 //! atomically (temporary name, sync, rename), so no file is ever left half written.
 
+pub mod basin;
 pub mod chart;
 pub mod csv;
 pub mod figure;

@@ -117,7 +117,7 @@ fn finals(p: &Problem, pt: Point, starts: &[(f64, f64)], table: &mut Attractors)
 #[test]
 fn the_damped_two_well_oscillator_has_two_point_attractors_and_a_smooth_boundary() {
     let (p, pt) = damped_two_well();
-    let mut table = Attractors::new(PeriodRule::default(), 3.0);
+    let mut table = Attractors::new(PeriodRule::default(), 3.0, 0.05);
     let grid: Vec<(f64, f64)> = (0..20)
         .flat_map(|i| {
             (0..20).map(move |j| {
@@ -150,4 +150,137 @@ fn the_damped_two_well_oscillator_has_two_point_attractors_and_a_smooth_boundary
     assert!((a - 1.0).abs() < 0.1, "alpha = {a}, counts {:?}", f.counts);
     let (lo, hi) = f.interval.unwrap();
     assert!(lo < a && a < hi, "[{lo}, {hi}]");
+}
+
+mod kind {
+    use crate::common::*;
+
+    fn basin(extra: &str) -> String {
+        format!(
+            r#"{{
+  "kind": "basin", "name": "b",
+  "model": {{ "a": 1.0, "b": 1.0, "alpha": 0.3, "beta": 0.3, "t0": 0.3, "omega": 2.0, "epsilon": 1.0 }},
+  "initial": {{ "x": 1.0, "v": 0.4 }},
+  "integration": {{ "method": "rk4-event", "step": 0.003, "t_end": 300.0, "t_transient": 150.0 }},
+  "starts": {{ "x": {{ "min": -1.5, "max": 1.5, "n": 8 }}, "v": {{ "min": -1.0, "max": 1.0, "n": 6 }} }},
+  "settle": {{ "t_end": 60.0, "periods": 8 }}{extra}
+}}"#
+        )
+    }
+
+    #[test]
+    fn a_basin_runs_reports_and_reruns_to_the_same_bytes_on_any_thread_count() {
+        let d = Dir::new();
+        d.write(
+            "b.json",
+            &basin(r#", "at": { "gamma": 0.74 }, "sweep": { "parameter": "v_star", "min": 0.0, "max": 0.22, "n": 2 }, "uncertainty": { "starts": 200, "epsilons": [0.1, 0.03] }"#),
+        );
+        let o = d.run(&["run", "b.json", "--threads", "1"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = d.run(&["report", "b.json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let report = d.read("reports/b/report.md");
+        let csv = String::from_utf8(d.read("reports/b/basins.csv")).unwrap();
+        // Two values drawn (the default for 2 values: first, middle, last), 48 starts each.
+        assert_eq!(csv.lines().count(), 1 + 2 * 48, "{csv}");
+        assert!(csv.starts_with("k,value,i,j,x0,v0,attractor,well\n"));
+        let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!(
+            &first[..6],
+            ["1", "0.11", "0", "0", "-1.3125", "-0.8333333333333334"]
+        );
+        for f in [
+            "basins.svg",
+            "attractors.csv",
+            "uncertainty.csv",
+            "uncertainty.svg",
+        ] {
+            assert!(d.path().join("reports/b").join(f).exists(), "{f}");
+        }
+        let key = stdout(&d.run(&["key", "b.json"])).trim().to_string();
+        let mcap = format!("results/{key}.mcap");
+        let one = d.read(&mcap);
+        let o = d.run(&["run", "b.json"]);
+        assert!(stderr(&o).contains("no integration"), "{}", stderr(&o));
+        let o = d.run(&["run", "b.json", "--force", "--threads", "2"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(d.read(&mcap), one, "1 and 2 threads write the same record");
+        let o = d.run(&["report", "b.json"]);
+        assert!(o.status.success());
+        assert_eq!(d.read("reports/b/report.md"), report);
+        let o = d.run(&["inspect", &mcap]);
+        let text = stdout(&o);
+        assert!(
+            text.contains("/stickslip/basin") && text.contains("/stickslip/uncertainty"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn bad_basin_manifests_are_named_and_write_nothing() {
+        let cases = [
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "starts": { "x": { "min": 1.0, "max": 1.0, "n": 4 }, "v": { "min": -1.0, "max": 1.0, "n": 4 } }"#,
+                "starts.x.max",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "starts": { "x": { "min": 1.0, "max": -1.0, "n": 4 }, "v": { "min": -1.0, "max": 1.0, "n": 4 } }"#,
+                "starts.x.max",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "starts": { "x": { "min": -1.0, "max": 1.0, "n": 0 }, "v": { "min": -1.0, "max": 1.0, "n": 4 } }"#,
+                "starts.x.n",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "sweep": { "parameter": "gamma", "min": 0.5, "max": 0.8, "n": 3 }"#,
+                "at.gamma",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "uncertainty": { "starts": 500, "epsilons": [0.1, -0.01] }"#,
+                "uncertainty.epsilons[1]",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "uncertainty": { "starts": 500, "epsilons": [0.01, 0.1] }"#,
+                "uncertainty.epsilons[1]",
+            ),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "uncertainty": { "starts": 10, "epsilons": [0.1, 0.01] }"#,
+                "uncertainty.starts",
+            ),
+            (r#", "at": { "v_star": 0.11 }"#, "at.gamma"),
+            (
+                r#", "at": { "v_star": 0.11, "gamma": 0.74 }, "settle": { "t_end": 60.0, "periods": 1 }"#,
+                "settle.periods",
+            ),
+        ];
+        for (extra, field) in cases {
+            let d = Dir::new();
+            // A later key replaces the same key of the base text.
+            let mut text = basin(extra);
+            if extra.contains("\"starts\": { \"x\"") {
+                text = text.replacen(
+                    r#""starts": { "x": { "min": -1.5, "max": 1.5, "n": 8 }, "v": { "min": -1.0, "max": 1.0, "n": 6 } },"#,
+                    "",
+                    1,
+                );
+            }
+            if extra.contains("\"settle\"") {
+                text = text.replacen(
+                    r#",
+  "settle": { "t_end": 60.0, "periods": 8 }"#,
+                    "",
+                    1,
+                );
+            }
+            d.write("b.json", &text);
+            let o = d.run(&["run", "b.json"]);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{field}: {e}");
+            assert!(e.contains("b.json") && e.contains(field), "{field}: {e}");
+            assert!(
+                !d.path().join("results").exists(),
+                "{field}: nothing written"
+            );
+        }
+    }
 }

@@ -1,0 +1,388 @@
+//! The `basin` kind's manifest: basins of attraction over a grid of starts at one point of
+//! the (v_star, gamma) plane, or at every value of a sweep of v_star or gamma, with an
+//! optional uncertainty exponent at each value.
+
+use super::dynamics::{dynamics, finite, invalid, missing, At, Dynamics, RawDynamics, Sweep};
+use super::{de_count, ManifestError, Result};
+use crate::model::Point;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Largest number of starts per axis, and of uncertainty starts.
+pub const MAX_STARTS_PER_AXIS: usize = 2000;
+pub const MAX_UNCERTAINTY_STARTS: usize = 1_000_000;
+
+/// `n` cell centres of `[min, max]`: `min + (max - min)(i + 1/2)/n`, `i = 0..n`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cells {
+    pub min: f64,
+    pub max: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub n: usize,
+}
+
+impl Cells {
+    pub fn value(&self, i: usize) -> f64 {
+        self.min + (self.max - self.min) * (i as f64 + 0.5) / self.n as f64
+    }
+}
+
+/// The grid of starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Starts {
+    pub x: Cells,
+    pub v: Cells,
+}
+
+impl Starts {
+    /// Start `(i, j)` as `(x0, v0)`; starts are numbered `j n_x + i`.
+    pub fn start(&self, id: usize) -> (f64, f64) {
+        (self.x.value(id % self.x.n), self.v.value(id / self.x.n))
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.n * self.v.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The larger side of the box.
+    pub fn extent(&self) -> f64 {
+        (self.x.max - self.x.min).max(self.v.max - self.v.min)
+    }
+}
+
+/// How long a start is integrated, and over how many final forcing periods its attractor
+/// is read.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settle {
+    pub t_end: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub periods: usize,
+    /// Two settled sections are one attractor when their points lie within this fraction
+    /// of the larger of the amplitude and a tenth of the box.
+    #[serde(default = "match_tolerance")]
+    pub tolerance: f64,
+}
+
+fn match_tolerance() -> f64 {
+    0.05
+}
+
+/// `uncertainty`: the uncertainty exponent from `starts` random starts in the box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Uncertainty {
+    #[serde(deserialize_with = "de_count")]
+    pub starts: usize,
+    pub epsilons: Vec<f64>,
+    #[serde(default = "one")]
+    pub seed: u64,
+}
+
+fn one() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BasinConfig {
+    #[serde(flatten)]
+    pub dynamics: Dynamics,
+    pub at: At,
+    /// A sweep of `v_star` or `gamma`; without one, the basin at `at` alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<Sweep>,
+    pub starts: Starts,
+    pub settle: Settle,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty>,
+    /// The values (1-based indices of the sweep) whose basins are computed over the grid
+    /// of starts and drawn; `[1]` without a sweep.
+    pub draw: Vec<usize>,
+}
+
+impl BasinConfig {
+    /// Values of the sweep (one without a sweep).
+    pub fn values(&self) -> usize {
+        self.sweep.as_ref().map_or(1, |s| s.n)
+    }
+
+    /// The swept value `k` (1-based), or `None` without a sweep.
+    pub fn value(&self, k: usize) -> Option<f64> {
+        self.sweep.as_ref().map(|s| s.value(k))
+    }
+
+    /// The point of value `k`.
+    pub fn point(&self, k: usize) -> Point {
+        let mut pt = Point {
+            v_star: self.at.v_star.unwrap_or(0.0),
+            gamma: self.at.gamma.unwrap_or(0.0),
+        };
+        if let Some(s) = &self.sweep {
+            let x = s.value(k);
+            match s.parameter.as_str() {
+                "v_star" => pt.v_star = x,
+                _ => pt.gamma = x,
+            }
+        }
+        pt
+    }
+
+    /// The problem of every value: the dynamics with the settle time as t_end, the
+    /// transient ending `settle.periods` forcing periods before it.
+    pub fn problem(&self) -> crate::classify::Problem {
+        let mut d = self.dynamics.clone();
+        let period = 2.0 * std::f64::consts::PI / d.model.omega;
+        d.integration.t_end = self.settle.t_end;
+        d.integration.t_transient =
+            (self.settle.t_end - self.settle.periods as f64 * period).max(0.0);
+        d.problem()
+    }
+}
+
+/// The raw `basin` fields besides the dynamics.
+pub(super) struct RawBasin {
+    pub at: Option<At>,
+    pub sweep: Option<Sweep>,
+    pub starts: Starts,
+    pub settle: Settle,
+    pub uncertainty: Option<Uncertainty>,
+    pub draw: Option<Vec<usize>>,
+}
+
+fn cells(path: &Path, field: &str, c: &Cells) -> Result<()> {
+    finite(
+        path,
+        &format!("{field}.min"),
+        c.min,
+        "a finite number with |min| <= 1e6",
+    )?;
+    finite(
+        path,
+        &format!("{field}.max"),
+        c.max,
+        "a finite number with |max| <= 1e6",
+    )?;
+    if c.max <= c.min {
+        return Err(invalid(
+            path,
+            &format!("{field}.max"),
+            c.max,
+            &format!(
+                "min < max (min is {}): the box must not be empty or inverted",
+                c.min
+            ),
+        ));
+    }
+    if !(1..=MAX_STARTS_PER_AXIS).contains(&c.n) {
+        return Err(invalid(
+            path,
+            &format!("{field}.n"),
+            c.n,
+            "a whole number from 1 to 2000",
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<BasinConfig> {
+    let (dynamics, _) = dynamics(path, raw_dyn)?;
+    let at = raw.at.unwrap_or(At {
+        v_star: None,
+        gamma: None,
+    });
+    if let Some(s) = &raw.sweep {
+        if !["v_star", "gamma"].contains(&s.parameter.as_str()) {
+            return Err(invalid(
+                path,
+                "sweep.parameter",
+                format!("{:?}", s.parameter),
+                "\"v_star\" or \"gamma\"",
+            ));
+        }
+        finite(
+            path,
+            "sweep.min",
+            s.min,
+            "a finite number with |min| <= 1e6",
+        )?;
+        finite(
+            path,
+            "sweep.max",
+            s.max,
+            "a finite number with |max| <= 1e6",
+        )?;
+        if s.max <= s.min {
+            return Err(invalid(
+                path,
+                "sweep.max",
+                s.max,
+                &format!("min < max (min is {})", s.min),
+            ));
+        }
+        if !(1..=1000).contains(&s.n) {
+            return Err(invalid(
+                path,
+                "sweep.n",
+                s.n,
+                "a whole number from 1 to 1000",
+            ));
+        }
+    }
+    let swept = raw.sweep.as_ref().map(|s| s.parameter.as_str());
+    for (name, value) in [("v_star", at.v_star), ("gamma", at.gamma)] {
+        let field = format!("at.{name}");
+        match (value, swept == Some(name)) {
+            (Some(_), true) => {
+                return Err(invalid(
+                    path,
+                    &field,
+                    value.unwrap_or_default(),
+                    &format!("absent: the sweep gives {name}, so `at` may not fix it too"),
+                ))
+            }
+            (None, false) => {
+                return Err(missing(
+                    path,
+                    &field,
+                    "a basin is taken at a fixed v_star and gamma (or a sweep of one of them)",
+                ))
+            }
+            (Some(x), false) => finite(path, &field, x, "a finite number with |value| <= 1e6")?,
+            (None, true) => {}
+        }
+    }
+    cells(path, "starts.x", &raw.starts.x)?;
+    cells(path, "starts.v", &raw.starts.v)?;
+    if raw.starts.len() > 4_000_000 {
+        return Err(invalid(
+            path,
+            "starts",
+            raw.starts.len(),
+            "at most 4000000 starts (x.n times v.n)",
+        ));
+    }
+    let it = &dynamics.integration;
+    let period = 2.0 * std::f64::consts::PI / dynamics.model.omega;
+    if !(raw.settle.t_end.is_finite() && raw.settle.t_end >= it.step && raw.settle.t_end <= 1e9) {
+        return Err(invalid(
+            path,
+            "settle.t_end",
+            raw.settle.t_end,
+            &format!("integration.step ({}) <= t_end <= 1e9", it.step),
+        ));
+    }
+    let most = (raw.settle.t_end / period).floor() as usize;
+    if !(2..=most.clamp(2, 10_000)).contains(&raw.settle.periods) {
+        return Err(invalid(
+            path,
+            "settle.periods",
+            raw.settle.periods,
+            &format!(
+                "a whole number from 2 to {} (the forcing periods in settle.t_end)",
+                most.clamp(2, 10_000)
+            ),
+        ));
+    }
+    if !(raw.settle.tolerance.is_finite()
+        && raw.settle.tolerance > 0.0
+        && raw.settle.tolerance <= 0.5)
+    {
+        return Err(invalid(
+            path,
+            "settle.tolerance",
+            raw.settle.tolerance,
+            "0 < tolerance <= 0.5 (a fraction of the amplitude or of a tenth of the box)",
+        ));
+    }
+    if let Some(u) = &raw.uncertainty {
+        if !(100..=MAX_UNCERTAINTY_STARTS).contains(&u.starts) {
+            return Err(invalid(
+                path,
+                "uncertainty.starts",
+                u.starts,
+                "a whole number from 100 to 1000000 (too few starts leave no epsilon with 20 uncertain ones)",
+            ));
+        }
+        if !(2..=20).contains(&u.epsilons.len()) {
+            return Err(invalid(
+                path,
+                "uncertainty.epsilons",
+                u.epsilons.len(),
+                "2 to 20 values",
+            ));
+        }
+        for (k, e) in u.epsilons.iter().enumerate() {
+            let field = format!("uncertainty.epsilons[{k}]");
+            if !(e.is_finite() && *e > 0.0 && *e <= 1.0) {
+                return Err(invalid(path, &field, e, "0 < epsilon <= 1"));
+            }
+            if k > 0 && *e >= u.epsilons[k - 1] {
+                return Err(invalid(
+                    path,
+                    &field,
+                    e,
+                    &format!(
+                        "decreasing: below the epsilon before it ({})",
+                        u.epsilons[k - 1]
+                    ),
+                ));
+            }
+        }
+    }
+    let values = raw.sweep.as_ref().map_or(1, |s| s.n);
+    let draw = match (raw.draw, values) {
+        (Some(d), _) => d,
+        (None, 1) => vec![1],
+        // Spread evenly: the first, the middle and the last value.
+        (None, n) => {
+            let mut d = vec![1, n.div_ceil(2), n];
+            d.dedup();
+            d
+        }
+    };
+    let mut sorted = draw.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if draw.is_empty() || draw.len() > 16 || sorted.len() != draw.len() {
+        return Err(invalid(
+            path,
+            "draw",
+            format!("{draw:?}"),
+            "1 to 16 different sweep values (1-based indices)",
+        ));
+    }
+    for (k, &d) in draw.iter().enumerate() {
+        if !(1..=values).contains(&d) {
+            return Err(invalid(
+                path,
+                &format!("draw[{k}]"),
+                d,
+                &format!("an index of the sweep, 1 to {values}"),
+            ));
+        }
+    }
+    if raw.uncertainty.is_none() && raw.sweep.is_some() && draw.len() < 2 {
+        return Err(ManifestError::Field {
+            path: path.into(),
+            field: "uncertainty".into(),
+            message:
+                "missing; a sweep computes the uncertainty exponent or draws at least two basins"
+                    .into(),
+        });
+    }
+    Ok(BasinConfig {
+        dynamics,
+        at,
+        sweep: raw.sweep,
+        starts: raw.starts,
+        settle: raw.settle,
+        uncertainty: raw.uncertainty,
+        draw: sorted,
+    })
+}
