@@ -158,6 +158,17 @@ fn chaotic_onset(parts: &[BasinPart]) -> Option<f64> {
         .map(|b| b.attractors.value)
 }
 
+/// The value from which on every exponent's interval lies below 1.
+fn fractal_from(parts: &[BasinPart]) -> Option<f64> {
+    let fits: Vec<_> = parts
+        .iter()
+        .filter_map(|b| b.uncertainty.as_ref())
+        .collect();
+    let below = |u: &&crate::experiment::basin::UncertaintyMsg| u.fitted && u.interval_high < 1.0;
+    let tail = fits.iter().rev().take_while(|u| below(u)).count();
+    (tail > 0).then(|| fits[fits.len() - tail].value)
+}
+
 /// The first value whose exponent's interval lies below 1.
 fn fractal_onset(parts: &[BasinPart]) -> Option<f64> {
     parts
@@ -194,7 +205,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         (0.0, 40.0),
         (w, h - 40.0),
         &axes,
-        "the exponent with its 95% bootstrap interval; 1 is a smooth boundary, below 1 a fractal one",
+        "the exponent and its 95% bootstrap interval (1: a smooth boundary, below 1: a fractal one); red: Melnikov γc, black: first aperiodic attractor",
         "uncertainty",
     );
     ch.line(&[(s.min, 1.0), (s.max, 1.0)], "#999", 1.0);
@@ -212,10 +223,10 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
     ch.line(&pts, "#1f4fd6", 1.0);
     ch.dots(&pts, "#1f4fd6", 3.5);
     if let Some(g) = gamma_c(c) {
-        ch.mark_x(g, "#d62728", &format!("Melnikov γc = {g:.4}"));
+        ch.mark_x(g, "#d62728", &format!("γc = {g:.3}"));
     }
     if let Some(v) = chaotic_onset(parts) {
-        ch.mark_x(v, "#333", "first aperiodic attractor");
+        ch.mark_x(v, "#333", "");
     }
     o.push_str(&ch.finish());
     let _ = writeln!(o, "</svg>");
@@ -398,14 +409,20 @@ pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -
             let _ = writeln!(o, "\n![uncertainty exponent](uncertainty.svg)\n");
             let fractal = fractal_onset(parts);
             let chaotic = chaotic_onset(parts);
+            let name = c.sweep.as_ref().map_or("", |s| s.parameter.as_str());
             let mut line = match fractal {
                 Some(v) => format!(
-                    "The exponent's interval first lies below 1 (a fractal boundary) at {} = {}",
-                    c.sweep.as_ref().map_or("", |s| s.parameter.as_str()),
+                    "The exponent's interval first lies below 1 (a fractal boundary) at {name} = {}",
                     coord(v)
                 ),
                 None => "The exponent's interval never lies wholly below 1 along this sweep".into(),
             };
+            if let Some(v) = fractal_from(parts) {
+                line.push_str(&format!(
+                    ", and it stays below 1 from {name} = {} on",
+                    coord(v)
+                ));
+            }
             if let Some(g) = gamma_c(c) {
                 line.push_str(&format!("; the Melnikov threshold is γc = {g:.4}"));
             }
