@@ -135,6 +135,38 @@ fn end_to_end() {
         event_times[1] / times[2]
     );
 
+    // A 200 x 200 basin at t_end = 300 (experiments/basin-gamma.json without its uncertainty
+    // starts), integration only, against the Fig. 3 run of this sitting.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/basin-gamma.json");
+    let Ok(stickslip::manifest::study::Experiment::Figure(fig)) =
+        stickslip::manifest::study::Experiment::load(&path)
+    else {
+        panic!("basin-gamma.json is a basin manifest");
+    };
+    let stickslip::manifest::FigureConfig::Basin(mut basin) = fig.config else {
+        panic!("basin-gamma.json is a basin manifest");
+    };
+    basin.uncertainty = None;
+    let config = stickslip::manifest::FigureConfig::Basin(basin.clone());
+    let tb = median_seconds(3, || {
+        black_box(stickslip::experiment::compute(&config, "value-1", &|_| {}));
+    });
+    println!(
+        "basin: 200 x 200 starts to t = 300 ({}): {tb:.2} s, {:.2}x the Fig. 3 run (median)",
+        basin.dynamics.integration.method,
+        tb / times[2]
+    );
+    let mut paper = basin;
+    paper.dynamics.integration.method = "rk4".into();
+    let config = stickslip::manifest::FigureConfig::Basin(paper);
+    let tp = median_seconds(3, || {
+        black_box(stickslip::experiment::compute(&config, "value-1", &|_| {}));
+    });
+    println!(
+        "basin, same starts with rk4: {tp:.2} s, {:.2}x the Fig. 3 run (median)",
+        tp / times[2]
+    );
+
     if std::env::var_os("STICKSLIP_BENCH_SKIP_BASELINE").is_none() {
         let p = m.config.problem();
         let grid = m.config.grid();

@@ -1,4 +1,4 @@
-//! The wandering-trajectory verdict (paper condition 4, numerics contract §4).
+//! The wandering-trajectory verdict (paper condition 4, docs/numerics.md §4).
 //!
 //! A point costs at most two integrations: the reference trajectory once, keeping its
 //! observed window of `x`, then the neighbour, compared sample by sample against the
@@ -40,7 +40,7 @@ pub enum Class {
     Chaotic,
     /// One of the trajectories left every bound (see [`BOUND`]).
     Unbounded,
-    /// The event integrator met more than 64 events in one step (numerics §6, guard).
+    /// The event integrator met more than 64 events in one step (docs/numerics.md §6, guard).
     Zeno,
 }
 

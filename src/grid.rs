@@ -1,4 +1,4 @@
-//! The parameter plane and the order of its points (numerics contract §2).
+//! The parameter plane and the order of its points (docs/numerics.md §2).
 //!
 //! The grid is left-open: `v_star_i = v_max i / n_v` for `i = 1..=n_v` and likewise for
 //! `gamma_j`. Points are numbered row by row, `id = (j - 1) n_v + (i - 1)`, so that the id

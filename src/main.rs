@@ -98,7 +98,7 @@ enum Command {
         canonical: bool,
     },
     /// Print the Melnikov threshold at every grid v* of a manifest as CSV:
-    /// v_star,gamma_c,gamma_c_quadrature,difference (closed form, numerics.md §5, against
+    /// v_star,gamma_c,gamma_c_quadrature,difference (closed form, docs/numerics.md §5, against
     /// a quadrature of the Melnikov integral along the homoclinic orbit).
     Melnikov {
         /// The manifest, e.g. experiments/fig3.json.

@@ -1,4 +1,4 @@
-//! The Melnikov threshold (paper eq. 2, numerics contract §5), closed form and quadrature.
+//! The Melnikov threshold (paper eq. 2, docs/numerics.md §5), closed form and quadrature.
 //!
 //! The homoclinic orbit of `x'' = a x - b x^3` is `x_h = sqrt(2a/b) sech(sqrt(a) t)`. The
 //! Melnikov function is `M(t0) = gamma F sin(omega t0) - J(v_star)`, so chaos is possible

@@ -1,7 +1,7 @@
 //! The oscillator of the paper's eq. (1), as plain numbers and one pure right-hand side.
 //!
 //! `x'' = a x - b x^3 + eps (gamma cos(omega t) - T(x' - v_star))` with the friction law
-//! `T(y) = T0 sgn(y) - alpha y + beta y^3` and `sgn(0) = 0` (numerics contract §1).
+//! `T(y) = T0 sgn(y) - alpha y + beta y^3` and `sgn(0) = 0` (docs/numerics.md §1).
 //! The per-point parameters (belt speed and forcing amplitude) are kept apart from the
 //! shared ones so that a batch of grid points can share one [`Model`].
 
@@ -82,7 +82,7 @@ impl Model {
             + self.epsilon * (gamma * c - self.friction_with(coulomb, v - v_star))
     }
 
-    /// Every force but friction, `F = a x - b x^3 + eps gamma cos(omega t)` (numerics §6):
+    /// Every force but friction, `F = a x - b x^3 + eps gamma cos(omega t)` (docs/numerics.md §6):
     /// the mass sticks to the belt while `|F|` stays within [`Model::static_limit`].
     #[inline(always)]
     pub fn applied(&self, x: f64, gamma: f64, c: f64) -> f64 {

@@ -26,9 +26,9 @@ use crate::model::Model;
 /// Which integrator a problem uses (`integration.method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Method {
-    /// `"rk4"`: paper mode, `sgn(y)` inside a fixed step (numerics §1-5).
+    /// `"rk4"`: paper mode, `sgn(y)` inside a fixed step (docs/numerics.md §1-5).
     Rk4,
-    /// `"rk4-event"`: slip modes, located events and an exact stick phase (numerics §6).
+    /// `"rk4-event"`: slip modes, located events and an exact stick phase (docs/numerics.md §6).
     Rk4Event,
 }
 

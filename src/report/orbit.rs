@@ -275,7 +275,7 @@ fn periods(values: &[OrbitMsg], c: &OrbitConfig) -> String {
     let mut o = String::from("## Periods\n\n");
     let _ = writeln!(
         o,
-        "The period of the attractor at each value, read from its section as a map reads it (p <= {}, within {} of the amplitude; `period` in `orbit.csv`).\n",
+        "The period of the attractor at each value, read from its section as a map reads it (p <= {}, within {} of the amplitude, docs/numerics.md §7; `period` in `orbit.csv`).\n",
         c.dynamics.period.p_max, c.dynamics.period.tolerance
     );
     let _ = writeln!(

@@ -94,7 +94,7 @@ pub fn section(rec: &Recorded) -> String {
     let _ = writeln!(o, "\n## The period of each point's attractor\n");
     let _ = writeln!(
         o,
-        "From the reference's Poincaré section (x and v at t = 2 pi m / omega over the observed window): the smallest p <= {} whose section repeats after p points within {} of the amplitude, in x and in v, over the second half of the section; aperiodic when none does (docs/numerics.md, \"The period\"). [{}]({}) draws it.\n",
+        "From the reference's Poincaré section (x and v at t = 2 pi m / omega over the observed window): the smallest p <= {} whose section repeats after p points within {} of the amplitude, in x and in v, over the second half of the section; aperiodic when none does (docs/numerics.md §7). [{}]({}) draws it.\n",
         cfg.period.p_max,
         cfg.period.tolerance,
         SVG,

@@ -215,3 +215,33 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
     let b = lyapunov::variational(&fig3_problem(60.0, 20.0), pt, 1.0).unwrap();
     assert!((a - b).abs() > 1e-3, "{a} against {b}");
 }
+
+#[test]
+fn k_and_the_exponent_keep_their_bits() {
+    // Golden values of this build: any change of formula or operation order (even one that
+    // only moves round-off, such as `x + ma` for `x - ma` in the covariance, where the extra
+    // term sums to zero) changes them, as it would change every committed report.
+    let mut x = 0.3;
+    let phi: Vec<f64> = (0..400)
+        .map(|_| {
+            x = 3.9 * x * (1.0 - x);
+            x
+        })
+        .collect();
+    let k = zero_one::k_median(&phi, &zero_one::c_values(1, 11));
+    let p = fig3_problem(60.0, 30.0);
+    let l = lyapunov::variational(
+        &p,
+        Point {
+            v_star: 0.11,
+            gamma: 0.9,
+        },
+        1.0,
+    )
+    .unwrap();
+    assert_eq!(k.to_bits(), K_BITS, "K = {k}");
+    assert_eq!(l.to_bits(), EXPONENT_BITS, "exponent = {l}");
+}
+
+const K_BITS: u64 = 0x3fef_ee2d_786b_eac7;
+const EXPONENT_BITS: u64 = 0x3fdc_c504_8cd7_ba27;

@@ -1,5 +1,5 @@
 //! `rk4-event`: RK4 between events, located crossings of `y = 0`, and an exact stick
-//! phase (numerics contract §6).
+//! phase (docs/numerics.md §6).
 //!
 //! A lane is in one of three modes: slip on side `s = +1` or `s = -1` (the Coulomb part of
 //! friction is `s T0` for the whole step, so the right-hand side is smooth), or stick
@@ -27,7 +27,7 @@ use crate::model::{Model, Point};
 /// Width of the time bracket an event is located to.
 pub const EVENT_TOL: f64 = 1e-13;
 
-/// More events than this within one step is a Zeno-like cascade (numerics §6, guard).
+/// More events than this within one step is a Zeno-like cascade (docs/numerics.md §6, guard).
 pub const MAX_EVENTS_PER_STEP: u32 = 64;
 
 /// Slip or stick, with where the current stick began.
@@ -86,7 +86,7 @@ impl Params {
         self.model.applied(x, self.point.gamma, c)
     }
 
-    /// The rule at `y = 0` (numerics §6): stick while `|F| <= limit`, else slip towards
+    /// The rule at `y = 0` (docs/numerics.md §6): stick while `|F| <= limit`, else slip towards
     /// the sign of `F`.
     pub fn rule_at_zero(&self, x: f64, t: f64) -> f64 {
         let f = self.force(x, cos(&self.model, t));
