@@ -112,6 +112,28 @@ enum Command {
         /// A manifest or a results file.
         b: PathBuf,
     },
+    /// Recompute a sample of a map's results file or shard file with this binary and compare
+    /// every recorded field of each sampled point bit for bit. Exit 0 when all agree, 1
+    /// naming each point and field that differs (or a file that cannot be checked), 2 for
+    /// bad arguments. Never changes the file.
+    Verify {
+        /// A results file (results/<key>.mcap), a shard file, or a map manifest (then its
+        /// results file under --results).
+        file: PathBuf,
+        /// Points to recompute; the default, 459, catches a file with 1% of its points
+        /// forged with probability at least 99% (1 - 0.99^459 >= 0.99).
+        #[arg(long, default_value_t = run::verify::DEFAULT_SAMPLE)]
+        sample: usize,
+        /// Seed of the sample.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: every core, or RAYON_NUM_THREADS).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder of results, for a manifest.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+    },
     /// Show what a results file holds, or one point's recorded trajectories.
     Inspect {
         /// An MCAP file written by `stickslip run`.
@@ -421,6 +443,65 @@ fn main() -> ExitCode {
             };
             match explain::explain(&a, &b, &mut std::io::stdout().lock()) {
                 Ok(()) => ExitCode::SUCCESS,
+                Err(e) => fail(1, e),
+            }
+        }
+        Command::Verify {
+            file,
+            sample,
+            seed,
+            threads,
+            results,
+        } => {
+            if sample == 0 {
+                return fail(2, "--sample must be at least 1");
+            }
+            if let Some(n) = threads {
+                if n == 0 {
+                    return fail(2, "--threads must be at least 1");
+                }
+                let _ = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build_global();
+            }
+            let path = if file.extension().is_some_and(|e| e == "json") {
+                match load(&file) {
+                    Ok(m) => run::Paths::new(&results, &m.key()).mcap,
+                    Err(c) => return c,
+                }
+            } else {
+                file
+            };
+            match run::verify::verify(&path, sample, seed) {
+                Ok(o) if o.differences.is_empty() => {
+                    println!(
+                        "verified {} of the {} points of {} bit for bit against this binary in {:.2} s (sample seed {seed})",
+                        o.checked,
+                        o.points,
+                        path.display(),
+                        o.seconds
+                    );
+                    ExitCode::SUCCESS
+                }
+                Ok(o) => {
+                    for d in &o.differences {
+                        println!(
+                            "point ({}, {}) (id {}): `{}` is {} in the file, {} recomputed",
+                            d.node.0, d.node.1, d.point, d.field, d.recorded, d.recomputed
+                        );
+                    }
+                    let mut bad: Vec<usize> = o.differences.iter().map(|d| d.point).collect();
+                    bad.dedup();
+                    fail(
+                        1,
+                        format!(
+                            "{}: {} of the {} points checked differ from this binary's results",
+                            path.display(),
+                            bad.len(),
+                            o.checked
+                        ),
+                    )
+                }
                 Err(e) => fail(1, e),
             }
         }

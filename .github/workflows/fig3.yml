@@ -14,10 +14,14 @@ jobs:
         id: key
         run: echo "key=$(target/release/stickslip key experiments/fig3.json)" >> "$GITHUB_OUTPUT"
       - name: Restore results
+        id: cache
         uses: actions/cache@v4
         with:
           path: results/${{ steps.key.outputs.key }}.mcap
           key: stickslip-results-${{ steps.key.outputs.key }}
+      - name: Check a restored file by recomputing a sample of it (459 points)
+        if: steps.cache.outputs.cache-hit == 'true'
+        run: target/release/stickslip verify experiments/fig3.json
       - name: Run and report (no integration on a cache hit; the file is verified before use)
         run: make fig3
       - name: The committed report is what the code produces

@@ -9,5 +9,11 @@
 set -euo pipefail
 manifest=${1:-experiments/fig3.json}
 bin=${STICKSLIP:-target/release/stickslip}
+# Each shard's CRCs, key and config are checked by the merge; a sample of its points is
+# recomputed here, so that a node that computed other bits is caught before its shard is used.
+key=$("$bin" key "$manifest")
+for shard in results/"$key".shard-*-of-*.mcap; do
+  "$bin" verify "$shard"
+done
 "$bin" merge "$manifest"
 "$bin" report "$manifest"

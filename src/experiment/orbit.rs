@@ -157,7 +157,11 @@ fn from_initial(c: &OrbitConfig, base: &Problem, tick: &(dyn Fn(u64) + Sync)) ->
         .collect()
 }
 
-/// Half the range of the reference's x over the observed window, as the verdict's A.
+/// The samples a continuation value's amplitude is taken from: one in this many.
+const AMPLITUDE_DECIMATE: usize = 50;
+
+/// Half the range of the reference's x over the observed window (from the samples kept),
+/// the verdict's A.
 fn window_amplitude(tr: &crate::classify::Trace, k1: usize) -> f64 {
     let (lo, hi) = tr
         .samples
@@ -188,8 +192,9 @@ fn continuation(
     for k in ks {
         let value = c.sweep.value(k);
         let (p, pt) = problem_at(c, base, value, start.0, start.1);
-        // Every sample, for the amplitude that the period's tolerance is relative to.
-        let mut tr = trace_batch(&p, &[(pt, 0.0)], 1).remove(0);
+        // Every 50th sample, for the amplitude that the period's tolerance is relative to
+        // (keeping every sample made the sweeps two and a half times slower).
+        let mut tr = trace_batch(&p, &[(pt, 0.0)], AMPLITUDE_DECIMATE).remove(0);
         let reached_end = tr.samples.last().is_some_and(|s| s.k == p.time.n_steps);
         let amplitude = window_amplitude(&tr, p.time.k_transient);
         tr.samples.clear();

@@ -12,6 +12,7 @@ pub mod figure;
 pub mod provenance;
 pub mod shard;
 pub mod study;
+pub mod verify;
 
 use crate::classify::{
     classify_batch, trace_batch, Class, Trace, Verdict, Workspace, LANES, TRACE_POINTS,

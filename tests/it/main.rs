@@ -18,4 +18,5 @@ mod numerics;
 mod pipeline;
 mod shard;
 mod study;
+mod verify;
 mod viewer;

@@ -1,0 +1,132 @@
+//! `stickslip verify` recomputes a sample of a file and names every point and field that
+//! differs, on files forged with valid CRCs (written by the record's own shard writer).
+
+use crate::common::*;
+use stickslip::classify::Class;
+use stickslip::record::shard::{read_shard, write_shard};
+
+/// A 40 x 40 map run as one shard, and the path of its shard file.
+fn shard_of(d: &Dir) -> String {
+    d.write("m.json", &small_manifest(40, 40, 30.0));
+    let o = d.run(&["run", "m.json", "--shard", "1/1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let key = stdout(&d.run(&["key", "m.json"])).trim().to_string();
+    format!("results/{key}.shard-1-of-1.mcap")
+}
+
+/// Rewrite the shard at `path` into `out` with `change` applied to its verdicts.
+fn forge(
+    d: &Dir,
+    path: &str,
+    out: &str,
+    change: impl Fn(&mut [(usize, stickslip::classify::Verdict)]),
+) {
+    let rec = read_shard(&d.read(path)).expect("a shard");
+    let mut verdicts = rec.verdicts.clone();
+    change(&mut verdicts);
+    let ids: Vec<usize> = verdicts.iter().map(|v| v.0).collect();
+    let vs: Vec<_> = verdicts.iter().map(|v| v.1).collect();
+    let w = write_shard(
+        std::io::Cursor::new(Vec::new()),
+        &rec.config,
+        &rec.key,
+        (rec.k, rec.n),
+        &ids,
+        &vs,
+    )
+    .expect("written");
+    d.write_bytes(out, &w.into_inner());
+}
+
+#[test]
+fn an_honest_file_verifies_and_a_forged_one_is_named_point_and_field() {
+    let d = Dir::new();
+    let shard = shard_of(&d);
+    let o = d.run(&["verify", &shard, "--sample", "1600"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("verified 1600 of the 1600 points"),
+        "{}",
+        stdout(&o)
+    );
+    // The merged results file verifies too, with the default sample.
+    assert!(d.run(&["merge", "m.json"]).status.success());
+    let o = d.run(&["verify", "m.json"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("verified 459 of the 1600 points"),
+        "{}",
+        stdout(&o)
+    );
+
+    // One verdict flipped, one amplitude changed in its last bit: valid CRCs, same key.
+    forge(&d, &shard, "forged.mcap", |v| {
+        let flip = &mut v[100].1;
+        flip.class = if flip.class == Class::Chaotic {
+            Class::Regular
+        } else {
+            Class::Chaotic
+        };
+        let a = &mut v[777].1.amplitude;
+        *a = f64::from_bits(a.to_bits() ^ 1);
+    });
+    let before = d.read("forged.mcap");
+    let o = d.run(&["verify", "forged.mcap", "--sample", "1600"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let out = stdout(&o);
+    let node = |id: usize| format!("({}, {}) (id {id})", id % 40 + 1, id / 40 + 1);
+    assert!(
+        out.contains(&format!("point {}: `class`", node(100))),
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!("point {}: `amplitude`", node(777))),
+        "{out}"
+    );
+    assert!(
+        stderr(&o).contains("2 of the 1600 points checked differ"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        d.read("forged.mcap"),
+        before,
+        "verify never changes the file"
+    );
+}
+
+#[test]
+fn the_default_sample_catches_one_percent_of_verdicts_flipped() {
+    let d = Dir::new();
+    let shard = shard_of(&d);
+    // 16 of 1600 verdicts (1%), spread over the grid.
+    forge(&d, &shard, "forged.mcap", |v| {
+        for k in (0..1600).step_by(100) {
+            let p = &mut v[k + 37].1;
+            p.class = if p.class == Class::Chaotic {
+                Class::Regular
+            } else {
+                Class::Chaotic
+            };
+        }
+    });
+    let o = d.run(&["verify", "forged.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("`class`"), "{}", stdout(&o));
+}
+
+#[test]
+fn bad_arguments_and_other_kinds_are_refused() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 4, 30.0));
+    assert_eq!(
+        d.run(&["verify", "m.json", "--sample", "0"]).status.code(),
+        Some(2)
+    );
+    // A manifest without results: exit 1, naming the missing file.
+    let o = d.run(&["verify", "m.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("results/"), "{}", stderr(&o));
+    let o = d.run(&["verify", "nope.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
