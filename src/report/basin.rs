@@ -437,6 +437,15 @@ pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -
             let _ = writeln!(o, "{line}\n");
         }
     }
+    let steps = (c.settle.t_end / c.dynamics.integration.step).round() as u64;
+    let grid = (c.draw.len() * s.len()) as u64;
+    let probes = c.uncertainty.as_ref().map_or(0, |u| {
+        (u.starts * (1 + 2 * u.epsilons.len()) * c.values()) as u64
+    });
+    let _ = writeln!(
+        o,
+        "Cost: {grid} trajectories for the basins drawn and {probes} for the uncertainty exponent (each start and its two neighbours at every epsilon, at every value), {steps} steps each; `stickslip run` prints the seconds.\n"
+    );
     let _ = writeln!(
         o,
         "Per start: `basins.csv`; per attractor: `attractors.csv`{}. Record key `{key}`.",
