@@ -255,6 +255,19 @@ fn simd_from_env() -> Result<(), ExitCode> {
     simd::force(path).map_err(|e| fail(2, format!("STICKSLIP_SIMD = {name:?}: {e}")))
 }
 
+/// Run the global thread pool on `threads` workers, when given.
+fn set_threads(threads: Option<usize>) -> Result<(), ExitCode> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(fail(2, "--threads must be at least 1"));
+        }
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Err(code) = simd_from_env() {
@@ -294,13 +307,8 @@ fn main() -> ExitCode {
                 },
                 (None, None) => None,
             };
-            if let Some(n) = threads {
-                if n == 0 {
-                    return fail(2, "--threads must be at least 1");
-                }
-                let _ = rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build_global();
+            if let Err(c) = set_threads(threads) {
+                return c;
             }
             let opts = run::Options {
                 results_dir: results,
@@ -456,13 +464,8 @@ fn main() -> ExitCode {
             if sample == 0 {
                 return fail(2, "--sample must be at least 1");
             }
-            if let Some(n) = threads {
-                if n == 0 {
-                    return fail(2, "--threads must be at least 1");
-                }
-                let _ = rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build_global();
+            if let Err(c) = set_threads(threads) {
+                return c;
             }
             let path = if file.extension().is_some_and(|e| e == "json") {
                 match load(&file) {

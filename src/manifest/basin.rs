@@ -2,7 +2,9 @@
 //! the (v_star, gamma) plane, or at every value of a sweep of v_star or gamma, with an
 //! optional uncertainty exponent at each value.
 
-use super::dynamics::{dynamics, finite, invalid, missing, At, Dynamics, RawDynamics, Sweep};
+use super::dynamics::{
+    check_sweep, dynamics, finite, invalid, missing, At, Dynamics, RawDynamics, Sweep,
+};
 use super::{de_count, ManifestError, Result};
 use crate::model::Point;
 use serde::{Deserialize, Serialize};
@@ -197,42 +199,13 @@ pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<
         gamma: None,
     });
     if let Some(s) = &raw.sweep {
-        if !["v_star", "gamma"].contains(&s.parameter.as_str()) {
-            return Err(invalid(
-                path,
-                "sweep.parameter",
-                format!("{:?}", s.parameter),
-                "\"v_star\" or \"gamma\"",
-            ));
-        }
-        finite(
+        check_sweep(
             path,
-            "sweep.min",
-            s.min,
-            "a finite number with |min| <= 1e6",
+            s,
+            &["v_star", "gamma"],
+            "\"v_star\" or \"gamma\"",
+            1000,
         )?;
-        finite(
-            path,
-            "sweep.max",
-            s.max,
-            "a finite number with |max| <= 1e6",
-        )?;
-        if s.max <= s.min {
-            return Err(invalid(
-                path,
-                "sweep.max",
-                s.max,
-                &format!("min < max (min is {})", s.min),
-            ));
-        }
-        if !(1..=1000).contains(&s.n) {
-            return Err(invalid(
-                path,
-                "sweep.n",
-                s.n,
-                "a whole number from 1 to 1000",
-            ));
-        }
     }
     let swept = raw.sweep.as_ref().map(|s| s.parameter.as_str());
     for (name, value) in [("v_star", at.v_star), ("gamma", at.gamma)] {

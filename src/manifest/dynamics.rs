@@ -247,3 +247,51 @@ pub(super) fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Optio
     super::validate::check_period(path, &d.period)?;
     Ok((d, base))
 }
+
+/// A sweep's parameter among `parameters` (as `allowed`, for the message), its ends and
+/// its count of at most `max_n` values.
+pub(super) fn check_sweep(
+    path: &Path,
+    s: &Sweep,
+    parameters: &[&str],
+    allowed: &str,
+    max_n: usize,
+) -> Result<()> {
+    if !parameters.contains(&s.parameter.as_str()) {
+        return Err(invalid(
+            path,
+            "sweep.parameter",
+            format!("{:?}", s.parameter),
+            allowed,
+        ));
+    }
+    finite(
+        path,
+        "sweep.min",
+        s.min,
+        "a finite number with |min| <= 1e6",
+    )?;
+    finite(
+        path,
+        "sweep.max",
+        s.max,
+        "a finite number with |max| <= 1e6",
+    )?;
+    if s.max <= s.min {
+        return Err(invalid(
+            path,
+            "sweep.max",
+            s.max,
+            &format!("min < max (min is {})", s.min),
+        ));
+    }
+    if !(1..=max_n).contains(&s.n) {
+        return Err(invalid(
+            path,
+            "sweep.n",
+            s.n,
+            &format!("a whole number from 1 to {max_n}"),
+        ));
+    }
+    Ok(())
+}

@@ -10,7 +10,9 @@
 //! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
 
 pub(crate) use super::dynamics::kind_of;
-use super::dynamics::{dynamics, finite, invalid, missing, parse_as, quoted, RawDynamics};
+use super::dynamics::{
+    check_sweep, dynamics, finite, invalid, missing, parse_as, quoted, RawDynamics,
+};
 pub use super::dynamics::{At, Dynamics, Sweep};
 use super::{
     de_count, de_opt_count, validate::check_dynamics, Initial, Integration, ManifestError, Node,
@@ -328,42 +330,13 @@ fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig>
 fn orbit(path: &Path, raw: RawDynamics, sweep: Sweep, at: Option<At>) -> Result<OrbitConfig> {
     let (dynamics, _) = dynamics(path, raw)?;
     let s = &sweep;
-    if !SWEEPABLE.contains(&s.parameter.as_str()) {
-        return Err(invalid(
-            path,
-            "sweep.parameter",
-            format!("{:?}", s.parameter),
-            &format!("one of {}", quoted(&SWEEPABLE)),
-        ));
-    }
-    finite(
+    check_sweep(
         path,
-        "sweep.min",
-        s.min,
-        "a finite number with |min| <= 1e6",
+        s,
+        &SWEEPABLE,
+        &format!("one of {}", quoted(&SWEEPABLE)),
+        MAX_VALUES,
     )?;
-    finite(
-        path,
-        "sweep.max",
-        s.max,
-        "a finite number with |max| <= 1e6",
-    )?;
-    if s.max <= s.min {
-        return Err(invalid(
-            path,
-            "sweep.max",
-            s.max,
-            &format!("min < max (min is {})", s.min),
-        ));
-    }
-    if !(1..=MAX_VALUES).contains(&s.n) {
-        return Err(invalid(
-            path,
-            "sweep.n",
-            s.n,
-            "a whole number from 1 to 100000",
-        ));
-    }
     let at = at.unwrap_or(At {
         v_star: None,
         gamma: None,
