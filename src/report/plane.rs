@@ -234,22 +234,7 @@ impl Plane {
 
     /// One grey square of half-width `r` per point.
     pub(super) fn squares<'a>(&mut self, points: impl Iterator<Item = &'a PointMsg>, r: f64) {
-        let _ = writeln!(
-            self.o,
-            r##"<g clip-path="url(#{})" fill="#999">"##,
-            self.clip
-        );
-        for p in points {
-            let _ = writeln!(
-                self.o,
-                r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
-                px(self.sx(p.v_star) - r),
-                px(self.sy(p.gamma) - r),
-                px(2.0 * r),
-                px(2.0 * r)
-            );
-        }
-        let _ = writeln!(self.o, "</g>");
+        self.rects(points, r##"fill="#999""##, (r, r));
     }
 
     /// One filled cell per point, centred on its node, `dv` by `dg` in plane units.
@@ -260,19 +245,27 @@ impl Plane {
         (dv, dg): (f64, f64),
     ) {
         let (cw, ch) = (dv / self.vmax * self.pw(), dg / self.gmax * self.ph());
-        let _ = writeln!(
-            self.o,
-            r##"<g clip-path="url(#{})" fill="{fill}" shape-rendering="crispEdges">"##,
-            self.clip
-        );
+        let style = format!(r#"fill="{fill}" shape-rendering="crispEdges""#);
+        self.rects(points, &style, (0.5 * cw, 0.5 * ch));
+    }
+
+    /// One rectangle of half-sizes `(hw, hh)` pixels per point, centred on it, in a group
+    /// with the attributes `style`.
+    fn rects<'a>(
+        &mut self,
+        points: impl Iterator<Item = &'a PointMsg>,
+        style: &str,
+        (hw, hh): (f64, f64),
+    ) {
+        let _ = writeln!(self.o, r#"<g clip-path="url(#{})" {style}>"#, self.clip);
         for p in points {
             let _ = writeln!(
                 self.o,
                 r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
-                px(self.sx(p.v_star) - 0.5 * cw),
-                px(self.sy(p.gamma) - 0.5 * ch),
-                px(cw),
-                px(ch)
+                px(self.sx(p.v_star) - hw),
+                px(self.sy(p.gamma) - hh),
+                px(2.0 * hw),
+                px(2.0 * hh)
             );
         }
         let _ = writeln!(self.o, "</g>");

@@ -3,9 +3,9 @@
 
 use crate::common::*;
 use stickslip::attractor::{period, PeriodRule};
-use stickslip::classify::{classify_point, Problem, Wandering};
-use stickslip::integrate::{Method, TimeGrid};
-use stickslip::model::{Model, Point};
+use stickslip::classify::classify_point;
+use stickslip::integrate::Method;
+use stickslip::model::Point;
 
 const RULE: PeriodRule = PeriodRule {
     p_max: 8,
@@ -65,23 +65,9 @@ fn the_period_is_the_smallest_repeat_of_the_sections_second_half() {
     assert_eq!(period(&x, &v, 1.0, &RULE), 0);
 }
 
-fn fig3(method: Method) -> Problem {
-    Problem::new(
-        Model::FIG3,
-        TimeGrid::new(3e-3, 300.0, 150.0),
-        Wandering {
-            alpha: 1.0 / 3.0,
-            delta_rel: 0.005,
-        },
-        1.0,
-        0.4,
-    )
-    .with_method(method)
-}
-
 #[test]
 fn fig3_points_have_their_known_periods() {
-    let p = fig3(Method::Rk4);
+    let p = fig3_problem(300.0, 150.0, Method::Rk4);
     let at = |i: usize, j: usize| {
         classify_point(
             &p,
@@ -113,7 +99,7 @@ fn fig3_points_have_their_known_periods() {
     // With the exact stick phase, the slip-slip "chaotic" point (12, 50) is a period-1
     // cycle: its sensitivity is the neighbour's, not chaos of the reference.
     let e = classify_point(
-        &fig3(Method::Rk4Event),
+        &fig3_problem(300.0, 150.0, Method::Rk4Event),
         Point {
             v_star: 0.132,
             gamma: 0.75,

@@ -2,10 +2,12 @@
 //! readings of a definition agree at K = 0 and K = 1 (a mean and a median of K_c, say),
 //! these inputs part them. Each was seen to fail on the mutant it names.
 
-use stickslip::classify::{Problem, Wandering};
+use crate::common::fig3_problem;
+use stickslip::classify::Problem;
 use stickslip::indicators::{lyapunov, zero_one};
-use stickslip::integrate::{rk4_step_tangent, BySign, TimeGrid};
-use stickslip::model::{Model, Point};
+use stickslip::integrate::Method;
+use stickslip::integrate::{rk4_step_tangent, BySign};
+use stickslip::model::Point;
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -121,19 +123,6 @@ fn c_is_drawn_over_the_whole_interval_pi_5_to_4_pi_5() {
     );
 }
 
-fn fig3_problem(t_end: f64, t_transient: f64) -> Problem {
-    Problem::new(
-        Model::FIG3,
-        TimeGrid::new(3e-3, t_end, t_transient),
-        Wandering {
-            alpha: 1.0 / 3.0,
-            delta_rel: 0.005,
-        },
-        1.0,
-        0.4,
-    )
-}
-
 /// The paper-mode exponent written out: the tangent renormalised at the window's first
 /// sample and every `every` time units after it (and at its last sample), the logarithms
 /// of the growth summed over the intervals inside the window, divided by its length.
@@ -175,7 +164,7 @@ fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
 #[test]
 fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() {
     // Mutants: renormalising off the interval, counting the transient, another divisor.
-    let p = fig3_problem(60.0, 30.0);
+    let p = fig3_problem(60.0, 30.0, Method::Rk4);
     for (pt, every) in [
         (
             Point {
@@ -211,8 +200,8 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
         v_star: 0.11,
         gamma: 0.9,
     };
-    let a = lyapunov::variational(&fig3_problem(60.0, 30.0), pt, 1.0).unwrap();
-    let b = lyapunov::variational(&fig3_problem(60.0, 20.0), pt, 1.0).unwrap();
+    let a = lyapunov::variational(&fig3_problem(60.0, 30.0, Method::Rk4), pt, 1.0).unwrap();
+    let b = lyapunov::variational(&fig3_problem(60.0, 20.0, Method::Rk4), pt, 1.0).unwrap();
     assert!((a - b).abs() > 1e-3, "{a} against {b}");
 }
 
@@ -229,7 +218,7 @@ fn k_and_the_exponent_keep_their_bits() {
         })
         .collect();
     let k = zero_one::k_median(&phi, &zero_one::c_values(1, 11));
-    let p = fig3_problem(60.0, 30.0);
+    let p = fig3_problem(60.0, 30.0, Method::Rk4);
     let l = lyapunov::variational(
         &p,
         Point {

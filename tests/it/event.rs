@@ -2,11 +2,11 @@
 //! independent implementation of numerics.md §6, and against the two edges of the
 //! paper-mode contract that an integrator landing on `y = 0` exposes.
 
-use crate::common::event_reference;
+use crate::common::{event_reference, fig3_problem};
 
 use rayon::prelude::*;
 
-use stickslip::classify::{classify_point, trace, Class, Problem, Wandering};
+use stickslip::classify::{classify_point, trace, Class};
 use stickslip::integrate::event::{advance, Mode, Params, StepLog, EVENT_TOL};
 use stickslip::integrate::{rk4_step, BySign, Method, TimeGrid};
 use stickslip::model::{Model, Point};
@@ -33,20 +33,6 @@ fn run_lane(
         each(t + h, x, v, &mode, &log);
     }
     mode
-}
-
-fn fig3_problem(method: Method) -> Problem {
-    Problem::new(
-        Model::FIG3,
-        TimeGrid::new(H, 300.0, 150.0),
-        Wandering {
-            alpha: 1.0 / 3.0,
-            delta_rel: 0.005,
-        },
-        1.0,
-        0.4,
-    )
-    .with_method(method)
 }
 
 /// Fig. 3 node (50, 30): a regular stick-slip cycle, one stick per forcing period.
@@ -203,7 +189,7 @@ fn during_stick_the_mass_moves_with_the_belt_exactly_and_the_stick_rule_always_h
 fn the_lane_kernel_gives_the_scalar_integrator_bit_for_bit() {
     // Short runs of several Fig. 3 points: the trace runs the SIMD lane path (fast path plus
     // resolved events); the scalar loop runs `advance` on every step.
-    let mut p = fig3_problem(Method::Rk4Event);
+    let mut p = fig3_problem(300.0, 150.0, Method::Rk4Event);
     p.time = TimeGrid::new(H, 30.0, 15.0);
     p.forcing = stickslip::integrate::Forcing::new(p.model.omega, &p.time);
     for pt in [
@@ -363,7 +349,7 @@ fn a_mass_at_rest_is_regular_and_friction_vanishes_at_zero_relative_speed() {
         epsilon: 0.0,
         ..Model::FIG3
     };
-    let mut p = fig3_problem(Method::Rk4);
+    let mut p = fig3_problem(300.0, 150.0, Method::Rk4);
     p.model = m;
     p.x0 = 0.0;
     p.v0 = 0.0;
@@ -401,7 +387,7 @@ fn a_mass_at_rest_is_regular_and_friction_vanishes_at_zero_relative_speed() {
 
 #[test]
 fn fig3_points_keep_their_verdicts_with_the_exact_stick_phase() {
-    let p = fig3_problem(Method::Rk4Event);
+    let p = fig3_problem(300.0, 150.0, Method::Rk4Event);
     let chaotic = classify_point(
         &p,
         Point {
@@ -435,7 +421,7 @@ fn the_kernel_agrees_with_an_independent_implementation_of_the_contract() {
     // Every 5th node in v* and 10th in gamma of the Fig. 3 grid (200 points), full length. numerics.md §6: two
     // correct implementations that differ in how they locate events agree on about 99.8%
     // of the verdicts; near domain edges either may flip.
-    let p = fig3_problem(Method::Rk4Event);
+    let p = fig3_problem(300.0, 150.0, Method::Rk4Event);
     let nodes: Vec<(usize, usize)> = (1..=20)
         .flat_map(|i| (1..=10).map(move |j| (5 * i - 2, 10 * j - 2)))
         .collect();

@@ -10,6 +10,26 @@ use std::process::{Command, Output};
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_stickslip");
 
+/// Fig. 3's model, start and wandering settings at step 3e-3, to `t_end` with the window
+/// opening at `t_transient`, under `method`.
+pub fn fig3_problem(
+    t_end: f64,
+    t_transient: f64,
+    method: stickslip::integrate::Method,
+) -> stickslip::classify::Problem {
+    stickslip::classify::Problem::new(
+        stickslip::model::Model::FIG3,
+        stickslip::integrate::TimeGrid::new(3e-3, t_end, t_transient),
+        stickslip::classify::Wandering {
+            alpha: 1.0 / 3.0,
+            delta_rel: 0.005,
+        },
+        1.0,
+        0.4,
+    )
+    .with_method(method)
+}
+
 /// A small manifest: `nv x ng` grid over the Fig. 3 plane, short times.
 pub fn small_manifest(nv: usize, ng: usize, t_end: f64) -> String {
     format!(
