@@ -5,6 +5,7 @@ use crate::classify::{classify_point, trace};
 use crate::manifest::kinds::PortraitConfig;
 use crate::model::Point;
 use crate::record::schema::{SectionMsg, TrajectoryMsg};
+use crate::record::write::{section_msg, trajectory_msg};
 use serde::{Deserialize, Serialize};
 
 /// One point's verdict (`/stickslip/portrait`).
@@ -50,32 +51,9 @@ pub fn compute(c: &PortraitConfig, k: usize) -> Portrait {
     let trajectory = tr
         .samples
         .iter()
-        .map(|s| TrajectoryMsg {
-            point: k as u64,
-            i,
-            j,
-            k: s.k as u64,
-            t: s.t,
-            x: s.x,
-            v: s.v,
-            x_neighbour: s.x_n,
-            v_neighbour: s.v_n,
-            separation: (s.x - s.x_n).abs(),
-            threshold,
-            observed: s.k >= p.time.k_transient,
-        })
+        .map(|s| trajectory_msg(k as u64, (i, j), s, threshold, p.time.k_transient))
         .collect();
-    let section = SectionMsg {
-        point: k as u64,
-        i,
-        j,
-        m: tr.strobes.iter().map(|s| s.m as u64).collect(),
-        t: tr.strobes.iter().map(|s| s.t).collect(),
-        x: tr.strobes.iter().map(|s| s.x).collect(),
-        v: tr.strobes.iter().map(|s| s.v).collect(),
-        x_neighbour: tr.strobes.iter().map(|s| s.x_n).collect(),
-        v_neighbour: tr.strobes.iter().map(|s| s.v_n).collect(),
-    };
+    let section = section_msg(k as u64, (i, j), &tr.strobes);
     Portrait {
         summary: PortraitMsg {
             point: k as u64,

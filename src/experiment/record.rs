@@ -10,16 +10,15 @@ use super::portrait::{Portrait, PortraitMsg};
 use super::Part;
 use crate::manifest::basin::BasinConfig;
 use crate::manifest::kinds::{FigureConfig, FIGURE_ENGINE};
+use crate::record::channels::{to_json, Channels};
+use crate::record::write::{section_x_msg, trajectory_x_msg};
 use crate::record::schema::{
-    channels as map_channels, GridMsg, PackedElementField, Pose, Quaternion, SectionMsg, Time,
-    TrajectoryMsg, Vector2, Vector3, ATTACHMENT_NAME, FLOAT32, METADATA_NAME, TOPIC_MAP,
-    TOPIC_SECTION, TOPIC_TRAJECTORY,
+    channels as map_channels, grid_schema, GridMsg, SectionMsg, TrajectoryMsg, METADATA_NAME,
+    TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
 };
 use crate::record::{RecordError, Result};
 use base64::Engine as _;
-use mcap::records::{MessageHeader, Metadata};
 use serde_json::{json, Value};
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
@@ -119,6 +118,8 @@ fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
         FigureConfig::Portrait(_) => {
             let (tn, ts) = map_schema(TOPIC_TRAJECTORY);
             let (sn, ss) = map_schema(TOPIC_SECTION);
+            let (txn, txs) = map_schema(TOPIC_TRAJECTORY_X);
+            let (sxn, sxs) = map_schema(TOPIC_SECTION_X);
             vec![
                 (
                     TOPIC_PORTRAIT,
@@ -144,10 +145,12 @@ fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
                 ),
                 (TOPIC_SECTION, sn, ss),
                 (TOPIC_TRAJECTORY, tn, ts),
+                (TOPIC_SECTION_X, sxn, sxs),
+                (TOPIC_TRAJECTORY_X, txn, txs),
             ]
         }
         FigureConfig::Basin(c) => {
-            let (gn, gs) = map_schema(TOPIC_MAP);
+            let (gn, gs) = ("foxglove.Grid", grid_schema());
             let mut out = Vec::new();
             if !c.draw.is_empty() {
                 out.push((TOPIC_BASIN, gn, gs));
@@ -215,40 +218,16 @@ fn basin_grid(c: &BasinConfig, b: &BasinPart) -> GridMsg {
         (s.x.max - s.x.min) / s.x.n as f64,
         (s.v.max - s.v.min) / s.v.n as f64,
     );
-    let mut data = Vec::with_capacity(4 * b.grid.len());
-    for &id in &b.grid {
-        data.extend_from_slice(&(id as f32).to_le_bytes());
-    }
-    GridMsg {
-        timestamp: Time {
-            sec: b.attractors.k,
-            nsec: 0,
-        },
-        frame_id: "basin".into(),
-        pose: Pose {
-            position: Vector3 {
-                x: s.x.min,
-                y: s.v.min,
-                z: 0.0,
-            },
-            orientation: Quaternion {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                w: 1.0,
-            },
-        },
-        column_count: s.x.n as u64,
-        cell_size: Vector2 { x: dx, y: dv },
-        row_stride: 4 * s.x.n as u64,
-        cell_stride: 4,
-        fields: vec![PackedElementField {
-            name: "attractor".into(),
-            offset: 0,
-            kind: FLOAT32,
-        }],
-        data: base64::engine::general_purpose::STANDARD.encode(&data),
-    }
+    let cells: Vec<f32> = b.grid.iter().map(|&id| id as f32).collect();
+    GridMsg::float32(
+        "basin",
+        b.attractors.k,
+        [s.x.min, s.v.min],
+        [dx, dv],
+        s.x.n,
+        &["attractor"],
+        &cells,
+    )
 }
 
 /// The attractor ids of a basin grid read back.
@@ -266,12 +245,6 @@ fn nanos(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-fn to_json<T: serde::Serialize>(topic: &str, msg: &T) -> Result<Vec<u8>> {
-    serde_json::to_vec(msg).map_err(|source| RecordError::Json {
-        topic: topic.into(),
-        source,
-    })
-}
 
 /// `(topic, log time, bytes)` of every message, in the order they are written: orbit
 /// values by index (each sweep's value `k` at `k` seconds), portrait summaries and sections
@@ -301,6 +274,11 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, 
             Part::Portrait(p) => {
                 out.push((TOPIC_PORTRAIT, 0, to_json(TOPIC_PORTRAIT, &p.summary)?));
                 out.push((TOPIC_SECTION, 0, to_json(TOPIC_SECTION, &p.section)?));
+                out.push((
+                    TOPIC_SECTION_X,
+                    0,
+                    to_json(TOPIC_SECTION_X, &section_x_msg(&p.section))?,
+                ));
                 samples.extend(
                     p.trajectory
                         .iter()
@@ -317,38 +295,17 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, 
     samples.sort_by_key(|(t, point, _)| (*t, *point));
     for (t, _, s) in samples {
         out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
+        let x = trajectory_x_msg(s);
+        out.push((TOPIC_TRAJECTORY_X, t, to_json(TOPIC_TRAJECTORY_X, &x)?));
     }
     Ok(out)
 }
 
 /// Write the record of a kind's `parts` to `w`; the bytes depend only on the inputs.
 pub fn write<W: Write + Seek>(w: W, key: &str, config: &FigureConfig, parts: &[Part]) -> Result<W> {
-    let mut out = crate::record::write::options()
-        .library(format!("stickslip {FIGURE_ENGINE}"))
-        .create(w)?;
-    let mut ids = BTreeMap::new();
-    for (topic, name, schema) in channels(config) {
-        let schema_id = out.add_schema(
-            name,
-            "jsonschema",
-            &serde_json::to_vec(&schema).expect("schema"),
-        )?;
-        ids.insert(
-            topic,
-            out.add_channel(schema_id, topic, "json", &BTreeMap::new())?,
-        );
-    }
-    let mut seq: BTreeMap<&str, u32> = BTreeMap::new();
+    let mut out = Channels::create(w, FIGURE_ENGINE, channels(config))?;
     for (topic, log_time, bytes) in messages(config, parts)? {
-        let s = seq.entry(topic).or_insert(0);
-        let header = MessageHeader {
-            channel_id: ids[topic],
-            sequence: *s,
-            log_time,
-            publish_time: log_time,
-        };
-        *s += 1;
-        out.write_to_known_channel(&header, &bytes)?;
+        out.put(topic, log_time, &bytes)?;
     }
     let mut meta = BTreeMap::new();
     meta.insert("key".to_string(), key.to_string());
@@ -362,19 +319,8 @@ pub fn write<W: Write + Seek>(w: W, key: &str, config: &FigureConfig, parts: &[P
         "format_version".to_string(),
         FIGURE_FORMAT_VERSION.to_string(),
     );
-    out.write_metadata(&Metadata {
-        name: METADATA_NAME.into(),
-        metadata: meta,
-    })?;
-    out.attach(&mcap::Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: ATTACHMENT_NAME.into(),
-        media_type: "application/json".into(),
-        data: Cow::Owned(serde_json::to_vec_pretty(config).expect("config serialises")),
-    })?;
-    out.finish()?;
-    Ok(out.into_inner())
+    let pretty = serde_json::to_vec_pretty(config).expect("config serialises");
+    out.finish(METADATA_NAME, meta, Some(pretty))
 }
 
 fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {

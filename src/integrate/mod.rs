@@ -19,7 +19,9 @@ pub mod event;
 pub mod rk4;
 pub mod simd;
 
-pub use rk4::{rk4_step, rk4_step_tangent, step_lanes, BySign, Coulomb, Fixed, PaperLanes};
+pub use rk4::{
+    rk4_step, rk4_step_tangent, step_lanes, tangent_lanes, BySign, Coulomb, Fixed, PaperLanes,
+};
 
 use crate::model::Model;
 

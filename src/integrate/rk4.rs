@@ -85,6 +85,33 @@ pub fn step_lanes<const L: usize, C: Coulomb>(
     }
 }
 
+/// [`step_lanes`] carrying a tangent vector `(dx, dv)` per lane (see [`rk4_step_tangent`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn tangent_lanes<const L: usize, C: Coulomb>(
+    m: &Model,
+    coulomb: &[C; L],
+    v_star: &[f64; L],
+    gamma: &[f64; L],
+    (x, v): (&mut [f64; L], &mut [f64; L]),
+    (dx, dv): (&mut [f64; L], &mut [f64; L]),
+    h: f64,
+    c: [f64; 3],
+) {
+    for l in 0..L {
+        ((x[l], v[l]), (dx[l], dv[l])) = rk4_step_tangent(
+            m,
+            coulomb[l],
+            v_star[l],
+            gamma[l],
+            (x[l], v[l]),
+            (dx[l], dv[l]),
+            h,
+            c,
+        );
+    }
+}
+
 /// `L` lanes in paper mode. Paper mode never really sticks, so its stick statistics are a
 /// proxy: the time of the steps over which `y` changes sign or is zero, and the number of
 /// runs of such steps that begin after `stats_from`.
@@ -145,22 +172,19 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
         &mut self,
         b: &Batch<L>,
         k: usize,
-        (x, v): (&mut [f64; L], &mut [f64; L]),
-        (dx, dv): (&mut [f64; L], &mut [f64; L]),
+        state: (&mut [f64; L], &mut [f64; L]),
+        tangent: (&mut [f64; L], &mut [f64; L]),
     ) {
-        let c = b.forcing.stage(k);
-        for l in 0..L {
-            ((x[l], v[l]), (dx[l], dv[l])) = rk4_step_tangent(
-                b.model,
-                BySign,
-                b.v_star[l],
-                b.gamma[l],
-                (x[l], v[l]),
-                (dx[l], dv[l]),
-                b.time.h,
-                c,
-            );
-        }
+        tangent_lanes(
+            b.model,
+            &[BySign; L],
+            &b.v_star,
+            &b.gamma,
+            state,
+            tangent,
+            b.time.h,
+            b.forcing.stage(k),
+        );
     }
 
     fn peek(

@@ -6,6 +6,7 @@
 //! summary and chunk CRCs) before anything in it is believed, and gives back what a report
 //! needs.
 
+pub mod channels;
 pub mod read;
 pub mod schema;
 pub mod select;

@@ -6,6 +6,7 @@
 //! value may be absent (a regular point has no divergence time) a flag says so and the
 //! number is 0. All numbers are finite and all integers are below 2^53.
 
+use base64::Engine as _;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
@@ -15,13 +16,18 @@ pub const TOPIC_POINCARE: &str = "/stickslip/poincare";
 pub const TOPIC_MAP: &str = "/stickslip/map";
 pub const TOPIC_MELNIKOV: &str = "/stickslip/melnikov";
 pub const TOPIC_SECTION: &str = "/stickslip/section";
+/// The x axes of the XY plots of the trajectory, section and Melnikov topics, each on a
+/// topic of its own, message for message beside its topic (see [`TrajectoryXMsg`]).
+pub const TOPIC_TRAJECTORY_X: &str = "/stickslip/trajectory_x";
+pub const TOPIC_SECTION_X: &str = "/stickslip/section_x";
+pub const TOPIC_MELNIKOV_X: &str = "/stickslip/melnikov_x";
 
 /// Name of the metadata record that carries the key, engine and config.
 pub const METADATA_NAME: &str = "stickslip";
 /// Name of the attachment that carries the resolved config.
 pub const ATTACHMENT_NAME: &str = "manifest.json";
 /// Version of the layout of topics and messages in a file.
-pub const FORMAT_VERSION: &str = "3";
+pub const FORMAT_VERSION: &str = "4";
 
 /// The verdict of one grid point (`/stickslip/point`, one message per point, log time 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -144,6 +150,48 @@ pub struct MelnikovMsg {
     pub gamma_c_at_cusp: f64,
 }
 
+/// The x values of one `/stickslip/trajectory` message (`/stickslip/trajectory_x`, same
+/// log time). An XY plot needs its x path on another topic than its y paths: Lichtblick
+/// 1.28 feeds a preloaded topic to the x axis or to the series, never to both, and then
+/// draws nothing; Foxglove 1.48 pairs the n-th x message with the n-th y message, so the
+/// two topics carry the same messages in the same order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryXMsg {
+    pub point: u64,
+    pub k: u64,
+    pub observed: bool,
+    pub x: f64,
+    pub x_neighbour: f64,
+}
+
+/// The x values of one `/stickslip/section` message (`/stickslip/section_x`; see
+/// [`TrajectoryXMsg`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SectionXMsg {
+    pub point: u64,
+    pub x: Vec<f64>,
+    pub x_neighbour: Vec<f64>,
+}
+
+/// The x values of `/stickslip/melnikov` (`/stickslip/melnikov_x`; see [`TrajectoryXMsg`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MelnikovXMsg {
+    pub v_star: Vec<f64>,
+}
+
+/// The map message (`/stickslip/map`): the grid, and beside its cells the verdicts of the
+/// recorded points. A panel that shows one verdict reads it here rather than among the
+/// 10000 messages of `/stickslip/point`: a viewer re-sends only the last message of a
+/// topic to a panel that subscribes late, and the one message of this topic is the one
+/// needed. The message panel subscribes as soon as the layout loads, so the map is in the
+/// first frame and the viewer has it for the 3D panel however late that one subscribes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapMsg {
+    #[serde(flatten)]
+    pub grid: GridMsg,
+    pub recorded: Vec<PointMsg>,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Time {
     pub sec: u64,
@@ -204,6 +252,58 @@ pub struct GridMsg {
 /// foxglove.NumericType FLOAT32.
 pub const FLOAT32: u64 = 7;
 
+impl GridMsg {
+    /// A grid of float32 cells, `fields` in this order in each cell, laid out in rows of
+    /// `columns` cells of size `cell` from the corner `origin`, in frame `frame_id`, with
+    /// an unrotated pose and a timestamp of `sec` seconds.
+    pub fn float32(
+        frame_id: &str,
+        sec: u64,
+        origin: [f64; 2],
+        cell: [f64; 2],
+        columns: usize,
+        fields: &[&str],
+        cells: &[f32],
+    ) -> GridMsg {
+        let bytes: Vec<u8> = cells.iter().flat_map(|c| c.to_le_bytes()).collect();
+        let stride = 4 * fields.len() as u64;
+        GridMsg {
+            timestamp: Time { sec, nsec: 0 },
+            frame_id: frame_id.into(),
+            pose: Pose {
+                position: Vector3 {
+                    x: origin[0],
+                    y: origin[1],
+                    z: 0.0,
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+            },
+            column_count: columns as u64,
+            cell_size: Vector2 {
+                x: cell[0],
+                y: cell[1],
+            },
+            row_stride: stride * columns as u64,
+            cell_stride: stride,
+            fields: fields
+                .iter()
+                .enumerate()
+                .map(|(k, name)| PackedElementField {
+                    name: (*name).into(),
+                    offset: 4 * k as u64,
+                    kind: FLOAT32,
+                })
+                .collect(),
+            data: base64::engine::general_purpose::STANDARD.encode(bytes),
+        }
+    }
+}
+
 fn num() -> Value {
     json!({"type": "number"})
 }
@@ -231,7 +331,7 @@ fn array(items: Value) -> Value {
 /// [`channels`] for a record of `config`: the point schema lists the indicator fields
 /// the manifest asks for (a point may lack them only when its trajectory left every bound).
 pub fn channels_for(config: &crate::manifest::Config) -> Vec<(&'static str, &'static str, Value)> {
-    let mut all = channels();
+    let mut point = point_schema();
     if let Some(ind) = &config.indicators {
         let mut extra: Vec<(&str, Value)> = Vec::new();
         if ind.lyapunov.is_some() {
@@ -246,17 +346,20 @@ pub fn channels_for(config: &crate::manifest::Config) -> Vec<(&'static str, &'st
             extra.push(("k01", num()));
             extra.push(("k01_chaotic", boolean()));
         }
-        let point = &mut all[0].2;
         for (k, v) in extra {
             point["properties"][k] = v;
         }
     }
-    all
+    channels_with(point)
 }
 
 /// `(topic, schema name, schema)` for every channel, in channel-id order.
 pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
-    let point = object(
+    channels_with(point_schema())
+}
+
+fn point_schema() -> Value {
+    object(
         "stickslip.Point",
         &[
             ("point", int()),
@@ -280,7 +383,10 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
             ("period", int()),
             ("chaos_type", string()),
         ],
-    );
+    )
+}
+
+fn channels_with(point: Value) -> Vec<(&'static str, &'static str, Value)> {
     let trajectory = object(
         "stickslip.Trajectory",
         &[
@@ -335,8 +441,48 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
             ("gamma_c_at_cusp", num()),
         ],
     );
+    let trajectory_x = object(
+        "stickslip.TrajectoryX",
+        &[
+            ("point", int()),
+            ("k", int()),
+            ("observed", boolean()),
+            ("x", num()),
+            ("x_neighbour", num()),
+        ],
+    );
+    let section_x = object(
+        "stickslip.SectionX",
+        &[
+            ("point", int()),
+            ("x", array(num())),
+            ("x_neighbour", array(num())),
+        ],
+    );
+    let melnikov_x = object("stickslip.MelnikovX", &[("v_star", array(num()))]);
+    let mut map = grid_schema();
+    map["properties"]["recorded"] = array(point.clone());
+    map["required"]
+        .as_array_mut()
+        .expect("required")
+        .push("recorded".into());
+    vec![
+        (TOPIC_POINT, "stickslip.Point", point),
+        (TOPIC_MAP, "foxglove.Grid", map),
+        (TOPIC_MELNIKOV, "stickslip.Melnikov", melnikov),
+        (TOPIC_TRAJECTORY, "stickslip.Trajectory", trajectory),
+        (TOPIC_POINCARE, "stickslip.Poincare", poincare),
+        (TOPIC_SECTION, "stickslip.Section", section),
+        (TOPIC_TRAJECTORY_X, "stickslip.TrajectoryX", trajectory_x),
+        (TOPIC_SECTION_X, "stickslip.SectionX", section_x),
+        (TOPIC_MELNIKOV_X, "stickslip.MelnikovX", melnikov_x),
+    ]
+}
+
+/// The JSON Schema of `foxglove.Grid` ([`GridMsg`]).
+pub fn grid_schema() -> Value {
     let xyz = |t: &str| object(t, &[("x", num()), ("y", num()), ("z", num())]);
-    let grid = object(
+    object(
         "foxglove.Grid",
         &[
             (
@@ -379,13 +525,6 @@ pub fn channels() -> Vec<(&'static str, &'static str, Value)> {
                 json!({"type": "string", "contentEncoding": "base64"}),
             ),
         ],
-    );
-    vec![
-        (TOPIC_POINT, "stickslip.Point", point),
-        (TOPIC_MAP, "foxglove.Grid", grid),
-        (TOPIC_MELNIKOV, "stickslip.Melnikov", melnikov),
-        (TOPIC_TRAJECTORY, "stickslip.Trajectory", trajectory),
-        (TOPIC_POINCARE, "stickslip.Poincare", poincare),
-        (TOPIC_SECTION, "stickslip.Section", section),
-    ]
+    )
 }
+

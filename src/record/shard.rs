@@ -9,7 +9,7 @@ use super::read::verify;
 use super::{RecordError, Result};
 use crate::classify::{Class, Verdict};
 use crate::manifest::{Config, ENGINE};
-use mcap::records::{MessageHeader, Metadata};
+use super::channels::Channels;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -88,7 +88,6 @@ pub fn write_shard<W: Write + Seek>(
     ids: &[usize],
     verdicts: &[Verdict],
 ) -> Result<W> {
-    let mut out = super::write::options().create(w)?;
     let schema = serde_json::json!({
         "title": "stickslip.Verdict", "type": "object",
         "properties": {
@@ -100,25 +99,9 @@ pub fn write_shard<W: Write + Seek>(
             "indicators": {"type": "object", "properties": {}}
         }
     });
-    let schema_id = out.add_schema(
-        "stickslip.Verdict",
-        "jsonschema",
-        &serde_json::to_vec(&schema).expect("schema"),
-    )?;
-    let channel = out.add_channel(schema_id, TOPIC_VERDICT, "json", &BTreeMap::new())?;
-    for (seq, (&id, v)) in ids.iter().zip(verdicts).enumerate() {
-        let header = MessageHeader {
-            channel_id: channel,
-            sequence: seq as u32,
-            log_time: 0,
-            publish_time: 0,
-        };
-        let bytes =
-            serde_json::to_vec(&VerdictMsg::new(id, v)).map_err(|source| RecordError::Json {
-                topic: TOPIC_VERDICT.into(),
-                source,
-            })?;
-        out.write_to_known_channel(&header, &bytes)?;
+    let mut out = Channels::create(w, ENGINE, vec![(TOPIC_VERDICT, "stickslip.Verdict", schema)])?;
+    for (&id, v) in ids.iter().zip(verdicts) {
+        out.put_json(TOPIC_VERDICT, 0, &VerdictMsg::new(id, v))?;
     }
     let mut meta = BTreeMap::new();
     meta.insert("key".into(), key.to_string());
@@ -129,12 +112,7 @@ pub fn write_shard<W: Write + Seek>(
     );
     meta.insert("shard".into(), format!("{k}/{n}"));
     meta.insert("points".into(), ids.len().to_string());
-    out.write_metadata(&Metadata {
-        name: SHARD_METADATA.into(),
-        metadata: meta,
-    })?;
-    out.finish()?;
-    Ok(out.into_inner())
+    out.finish(SHARD_METADATA, meta, None)
 }
 
 /// Verify a shard file and read it back.

@@ -1,20 +1,20 @@
 //! Writing a run's record.
 
 use super::schema::*;
-use super::{RecordError, Result};
-use crate::classify::{Class, Trace, Verdict};
+use super::channels::{to_json, Channels};
+use super::Result;
+use crate::classify::{Class, Sample, Strobe, Trace, Verdict};
 use crate::manifest::{Config, ENGINE};
 use crate::melnikov;
-use base64::Engine as _;
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, WriteOptions};
 use rayon::prelude::*;
-use std::borrow::Cow;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::{Seek, Write};
 
 /// Messages serialised in parallel before they are written in order.
 const ENCODE_WINDOW: usize = 1 << 16;
+
+/// The messages of one trajectory sample or strobe: `(topic, log time, bytes)`.
+type Encoded = Vec<(&'static str, u64, Vec<u8>)>;
 
 /// Samples of the Melnikov curve written to `/stickslip/melnikov`.
 const MELNIKOV_SAMPLES: usize = 1000;
@@ -81,59 +81,101 @@ fn nanos(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
 
-fn map_msg(config: &Config, verdicts: &[Verdict]) -> GridMsg {
+/// The map: cell (0, 0) is centred on node (1, 1) = (dv, dg), so the grid's corner is at
+/// half a cell; beside the cells, the verdicts of the recorded points.
+fn map_msg(config: &Config, data: &RunData, recorded: &BTreeSet<usize>) -> MapMsg {
     let grid = config.grid();
     let tg = config.time_grid();
     let (dv, dg) = (
         grid.v_star.max / grid.v_star.n as f64,
         grid.gamma.max / grid.gamma.n as f64,
     );
-    let mut data = Vec::with_capacity(verdicts.len() * 16);
-    for v in verdicts {
-        let t_star = v.t_star(&tg).unwrap_or(-1.0);
-        let fields = [
-            v.class.code() as f32,
-            t_star as f32,
-            v.amplitude as f32,
-            v.period as f32,
-        ];
-        for f in fields {
-            data.extend_from_slice(&f.to_le_bytes());
-        }
+    let cells: Vec<f32> = data
+        .verdicts
+        .iter()
+        .flat_map(|v| {
+            [
+                v.class.code() as f32,
+                v.t_star(&tg).unwrap_or(-1.0) as f32,
+                v.amplitude as f32,
+                v.period as f32,
+            ]
+        })
+        .collect();
+    MapMsg {
+        grid: GridMsg::float32(
+            "map",
+            0,
+            [0.5 * dv, 0.5 * dg],
+            [dv, dg],
+            grid.v_star.n,
+            &["class", "t_star", "amplitude", "period"],
+            &cells,
+        ),
+        recorded: recorded
+            .iter()
+            .map(|&id| point_msg(config, id, &data.verdicts[id], true))
+            .collect(),
     }
-    let field = |name: &str, offset| PackedElementField {
-        name: name.into(),
-        offset,
-        kind: FLOAT32,
-    };
-    GridMsg {
-        timestamp: Time { sec: 0, nsec: 0 },
-        frame_id: "map".into(),
-        // Cell (0, 0) is centred on node (1, 1) = (dv, dg), so the grid's corner is at half a cell.
-        pose: Pose {
-            position: Vector3 {
-                x: 0.5 * dv,
-                y: 0.5 * dg,
-                z: 0.0,
-            },
-            orientation: Quaternion {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                w: 1.0,
-            },
-        },
-        column_count: grid.v_star.n as u64,
-        cell_size: Vector2 { x: dv, y: dg },
-        row_stride: 16 * grid.v_star.n as u64,
-        cell_stride: 16,
-        fields: vec![
-            field("class", 0),
-            field("t_star", 4),
-            field("amplitude", 8),
-            field("period", 12),
-        ],
-        data: base64::engine::general_purpose::STANDARD.encode(&data),
+}
+
+/// The Poincaré section of a recorded point as arrays (`/stickslip/section`).
+pub fn section_msg(point: u64, (i, j): (u64, u64), strobes: &[Strobe]) -> SectionMsg {
+    SectionMsg {
+        point,
+        i,
+        j,
+        m: strobes.iter().map(|s| s.m as u64).collect(),
+        t: strobes.iter().map(|s| s.t).collect(),
+        x: strobes.iter().map(|s| s.x).collect(),
+        v: strobes.iter().map(|s| s.v).collect(),
+        x_neighbour: strobes.iter().map(|s| s.x_n).collect(),
+        v_neighbour: strobes.iter().map(|s| s.v_n).collect(),
+    }
+}
+
+/// The x axis of a section's plots (`/stickslip/section_x`).
+pub fn section_x_msg(s: &SectionMsg) -> SectionXMsg {
+    SectionXMsg {
+        point: s.point,
+        x: s.x.clone(),
+        x_neighbour: s.x_neighbour.clone(),
+    }
+}
+
+/// One recorded sample of a point's two trajectories (`/stickslip/trajectory`), with the
+/// point's wandering threshold and the first sample of the observed window.
+pub fn trajectory_msg(
+    point: u64,
+    (i, j): (u64, u64),
+    s: &Sample,
+    threshold: f64,
+    k_transient: usize,
+) -> TrajectoryMsg {
+    TrajectoryMsg {
+        point,
+        i,
+        j,
+        k: s.k as u64,
+        t: s.t,
+        x: s.x,
+        v: s.v,
+        x_neighbour: s.x_n,
+        v_neighbour: s.v_n,
+        separation: (s.x - s.x_n).abs(),
+        threshold,
+        observed: s.k >= k_transient,
+    }
+}
+
+/// The x axis of a trajectory message's plots (`/stickslip/trajectory_x`).
+pub fn trajectory_x_msg(t: &TrajectoryMsg) -> TrajectoryXMsg {
+    TrajectoryXMsg {
+        point: t.point,
+        k: t.k,
+        observed: t.observed,
+        x: t.x,
+        x_neighbour: t.x_neighbour,
     }
 }
 
@@ -150,98 +192,39 @@ fn melnikov_msg(config: &Config) -> MelnikovMsg {
     }
 }
 
-fn to_json<T: serde::Serialize>(topic: &str, msg: &T) -> Result<Vec<u8>> {
-    serde_json::to_vec(msg).map_err(|source| RecordError::Json {
-        topic: topic.into(),
-        source,
-    })
-}
-
-/// The writer settings of every stickslip file: a fixed library string, no profile,
-/// single-threaded zstd at level 1, so the bytes depend only on what is written.
-pub fn options() -> WriteOptions {
-    WriteOptions::new()
-        .library(format!("stickslip {ENGINE}"))
-        .profile("")
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .compression_threads(0)
-}
-
 /// Write the record of a run to `w`. The bytes depend only on `data` and the code.
 pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     let config = data.config;
     let tg = config.time_grid();
     let alpha = config.wandering.alpha;
-    let mut out = options().create(w)?;
+    let mut out = Channels::create(w, ENGINE, channels_for(config))?;
 
-    let mut ids = BTreeMap::new();
-    for (topic, name, schema) in channels_for(config) {
-        let schema_id = out.add_schema(
-            name,
-            "jsonschema",
-            &serde_json::to_vec(&schema).expect("schema"),
-        )?;
-        let channel_id = out.add_channel(schema_id, topic, "json", &BTreeMap::new())?;
-        ids.insert(topic, channel_id);
-    }
-    let mut seq: BTreeMap<&str, u32> = BTreeMap::new();
-    let mut put = |out: &mut mcap::Writer<W>,
-                   topic: &'static str,
-                   log_time: u64,
-                   bytes: &[u8]|
-     -> Result<()> {
-        let s = seq.entry(topic).or_insert(0);
-        let header = MessageHeader {
-            channel_id: ids[topic],
-            sequence: *s,
-            log_time,
-            publish_time: log_time,
-        };
-        *s += 1;
-        out.write_to_known_channel(&header, bytes)?;
-        Ok(())
-    };
-
-    let recorded: std::collections::BTreeSet<usize> =
-        data.traces.iter().map(|(id, _)| *id).collect();
+    let recorded: BTreeSet<usize> = data.traces.iter().map(|(id, _)| *id).collect();
     for (id, v) in data.verdicts.iter().enumerate() {
         let msg = point_msg(config, id, v, recorded.contains(&id));
-        put(&mut out, TOPIC_POINT, 0, &to_json(TOPIC_POINT, &msg)?)?;
+        out.put_json(TOPIC_POINT, 0, &msg)?;
     }
     let grid = config.grid();
+    let ij = |id: usize| {
+        let (i, j) = grid.ij(id);
+        (i as u64, j as u64)
+    };
     for (id, tr) in data.traces {
-        let (i, j) = grid.ij(*id);
-        let msg = SectionMsg {
-            point: *id as u64,
-            i: i as u64,
-            j: j as u64,
-            m: tr.strobes.iter().map(|s| s.m as u64).collect(),
-            t: tr.strobes.iter().map(|s| s.t).collect(),
-            x: tr.strobes.iter().map(|s| s.x).collect(),
-            v: tr.strobes.iter().map(|s| s.v).collect(),
-            x_neighbour: tr.strobes.iter().map(|s| s.x_n).collect(),
-            v_neighbour: tr.strobes.iter().map(|s| s.v_n).collect(),
-        };
-        put(&mut out, TOPIC_SECTION, 0, &to_json(TOPIC_SECTION, &msg)?)?;
+        let msg = section_msg(*id as u64, ij(*id), &tr.strobes);
+        out.put_json(TOPIC_SECTION, 0, &msg)?;
+        let x = section_x_msg(&msg);
+        out.put_json(TOPIC_SECTION_X, 0, &x)?;
     }
-    put(
-        &mut out,
-        TOPIC_MELNIKOV,
-        0,
-        &to_json(TOPIC_MELNIKOV, &melnikov_msg(config))?,
-    )?;
-    // The map goes last among the messages at log time 0: Foxglove 1.48's 3D panel can
-    // rebuild its renderer while the first of them arrive and then misses a map sent early.
-    put(
-        &mut out,
-        TOPIC_MAP,
-        0,
-        &to_json(TOPIC_MAP, &map_msg(config, data.verdicts))?,
-    )?;
+    let melnikov = melnikov_msg(config);
+    out.put_json(TOPIC_MELNIKOV, 0, &melnikov)?;
+    let melnikov_x = MelnikovXMsg {
+        v_star: melnikov.v_star,
+    };
+    out.put_json(TOPIC_MELNIKOV_X, 0, &melnikov_x)?;
+    out.put_json(TOPIC_MAP, 0, &map_msg(config, data, &recorded))?;
 
-    // Trajectories and strobes of all recorded points, merged by log time so that time
-    // never runs backwards within a channel; ties go by point id.
+    // Trajectories (each with its x axis) and strobes of all recorded points, merged by
+    // log time so that time never runs backwards within a channel; ties go by point id.
     let mut order: Vec<(u64, u8, u32, u32)> = Vec::new();
     for (n, (_, tr)) in data.traces.iter().enumerate() {
         order.extend(
@@ -258,48 +241,51 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         );
     }
     order.sort_unstable();
-    let encode =
-        |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<(&'static str, u64, Vec<u8>)> {
-            let (id, tr) = &data.traces[n as usize];
-            let (i, j) = grid.ij(*id);
-            if kind == 0 {
-                let x = &tr.samples[s as usize];
-                let msg = TrajectoryMsg {
-                    point: *id as u64,
-                    i: i as u64,
-                    j: j as u64,
-                    k: x.k as u64,
-                    t: x.t,
-                    x: x.x,
-                    v: x.v,
-                    x_neighbour: x.x_n,
-                    v_neighbour: x.v_n,
-                    separation: (x.x - x.x_n).abs(),
-                    threshold: alpha * data.verdicts[*id].amplitude,
-                    observed: x.k >= tg.k_transient,
-                };
-                Ok((TOPIC_TRAJECTORY, log_time, to_json(TOPIC_TRAJECTORY, &msg)?))
-            } else {
-                let x = &tr.strobes[s as usize];
-                let msg = PoincareMsg {
-                    point: *id as u64,
-                    i: i as u64,
-                    j: j as u64,
-                    m: x.m as u64,
-                    t: x.t,
-                    x: x.x,
-                    v: x.v,
-                    x_neighbour: x.x_n,
-                    v_neighbour: x.v_n,
-                };
-                Ok((TOPIC_POINCARE, log_time, to_json(TOPIC_POINCARE, &msg)?))
-            }
-        };
+    let encode = |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<Encoded> {
+        let (id, tr) = &data.traces[n as usize];
+        let (i, j) = ij(*id);
+        if kind == 0 {
+            let threshold = alpha * data.verdicts[*id].amplitude;
+            let msg = trajectory_msg(
+                *id as u64,
+                (i, j),
+                &tr.samples[s as usize],
+                threshold,
+                tg.k_transient,
+            );
+            Ok(vec![
+                (TOPIC_TRAJECTORY, log_time, to_json(TOPIC_TRAJECTORY, &msg)?),
+                (
+                    TOPIC_TRAJECTORY_X,
+                    log_time,
+                    to_json(TOPIC_TRAJECTORY_X, &trajectory_x_msg(&msg))?,
+                ),
+            ])
+        } else {
+            let x = &tr.strobes[s as usize];
+            let msg = PoincareMsg {
+                point: *id as u64,
+                i,
+                j,
+                m: x.m as u64,
+                t: x.t,
+                x: x.x,
+                v: x.v,
+                x_neighbour: x.x_n,
+                v_neighbour: x.v_n,
+            };
+            Ok(vec![(
+                TOPIC_POINCARE,
+                log_time,
+                to_json(TOPIC_POINCARE, &msg)?,
+            )])
+        }
+    };
     // Serialise in parallel, a window at a time (memory stays bounded), write in order.
     for window in order.chunks(ENCODE_WINDOW) {
-        let encoded: Vec<_> = window.par_iter().map(encode).collect::<Result<_>>()?;
-        for (topic, log_time, bytes) in encoded {
-            put(&mut out, topic, log_time, &bytes)?;
+        let encoded: Vec<Encoded> = window.par_iter().map(encode).collect::<Result<_>>()?;
+        for (topic, log_time, bytes) in encoded.into_iter().flatten() {
+            out.put(topic, log_time, &bytes)?;
         }
     }
 
@@ -311,18 +297,6 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     meta.insert("format_version".to_string(), FORMAT_VERSION.to_string());
     meta.insert("points".to_string(), data.verdicts.len().to_string());
     meta.insert("recorded_points".to_string(), data.traces.len().to_string());
-    out.write_metadata(&Metadata {
-        name: METADATA_NAME.into(),
-        metadata: meta,
-    })?;
     let pretty = serde_json::to_vec_pretty(config).expect("config serialises");
-    out.attach(&Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: ATTACHMENT_NAME.into(),
-        media_type: "application/json".into(),
-        data: Cow::Owned(pretty),
-    })?;
-    out.finish()?;
-    Ok(out.into_inner())
+    out.finish(METADATA_NAME, meta, Some(pretty))
 }

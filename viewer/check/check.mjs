@@ -30,8 +30,6 @@ const MIN_PIXELS = 40;
 const MAP_TOLERANCE = 30;
 /** Panels whose points are samples of a set, not of a curve in time: they must not be joined. */
 const SCATTERS = ["Plot!poincare"];
-/** Loads of the app before a missed first frame counts as a failure (see below). */
-const MAX_LOADS = 4;
 
 const started = Date.now();
 const layout = JSON.parse(readFileSync(layoutPath, "utf8"));
@@ -98,42 +96,27 @@ try {
       }
     });
   }
-  // Foxglove 1.48 sends the messages at the start time once, in the first frame. A panel
-  // that subscribes after it (the 3D panel, when software WebGL is slow) makes the player
-  // re-send only the last message of each topic, and the message panel, which picks one
-  // of the 10000 point messages, is left waiting. A user reloads; so does the check, at
-  // most MAX_LOADS times, and says how often it had to.
-  let panels;
-  for (let load = 1; ; load++) {
-    await page.goto(`${origin}/`);
-    const topicsOk = await openRecord(page);
-    // Every panel shows data; polled while the file preloads, until two rounds a second
-    // apart draw the same (a plot still filling in passes early with part of its data).
-    let previous = "";
-    let missed = false;
-    panels = await poll(async () => {
-      const checks = await checkPanels(page, point);
-      const now = checks.map((c) => c.detail).join("\n");
-      const settled = now === previous;
-      previous = now;
-      const waiting = (await panelText(page, "RawMessages!point")).includes("Waiting for next message");
-      missed = waiting && checks.find((c) => c.name.startsWith("3D!map")).ok;
-      return { ok: (checks.every((c) => c.ok) && settled) || missed, detail: checks };
-    });
-    if (missed && load < MAX_LOADS) {
-      console.log(`     (load ${load}: the message panel missed the first frame; reloading)`);
-      continue;
-    }
-    report("topics", topicsOk.ok, topicsOk.detail);
-    // Problems are read once the file has loaded: some appear only while it does.
-    await clickText(page, "Problems");
-    await sleep(500);
-    const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
-    await clickText(page, "Topics");
-    report("problems", problems, problems ? "the Problems tab says: No problems found" : "the Problems tab lists problems");
-    console.log(`     (${load} load${load > 1 ? "s" : ""}: the message panel missed the first frame ${load - 1} times)`);
-    break;
-  }
+  // One load, as a user's: the record keeps what the message panel and the 3D panel read
+  // in the one message of /stickslip/map, which every viewer re-sends to a late panel.
+  await page.goto(`${origin}/`);
+  const topicsOk = await openRecord(page);
+  // Every panel shows data; polled while the file preloads, until two rounds a second
+  // apart draw the same (a plot still filling in passes early with part of its data).
+  let previous = "";
+  const panels = await poll(async () => {
+    const checks = await checkPanels(page, point);
+    const now = checks.map((c) => c.detail).join("\n");
+    const settled = now === previous;
+    previous = now;
+    return { ok: checks.every((c) => c.ok) && settled, detail: checks };
+  });
+  report("topics", topicsOk.ok, topicsOk.detail);
+  // Problems are read once the file has loaded: some appear only while it does.
+  await clickText(page, "Problems");
+  await sleep(500);
+  const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
+  await clickText(page, "Topics");
+  report("problems", problems, problems ? "the Problems tab says: No problems found" : "the Problems tab lists problems");
   for (const c of panels.detail) report(c.name, c.ok, c.detail);
 
   // The picture for the README, with the sidebar closed and the 3D hint dismissed.

@@ -10,13 +10,21 @@ const types = {
   ".html": "text/html; charset=utf-8",
   ".js": "text/javascript; charset=utf-8",
   ".json": "application/json",
+  ".css": "text/css; charset=utf-8",
+  ".svg": "image/svg+xml",
+  ".ttf": "font/ttf",
+  ".woff": "font/woff",
   ".wasm": "application/wasm",
   ".png": "image/png",
   ".woff2": "font/woff2",
   ".mcap": "application/octet-stream",
 };
 
-/** Maps a URL path to a file, or undefined: the page, vendored React, the studio bundle, the data. */
+/**
+ * Maps a URL path to a file, or undefined: the Foxglove host page, vendored React, the
+ * studio bundle, the data, and (when `files.lichtblick` names its folder) the Lichtblick
+ * web build under /lichtblick/.
+ */
 function resolve(path, files) {
   if (path === "/" || path === "/index.html") return join(here, "host.html");
   if (path === "/host.js") return join(here, "host.js");
@@ -24,6 +32,11 @@ function resolve(path, files) {
   if (path === "/vendor/react-dom.js") return join(here, "node_modules/react-dom/umd/react-dom.production.min.js");
   if (path === "/data/record.mcap") return files.mcap;
   if (path === "/data/layout.json") return files.layout;
+  if (files.lichtblick && (path === "/lichtblick" || path.startsWith("/lichtblick/"))) {
+    const rel = normalize(path.slice("/lichtblick/".length) || "index.html");
+    if (rel.startsWith("..")) return undefined;
+    return join(files.lichtblick, rel);
+  }
   if (path.startsWith("/studio/")) {
     const rel = normalize(path.slice("/studio/".length));
     if (rel.startsWith("..")) return undefined;

@@ -3,7 +3,7 @@
 //! of the parent module, which does the same operations on an event-free step.
 
 use super::{advance, step, Fixed, Mode, Params, StepLog, Zeno};
-use crate::integrate::rk4::{rk4_step_tangent, step_lanes};
+use crate::integrate::rk4::{step_lanes, tangent_lanes};
 use crate::integrate::{Batch, Lanes};
 use crate::model::Point;
 
@@ -167,18 +167,17 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
         (dx, dv): (&mut [f64; L], &mut [f64; L]),
     ) {
         let (x0, v0, dx0, dv0) = (*x, *v, *dx, *dv);
-        let c = b.forcing.stage(k);
+        tangent_lanes(
+            b.model,
+            &self.coulomb,
+            &b.v_star,
+            &b.gamma,
+            (&mut *x, &mut *v),
+            (&mut *dx, &mut *dv),
+            b.time.h,
+            b.forcing.stage(k),
+        );
         for l in 0..L {
-            ((x[l], v[l]), (dx[l], dv[l])) = rk4_step_tangent(
-                b.model,
-                self.coulomb[l],
-                b.v_star[l],
-                b.gamma[l],
-                (x[l], v[l]),
-                (dx[l], dv[l]),
-                b.time.h,
-                c,
-            );
             // In stick the tangent is carried unchanged (dv is 0 there).
             if self.mode[l].side == 0.0 {
                 (dx[l], dv[l]) = (dx0[l], dv0[l]);
