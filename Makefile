@@ -60,8 +60,10 @@ test:
 slurm-check: build
 	bash .ci/slurm-check.sh
 
-# Foxglove Studio 1.48.0 in headless Chromium opens the Fig. 3 record of `make fig3` with
-# viewer/stickslip-layout.json and checks that every panel shows data; writes docs/viewer.png.
+# Headless Chromium opens the Fig. 3 record of `make fig3` with
+# viewer/stickslip-layout.json in Foxglove Studio 1.48 and in Lichtblick 1.28 (from
+# ../shared/viewers/, or LICHTBLICK=DIR; skipped without it) and checks every panel; writes
+# docs/viewer.png and docs/viewer-lichtblick.png.
 viewer-check: build
 	bash viewer/check/run.sh "results/$$($(BIN) key experiments/fig3.json).mcap" viewer/stickslip-layout.json docs/viewer.png
 

@@ -8,11 +8,13 @@ import sys
 from mcap.reader import make_reader
 
 EXPECTED = {"/stickslip/point", "/stickslip/map", "/stickslip/melnikov",
-            "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section"}
+            "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section",
+            "/stickslip/trajectory_x", "/stickslip/section_x", "/stickslip/melnikov_x"}
 KIND_TOPICS = {
     "friction": {"/stickslip/friction"},
     "orbit": {"/stickslip/orbit"},
-    "portrait": {"/stickslip/portrait", "/stickslip/section", "/stickslip/trajectory"},
+    "portrait": {"/stickslip/portrait", "/stickslip/section", "/stickslip/trajectory",
+                 "/stickslip/section_x", "/stickslip/trajectory_x"},
 }
 
 

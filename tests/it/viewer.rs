@@ -116,7 +116,10 @@ fn the_fig3_record_is_valid_for_viewers() {
             TOPIC_MELNIKOV,
             TOPIC_TRAJECTORY,
             TOPIC_POINCARE,
-            TOPIC_SECTION
+            TOPIC_SECTION,
+            TOPIC_TRAJECTORY_X,
+            TOPIC_SECTION_X,
+            TOPIC_MELNIKOV_X,
         ])
     );
 
@@ -125,8 +128,14 @@ fn the_fig3_record_is_valid_for_viewers() {
     let mut recorded = BTreeSet::new();
     let mut traced = BTreeSet::new();
     let mut sections = BTreeSet::new();
-    let mut grid: Option<GridMsg> = None;
+    let mut grid: Option<MapMsg> = None;
     let mut points = Vec::new();
+    // Each XY plot's x axis beside its y values, message for message, per topic.
+    let mut trajectory_x = Vec::new();
+    let mut trajectory_y = Vec::new();
+    let mut section_x = Vec::new();
+    let mut section_y = Vec::new();
+    let mut melnikov = (Vec::new(), Vec::new());
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let t = m.channel.topic.clone();
@@ -160,6 +169,23 @@ fn the_fig3_record_is_valid_for_viewers() {
                     "log time is simulation time"
                 );
                 traced.insert(s.point);
+                trajectory_y.push((m.log_time, s.point, s.k, s.observed, s.x, s.x_neighbour));
+            }
+            TOPIC_TRAJECTORY_X => {
+                let s: TrajectoryXMsg = serde_json::from_value(v).unwrap();
+                trajectory_x.push((m.log_time, s.point, s.k, s.observed, s.x, s.x_neighbour));
+            }
+            TOPIC_SECTION_X => {
+                let s: SectionXMsg = serde_json::from_value(v).unwrap();
+                section_x.push((s.point, s.x, s.x_neighbour));
+            }
+            TOPIC_MELNIKOV => {
+                let s: MelnikovMsg = serde_json::from_value(v).unwrap();
+                melnikov.0 = s.v_star;
+            }
+            TOPIC_MELNIKOV_X => {
+                let s: MelnikovXMsg = serde_json::from_value(v).unwrap();
+                melnikov.1 = s.v_star;
             }
             TOPIC_SECTION => {
                 let s: SectionMsg = serde_json::from_value(v).unwrap();
@@ -176,6 +202,7 @@ fn the_fig3_record_is_valid_for_viewers() {
                 }
                 assert_eq!(m.log_time, 0);
                 sections.insert(s.point);
+                section_y.push((s.point, s.x, s.x_neighbour));
             }
             TOPIC_MAP => grid = Some(serde_json::from_value(v).unwrap()),
             _ => {}
@@ -186,6 +213,10 @@ fn the_fig3_record_is_valid_for_viewers() {
     assert_eq!(counts[TOPIC_MELNIKOV], 1);
     assert_eq!(recorded, traced);
     assert_eq!(recorded, sections, "one section message per recorded point");
+    assert_eq!(trajectory_x.len(), counts[TOPIC_TRAJECTORY]);
+    assert!(trajectory_x == trajectory_y, "trajectory_x pairs with trajectory");
+    assert!(section_x == section_y, "section_x pairs with section");
+    assert!(!melnikov.0.is_empty() && melnikov.0 == melnikov.1);
     // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.
     assert!(
         recorded.len() >= 101 && recorded.len() <= 153,
@@ -198,7 +229,11 @@ fn the_fig3_record_is_valid_for_viewers() {
     );
     // The grid: 100 x 100 cells of 4 float32 fields, class and period matching the point
     // messages.
-    let g = grid.unwrap();
+    let map = grid.unwrap();
+    // Beside the cells, the verdicts of the recorded points, as their point messages.
+    let listed: Vec<&PointMsg> = points.iter().filter(|p| p.recorded).collect();
+    assert_eq!(map.recorded.iter().collect::<Vec<_>>(), listed);
+    let g = map.grid;
     assert_eq!(
         (g.column_count, g.cell_stride, g.row_stride),
         (100, 16, 1600)
@@ -229,23 +264,53 @@ fn the_fig3_record_is_valid_for_viewers() {
     }
 }
 
-/// Topic and field names a message path like `/a/b{point==$point}.c` refers to.
-fn path_parts(p: &str) -> (String, Vec<String>) {
-    let topic_end = p[1..].find(['{', '.']).map(|i| i + 1).unwrap_or(p.len());
-    let topic = p[..topic_end].to_string();
-    let mut fields = Vec::new();
+/// The topic of a message path like `/a/b{point==$point}.c[:]{k==1}`, and the schema of
+/// what it reaches, walking its fields, slices and filters through the topic's schema.
+fn walk_path<'a>(p: &str, schemas: &'a BTreeMap<&str, Value>) -> Result<(String, &'a Value), String> {
+    let topic_end = p[1..].find(['{', '.', '[']).map(|i| i + 1).unwrap_or(p.len());
+    let topic = &p[..topic_end];
+    let mut at = schemas.get(topic).ok_or(format!("{p}: no topic {topic}"))?;
     let mut rest = &p[topic_end..];
-    while let Some(open) = rest.find('{') {
-        let close = rest.find('}').unwrap();
-        let filter = &rest[open + 1..close];
-        fields.push(filter.split("==").next().unwrap().to_string());
-        rest = &rest[close + 1..];
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix("[:]") {
+            at = at.get("items").ok_or(format!("{p}: [:] on a value that is not an array"))?;
+            rest = r;
+        } else if rest.starts_with('{') {
+            let close = rest.find('}').unwrap();
+            let field = rest[1..close].split("==").next().unwrap();
+            if at["properties"].get(field).is_none() {
+                return Err(format!("{p}: a filter on {field}, which is not there"));
+            }
+            rest = &rest[close + 1..];
+        } else if let Some(r) = rest.strip_prefix('.') {
+            let end = r.find(['{', '.', '[']).unwrap_or(r.len());
+            let field = &r[..end];
+            at = at["properties"]
+                .get(field)
+                .ok_or(format!("{p}: {topic} has no field {field}"))?;
+            rest = &r[end..];
+        } else {
+            return Err(format!("{p}: cannot read {rest}"));
+        }
     }
-    if let Some(f) = rest.strip_prefix('.') {
-        // `.x[:]`: every element of the array field x.
-        fields.push(f.trim_end_matches("[:]").to_string());
+    Ok((topic.to_string(), at))
+}
+
+#[test]
+fn message_paths_walk_fields_slices_and_filters() {
+    let schemas: BTreeMap<&str, Value> = channels().into_iter().map(|(t, _, s)| (t, s)).collect();
+    let (t, s) = walk_path("/stickslip/map.recorded[:]{point==$point}", &schemas).unwrap();
+    assert_eq!((t.as_str(), s["title"].as_str()), (TOPIC_MAP, Some("stickslip.Point")));
+    let (_, s) = walk_path("/stickslip/section{point==$point}.x[:]", &schemas).unwrap();
+    assert_eq!(s["type"], "number");
+    for bad in [
+        "/stickslip/map.recorded{point==$point}.nothing",
+        "/stickslip/nowhere.x",
+        "/stickslip/section{nope==1}.x[:]",
+        "/stickslip/point.class[:]",
+    ] {
+        assert!(walk_path(bad, &schemas).is_err(), "{bad} is refused");
     }
-    (topic, fields)
 }
 
 #[test]
@@ -267,22 +332,25 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
     collect(&layout["configById"], &mut paths);
     assert!(paths.len() >= 10, "{paths:?}");
     for p in &paths {
-        let (topic, fields) = path_parts(p);
-        let schema = schemas
-            .get(topic.as_str())
-            .unwrap_or_else(|| panic!("{p}: no topic {topic}"));
-        for f in &fields {
-            assert!(
-                schema["properties"].get(f).is_some(),
-                "{p}: {topic} has no field {f}"
-            );
-        }
+        let (_, last) = walk_path(p, &schemas).unwrap_or_else(|e| panic!("{e}"));
         // An array plotted without the slice `[:]` draws nothing in Foxglove 1.48.
-        let last = &schema["properties"][fields.last().unwrap().as_str()];
-        if last["type"] == "array" {
-            assert!(p.ends_with("[:]"), "{p}: an array needs the slice [:]");
+        assert!(last["type"] != "array", "{p}: an array needs the slice [:]");
+    }
+    // An XY plot reads its x axis from another topic than its series: Lichtblick 1.28 feeds
+    // a preloaded topic to the x axis or to the series, not both, and then draws nothing.
+    let mut xy = 0;
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        let Some(x) = panel["xAxisPath"]["value"].as_str() else {
+            continue;
+        };
+        xy += 1;
+        let (x_topic, _) = walk_path(x, &schemas).unwrap();
+        for p in panel["paths"].as_array().unwrap() {
+            let (y_topic, _) = walk_path(p["value"].as_str().unwrap(), &schemas).unwrap();
+            assert_ne!(x_topic, y_topic, "{id}: x and y on one topic");
         }
     }
+    assert!(xy >= 4, "{xy} XY plots");
     // Every plotted series has its colour in the layout: viewers agree on it, and the viewer
     // check (viewer/check) finds a series by it.
     for (id, panel) in layout["configById"].as_object().unwrap() {

@@ -1,7 +1,9 @@
-// The viewer check: opens a stickslip record with the stickslip layout in Foxglove Studio
-// 1.48.0 in headless Chromium, as a user would, and checks what a user would look at.
+// The viewer check: opens a stickslip record with the stickslip layout in a real viewer in
+// headless Chromium, as a user would, and checks what a user would look at. VIEWER is
+// `foxglove` (Foxglove Studio 1.48.0 from npm, opened through its Open connection dialog)
+// or `lichtblick` (the Lichtblick web build in the folder LICHTBLICK, opened by URL).
 //
-//   node check.mjs RECORD.mcap LAYOUT.json SCREENSHOT.png
+//   node check.mjs VIEWER RECORD.mcap LAYOUT.json SCREENSHOT.png
 //
 // Exit status 0 when every check passes, 1 when one fails (each is printed), 2 on bad
 // arguments. Expected values come from the record (read with @mcap/core) and from the
@@ -13,9 +15,18 @@ import { serve } from "./serve.mjs";
 import { readRecord } from "./record.mjs";
 import { components, count, crop, darkened, decodePng, hexToRgb, mask, punch, rows, turbo } from "./pixels.mjs";
 
-const [mcapPath, layoutPath, screenshotPath] = process.argv.slice(2);
-if (!mcapPath || !layoutPath || !screenshotPath || !existsSync(mcapPath) || !existsSync(layoutPath)) {
-  console.error("usage: node check.mjs RECORD.mcap LAYOUT.json SCREENSHOT.png (record and layout must exist)");
+const [viewerName, mcapPath, layoutPath, screenshotPath] = process.argv.slice(2);
+const lichtblickDir = process.env.LICHTBLICK;
+if (
+  !["foxglove", "lichtblick"].includes(viewerName) ||
+  !screenshotPath ||
+  !existsSync(mcapPath) ||
+  !existsSync(layoutPath) ||
+  (viewerName === "lichtblick" && !(lichtblickDir && existsSync(`${lichtblickDir}/index.html`)))
+) {
+  console.error(
+    "usage: [LICHTBLICK=DIR] node check.mjs foxglove|lichtblick RECORD.mcap LAYOUT.json SCREENSHOT.png (record and layout must exist; lichtblick needs LICHTBLICK)",
+  );
   process.exit(2);
 }
 const chromium = process.env.CHROMIUM ?? "/usr/bin/chromium";
@@ -30,6 +41,12 @@ const MIN_PIXELS = 40;
 const MAP_TOLERANCE = 30;
 /** Panels whose points are samples of a set, not of a curve in time: they must not be joined. */
 const SCATTERS = ["Plot!poincare"];
+/**
+ * Alerts Lichtblick raises for a stickslip record, each explained: the trajectory topics
+ * carry 150 points' samples interleaved, 1000 messages per second of log time, above its
+ * 60 Hz warning for live robot topics. Nothing is dropped; the plots draw every sample.
+ */
+const EXPECTED_ALERTS = ["High frequency topics detected"];
 
 const started = Date.now();
 const layout = JSON.parse(readFileSync(layoutPath, "utf8"));
@@ -49,10 +66,11 @@ const panelIds = [];
 const results = [];
 function report(name, ok, detail) {
   results.push({ name, ok, detail });
-  console.log(`${ok ? "ok  " : "FAIL"} ${name}: ${detail}`);
+  console.log(`${ok ? "ok  " : "FAIL"} ${viewerName} ${name}: ${detail}`);
 }
 
-const { server, origin } = await serve({ mcap: mcapPath, layout: layoutPath });
+const { server, origin } = await serve({ mcap: mcapPath, layout: layoutPath, lichtblick: lichtblickDir });
+const viewer = viewerName === "foxglove" ? foxglove() : lichtblick();
 const browser = await puppeteer.launch({
   executablePath: chromium,
   headless: true,
@@ -60,7 +78,7 @@ const browser = await puppeteer.launch({
   // but what the server on 127.0.0.1 serves.
   args: [
     "--no-sandbox",
-    "--disable-gpu",
+    ...viewer.gl,
     "--disable-quic",
     "--no-first-run",
     "--disable-background-networking",
@@ -98,8 +116,8 @@ try {
   }
   // One load, as a user's: the record keeps what the message panel and the 3D panel read
   // in the one message of /stickslip/map, which every viewer re-sends to a late panel.
-  await page.goto(`${origin}/`);
-  const topicsOk = await openRecord(page);
+  await viewer.open(page);
+  const topicsOk = await poll(() => viewer.topics(page));
   // Every panel shows data; polled while the file preloads, until two rounds a second
   // apart draw the same (a plot still filling in passes early with part of its data).
   let previous = "";
@@ -112,22 +130,13 @@ try {
   });
   report("topics", topicsOk.ok, topicsOk.detail);
   // Problems are read once the file has loaded: some appear only while it does.
-  await clickText(page, "Problems");
-  await sleep(500);
-  const problems = await page.evaluate(() => document.body.innerText.includes("No problems found"));
-  await clickText(page, "Topics");
-  report("problems", problems, problems ? "the Problems tab says: No problems found" : "the Problems tab lists problems");
+  const problems = await viewer.problems(page);
+  report("problems", problems.ok, problems.detail);
   for (const c of panels.detail) report(c.name, c.ok, c.detail);
 
   // The picture for the README, with the sidebar closed and the 3D hint dismissed.
   console.log(`     (every panel drawn ${((Date.now() - started) / 1000).toFixed(1)} s after the start)`);
-  await page.evaluate(() => {
-    document.querySelector('[data-sidebar-key="connection"]')?.click();
-    const hint = [...document.querySelectorAll("div")].find((d) => d.innerText === "Open settings to configure topics and layers.");
-    let box = hint;
-    while (box && !box.querySelector("button")) box = box.parentElement;
-    box?.querySelector("button")?.click();
-  });
+  await viewer.clear(page);
   await sleep(1000);
   await poll(async () => {
     const checks = await checkPanels(page, point);
@@ -138,24 +147,7 @@ try {
   renameSync(`${screenshotPath}.tmp`, screenshotPath);
 
   // Change the layout variable to the regular point, as a user does in the Variables sidebar.
-  await page.click('[data-sidebar-key="variables"]');
-  const key = '[data-testid="global-variable-key-input-point"]';
-  await page.waitForSelector(key, { timeout: 10000 });
-  const valueBox = '[data-testid^="validated-input"]';
-  if (!(await page.$(valueBox))) {
-    // Collapsed: the arrow beside the name opens the value editor.
-    await page.evaluate((k) => {
-      document.querySelector(k).closest("li").querySelector('[data-testid="ArrowDropDownIcon"]').parentElement.click();
-    }, key);
-  }
-  const editor = await page.waitForSelector(valueBox, { timeout: 10000 });
-  await editor.click();
-  await page.keyboard.down("Control");
-  await page.keyboard.press("KeyA");
-  await page.keyboard.up("Control");
-  // One input event, as a paste is: typing digit by digit would pass through other points.
-  await page.keyboard.sendCharacter(String(regular));
-  await page.keyboard.press("Tab");
+  await viewer.setPoint(page, regular);
   await sleep(2000);
   const after = await poll(async () => {
     const sep = separation(await snapshot(page));
@@ -185,36 +177,133 @@ report("console", consoleErrors.length === 0, consoleErrors.length === 0 ? "no e
 
 const failed = results.filter((r) => !r.ok);
 console.log(
-  `viewer-check: ${results.length - failed.length} of ${results.length} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`,
+  `viewer-check (${viewerName}): ${results.length - failed.length} of ${results.length} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`,
 );
 process.exit(failed.length === 0 ? 0 : 1);
 
-/**
- * Opens the record as a user does once the layout is up: Open connection, Remote file, the
- * URL, Open; then waits for the Data source sidebar to list every topic with its count. (A
- * deep link opens the file while the layout still loads, and panels that mount late miss
- * the first frame.)
- */
-async function openRecord(page) {
+/** Waits until every panel of the layout is on the page. */
+async function panelsUp(page) {
   await page.waitForFunction(
     (ids) => ids.every((id) => document.querySelector(`[data-testid="panel-mouseenter-container ${id}"]`)),
     { timeout: timeoutMs },
     panelIds,
   );
-  await clickText(page, "Open connection");
-  await clickText(page, "Remote file");
-  const field = await page.waitForSelector('input[placeholder="https://example.com/file.bag"]', { timeout: 10000 });
-  await field.type(`${origin}/data/record.mcap`);
-  await clickText(page, "Open");
-  return poll(async () => {
-    const text = await page.evaluate(() => document.body.innerText);
-    const missing = [...record.topics].filter(
-      ([topic, { schema, count: n }]) => !text.includes(`${topic}\n${schema}\n${n.toLocaleString("en-US")}`),
-    );
-    return {
-      ok: missing.length === 0,
-      detail: missing.length === 0 ? `${record.topics.size} topics with their counts` : `missing ${missing.map(([t, c]) => `${t} (${c.count})`).join(", ")}`,
-    };
+}
+
+/** Each topic of the record listed with its schema and count, as `line(topic, schema, count)` writes it. */
+async function listsTopics(page, line) {
+  const text = await page.evaluate(() => document.body.innerText);
+  const missing = [...record.topics].filter(([topic, { schema, count: n }]) => !line(topic, schema, n.toLocaleString("en-US")).test(text));
+  return {
+    ok: missing.length === 0,
+    detail: missing.length === 0 ? `${record.topics.size} topics with their counts` : `missing ${missing.map(([t, c]) => `${t} (${c.count})`).join(", ")}`,
+  };
+}
+
+/** `t` as a literal inside a regular expression. */
+function escape(t) {
+  return t.replace(/[.*+?^${}()|[\]\\]/g, "\\$&");
+}
+
+/** Types `value` into the input `selector` as one paste (digit by digit would pass through other points). */
+async function paste(page, selector, value) {
+  const editor = await page.waitForSelector(selector, { timeout: 10000 });
+  await editor.click();
+  await page.keyboard.down("Control");
+  await page.keyboard.press("KeyA");
+  await page.keyboard.up("Control");
+  await page.keyboard.sendCharacter(String(value));
+  await page.keyboard.press("Tab");
+}
+
+/**
+ * Foxglove Studio 1.48 on the host page, the record opened as a user does once the layout
+ * is up: Open connection, Remote file, the URL, Open.
+ */
+function foxglove() {
+  return {
+    gl: ["--disable-gpu"],
+    async open(page) {
+      await page.goto(`${origin}/`);
+      await panelsUp(page);
+      await clickText(page, "Open connection");
+      await clickText(page, "Remote file");
+      const field = await page.waitForSelector('input[placeholder="https://example.com/file.bag"]', { timeout: 10000 });
+      await field.type(`${origin}/data/record.mcap`);
+      await clickText(page, "Open");
+    },
+    topics: (page) => listsTopics(page, (t, s, n) => new RegExp(`${escape(t)}\\n${escape(s)}\\n${escape(n)}(\\n|$)`)),
+    async problems(page) {
+      await clickText(page, "Problems");
+      await sleep(500);
+      const ok = await page.evaluate(() => document.body.innerText.includes("No problems found"));
+      await clickText(page, "Topics");
+      return { ok, detail: ok ? "the Problems tab says: No problems found" : "the Problems tab lists problems" };
+    },
+    async clear(page) {
+      await page.evaluate(() => document.querySelector('[data-sidebar-key="connection"]')?.click());
+      await dismissHint(page);
+    },
+    async setPoint(page, value) {
+      await page.click('[data-sidebar-key="variables"]');
+      const key = '[data-testid="global-variable-key-input-point"]';
+      await page.waitForSelector(key, { timeout: 10000 });
+      const valueBox = '[data-testid^="validated-input"]';
+      if (!(await page.$(valueBox))) {
+        // Collapsed: the arrow beside the name opens the value editor.
+        await page.evaluate((k) => {
+          document.querySelector(k).closest("li").querySelector('[data-testid="ArrowDropDownIcon"]').parentElement.click();
+        }, key);
+      }
+      await paste(page, valueBox, value);
+    },
+  };
+}
+
+/** Lichtblick 1.28, the record and the layout opened by one URL, as its documentation says. */
+function lichtblick() {
+  return {
+    gl: ["--use-gl=angle", "--use-angle=swiftshader"],
+    async open(page) {
+      const url = (p) => encodeURIComponent(`${origin}${p}`);
+      await page.goto(`${origin}/lichtblick/?ds=remote-file&ds.url=${url("/data/record.mcap")}&layoutUrl=${url("/data/layout.json")}`);
+      await panelsUp(page);
+      await page.click('[data-testid="topics-left"]');
+    },
+    topics: (page) => listsTopics(page, (t, s, n) => new RegExp(`${escape(t)}\\n${escape(s)}\\n[0-9.]+ Hz\\n${escape(n)}(\\n|$)`)),
+    async problems(page) {
+      await page.click('[data-testid="alerts-left"]');
+      await sleep(500);
+      const text = await page.evaluate(() => document.querySelector('[data-testid="sidebar-left"]')?.innerText ?? "");
+      await page.click('[data-testid="topics-left"]');
+      const badge = Number(/Alerts\n(\d+)\n/.exec(text)?.[1] ?? 0);
+      const listed = EXPECTED_ALERTS.filter((a) => text.includes(a));
+      const ok = badge === listed.length;
+      return {
+        ok,
+        detail: ok
+          ? `the Alerts tab lists ${badge === 0 ? "none" : `only the explained ${listed.map((a) => `"${a}"`).join(", ")}`}`
+          : `the Alerts tab lists ${badge} alerts: ${text.split("Layouts\n")[1]?.replace(/\n/g, " | ").slice(0, 300)}`,
+      };
+    },
+    async clear(page) {
+      await page.evaluate(() => document.querySelector('[data-testid="sidebar-close-left"]')?.click());
+      await dismissHint(page);
+    },
+    async setPoint(page, value) {
+      if (!(await page.$('[data-testid="global-variable-value-input"]'))) await page.click('[data-testid="right-sidebar-button"]');
+      await paste(page, '[data-testid="global-variable-value-input"]', value);
+    },
+  };
+}
+
+/** Dismisses the 3D panel's first-use hint, which covers part of the map. */
+async function dismissHint(page) {
+  await page.evaluate(() => {
+    const hint = [...document.querySelectorAll("div")].find((d) => d.innerText === "Open settings to configure topics and layers.");
+    let box = hint;
+    while (box && !box.querySelector("button")) box = box.parentElement;
+    box?.querySelector("button")?.click();
   });
 }
 
@@ -360,6 +449,13 @@ async function checkPanels(page, id) {
         detail: `${comps.length} separate marks, the longest spans ${(longest * 100).toFixed(1)}% of the plot`,
       });
     }
+  }
+  // Each plot and the 3D panel show the title the layout gives them.
+  for (const [panel, config] of Object.entries(layout.configById)) {
+    const title = config.foxglovePanelTitle;
+    if (!title || panel.startsWith("RawMessages!")) continue;
+    const shown = (await panelText(page, panel)).includes(title.replace(/\s+/g, " "));
+    out.push({ name: `${panel} shows its title`, ok: shown, detail: shown ? title : `no "${title}" in the panel` });
   }
   const sep = separation(snap);
   const expect = record.points.get(id);
