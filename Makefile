@@ -60,12 +60,19 @@ test:
 slurm-check: build
 	bash .ci/slurm-check.sh
 
-# Headless Chromium opens the Fig. 3 record of `make fig3` with
-# viewer/stickslip-layout.json in Foxglove Studio 1.48 and in Lichtblick 1.28 (from
-# ../shared/viewers/, or LICHTBLICK=DIR; skipped without it) and checks every panel; writes
-# docs/viewer.png and docs/viewer-lichtblick.png.
+# Headless Chromium opens each kind's record with its layout in Foxglove Studio 1.48 and in
+# Lichtblick 1.28 (from ../shared/viewers/, or LICHTBLICK=DIR; skipped without it) and checks
+# every panel: the Fig. 3 map (viewer/stickslip-layout.json), the portraits, Fig. 2, the
+# gamma orbit diagram and a basin record. Writes docs/viewer*.png.
+VIEWER_RECORDS = fig3-points fig2 orbit-gamma golden-basin
 viewer-check: build
-	bash viewer/check/run.sh "results/$$($(BIN) key experiments/fig3.json).mcap" viewer/stickslip-layout.json docs/viewer.png
+	for m in $(VIEWER_RECORDS); do $(BIN) run experiments/$$m.json > /dev/null || exit 1; done
+	bash viewer/check/run.sh \
+	  "results/$$($(BIN) key experiments/fig3.json).mcap" viewer/stickslip-layout.json docs/viewer.png \
+	  "results/$$($(BIN) key experiments/fig3-points.json).mcap" viewer/portrait-layout.json docs/viewer-portrait.png \
+	  "results/$$($(BIN) key experiments/fig2.json).mcap" viewer/friction-layout.json docs/viewer-friction.png \
+	  "results/$$($(BIN) key experiments/orbit-gamma.json).mcap" viewer/orbit-layout.json docs/viewer-orbit.png \
+	  "results/$$($(BIN) key experiments/golden-basin.json).mcap" viewer/basin-layout.json docs/viewer-basin.png
 
 bench:
 	$(CARGO) bench --locked --bench kernel

@@ -11,10 +11,10 @@ EXPECTED = {"/stickslip/point", "/stickslip/map", "/stickslip/melnikov",
             "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section",
             "/stickslip/trajectory_x", "/stickslip/section_x", "/stickslip/melnikov_x"}
 KIND_TOPICS = {
-    "friction": {"/stickslip/friction"},
-    "orbit": {"/stickslip/orbit"},
+    "friction": {"/stickslip/friction", "/stickslip/friction_x"},
+    "orbit": {"/stickslip/orbit", "/stickslip/orbit_melnikov", "/stickslip/melnikov_line"},
     "portrait": {"/stickslip/portrait", "/stickslip/section", "/stickslip/trajectory",
-                 "/stickslip/section_x", "/stickslip/trajectory_x"},
+                 "/stickslip/section_x", "/stickslip/trajectory_x", "/stickslip/portraits"},
 }
 
 
@@ -29,6 +29,7 @@ def check_kind(path, kind, config, key, messages, summary):
         (f,) = by_topic["/stickslip/friction"]
         assert len(f["y"]) == len(f["t"]) == config["y"]["n"], "one T per y sample"
         assert f["jump_min"] == -config["friction"]["t0"] and f["jump_max"] == config["friction"]["t0"]
+        assert by_topic["/stickslip/friction_x"] == [{"y": f["y"]}], "the plot's x axis is y"
     elif kind == "orbit":
         n = config["sweep"]["n"]
         sweeps = {}
@@ -38,11 +39,17 @@ def check_kind(path, kind, config, key, messages, summary):
         assert {s: sorted(ks) for s, ks in sweeps.items()} == {
             s: list(range(1, n + 1)) for s in ("initial", "up", "down")}, "every value of every sweep"
         assert all(m["class"] for m in by_topic["/stickslip/orbit"] if m["sweep"] == "initial")
+        (head,) = by_topic["/stickslip/orbit_melnikov"]
+        assert head["parameter"] == config["sweep"]["parameter"]
+        assert len(by_topic.get("/stickslip/melnikov_line", [])) == (1 if head["marked"] else 0)
     else:
         points = by_topic["/stickslip/portrait"]
         assert [p["label"] for p in points] == [p["label"] for p in config["points"]]
         assert sorted(s["point"] for s in by_topic["/stickslip/section"]) == list(range(len(points)))
         assert {t["point"] for t in by_topic["/stickslip/trajectory"]} == set(range(len(points)))
+        assert by_topic["/stickslip/portraits"] == [{"points": points}], "one table of the summaries"
+        assert [(t["point"], t["x"]) for t in by_topic["/stickslip/trajectory"]] == [
+            (t["point"], t["x"]) for t in by_topic["/stickslip/trajectory_x"]], "x axis beside y"
     counts = {t: len(v) for t, v in by_topic.items()}
     print(f"python mcap: {path}: {kind} record, key {key[:12]}..., {sum(counts.values())} messages:",
           ", ".join(f"{t} {n}" for t, n in sorted(counts.items())))

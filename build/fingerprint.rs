@@ -20,6 +20,7 @@ pub const ENGINE_FILES: &[&str] = &[
     "src/integrate",
     "src/indicators",
     "src/classify.rs",
+    "src/replay.rs",
     "src/grid.rs",
     "src/melnikov.rs",
     "src/record",

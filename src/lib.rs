@@ -52,5 +52,6 @@ pub mod manifest;
 pub mod melnikov;
 pub mod model;
 pub mod record;
+pub mod replay;
 pub mod report;
 pub mod run;

@@ -13,6 +13,7 @@
 //! only, so working on a kind does not re-key a map.
 
 pub mod basin;
+pub mod channels;
 pub mod friction;
 pub mod orbit;
 pub mod portrait;

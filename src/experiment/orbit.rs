@@ -10,9 +10,10 @@
 //! trace of one trajectory, so it is computed alone in a full SIMD batch: correct, but 32
 //! times the work its lane needs.
 
-use crate::classify::{classify_batch, trace_batch, Problem, Workspace, LANES, TRACE_POINTS};
+use crate::classify::{classify_batch, Problem, Workspace, LANES};
 use crate::manifest::kinds::OrbitConfig;
 use crate::model::Point;
+use crate::replay::{trace_batch, Trace, TRACE_POINTS};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -81,7 +82,7 @@ fn problem_at(c: &OrbitConfig, base: &Problem, value: f64, x0: f64, v0: f64) -> 
 }
 
 /// The reference's section of `items` under `p` (a trace without the neighbour's use).
-fn sections(p: &Problem, items: &[(Point, f64)]) -> Vec<crate::classify::Trace> {
+fn sections(p: &Problem, items: &[(Point, f64)]) -> Vec<Trace> {
     trace_batch(p, items, p.time.n_steps.max(1))
 }
 
@@ -95,13 +96,7 @@ pub fn compute(c: &OrbitConfig, sweep: Sweep, tick: &(dyn Fn(u64) + Sync)) -> Ve
     }
 }
 
-fn msg(
-    sweep: Sweep,
-    k: usize,
-    value: f64,
-    start: (f64, f64),
-    tr: &crate::classify::Trace,
-) -> OrbitMsg {
+fn msg(sweep: Sweep, k: usize, value: f64, start: (f64, f64), tr: &Trace) -> OrbitMsg {
     OrbitMsg {
         sweep: sweep.as_str().into(),
         k: k as u64,
@@ -162,7 +157,7 @@ const AMPLITUDE_DECIMATE: usize = 50;
 
 /// Half the range of the reference's x over the observed window (from the samples kept),
 /// the verdict's A.
-fn window_amplitude(tr: &crate::classify::Trace, k1: usize) -> f64 {
+fn window_amplitude(tr: &Trace, k1: usize) -> f64 {
     let (lo, hi) = tr
         .samples
         .iter()

@@ -1,11 +1,12 @@
 //! Phase portraits: a few points, each classified and replayed in full, recorded with the
 //! map's trajectory and section messages so that the viewer layout shows them too.
 
-use crate::classify::{classify_point, trace};
+use crate::classify::classify_point;
 use crate::manifest::kinds::PortraitConfig;
 use crate::model::Point;
 use crate::record::schema::{SectionMsg, TrajectoryMsg};
 use crate::record::write::{section_msg, trajectory_msg};
+use crate::replay::trace;
 use serde::{Deserialize, Serialize};
 
 /// One point's verdict (`/stickslip/portrait`).

@@ -4,32 +4,27 @@
 //! map's reader (every CRC) before anything in it is believed.
 
 use super::basin::{AttractorsMsg, BasinPart, UncertaintyMsg};
+use super::channels::*;
 use super::friction::FrictionMsg;
 use super::orbit::OrbitMsg;
 use super::portrait::{Portrait, PortraitMsg};
 use super::Part;
 use crate::manifest::basin::BasinConfig;
-use crate::manifest::kinds::{FigureConfig, FIGURE_ENGINE};
+use crate::manifest::kinds::{FigureConfig, OrbitConfig, FIGURE_ENGINE};
 use crate::record::channels::{to_json, Channels};
-use crate::record::write::{section_x_msg, trajectory_x_msg};
+use crate::record::read::{parse, Meta};
 use crate::record::schema::{
-    channels as map_channels, grid_schema, GridMsg, SectionMsg, TrajectoryMsg, METADATA_NAME,
-    TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
+    GridMsg, SectionMsg, TrajectoryMsg, METADATA_NAME, TOPIC_SECTION, TOPIC_SECTION_X,
+    TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
 };
+use crate::record::write::{section_x_msg, trajectory_x_msg};
 use crate::record::{RecordError, Result};
 use base64::Engine as _;
-use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
-pub const TOPIC_FRICTION: &str = "/stickslip/friction";
-pub const TOPIC_ORBIT: &str = "/stickslip/orbit";
-pub const TOPIC_PORTRAIT: &str = "/stickslip/portrait";
-pub const TOPIC_BASIN: &str = "/stickslip/basin";
-pub const TOPIC_ATTRACTORS: &str = "/stickslip/attractors";
-pub const TOPIC_UNCERTAINTY: &str = "/stickslip/uncertainty";
 /// The version of the layout of a kind's record.
-pub const FIGURE_FORMAT_VERSION: &str = "1";
+pub const FIGURE_FORMAT_VERSION: &str = "2";
 
 /// What a report gets back from a verified record.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,163 +45,6 @@ pub enum Data {
     Portrait(Vec<Portrait>),
     /// Every value, in order.
     Basin(Vec<BasinPart>),
-}
-
-/// A JSON schema of an object whose every field is required; `fields` are `(name, type)`
-/// with types `number`, `integer`, `string`, `boolean`, or one of these followed by `[]`.
-fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
-    let props: serde_json::Map<String, Value> = fields
-        .iter()
-        .map(|(name, ty)| {
-            let v = match ty.strip_suffix("[]") {
-                Some(item) => json!({"type": "array", "items": {"type": item}}),
-                None => json!({ "type": ty }),
-            };
-            ((*name).to_string(), v)
-        })
-        .collect();
-    let required: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
-    json!({"title": title, "type": "object", "properties": props, "required": required})
-}
-
-fn map_schema(topic: &str) -> (&'static str, Value) {
-    map_channels()
-        .into_iter()
-        .find(|(t, _, _)| *t == topic)
-        .map(|(_, name, s)| (name, s))
-        .expect("the map records this topic")
-}
-
-/// `(topic, schema name, schema)` of every channel of a kind.
-fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
-    match config {
-        FigureConfig::Friction(_) => vec![(
-            TOPIC_FRICTION,
-            "stickslip.Friction",
-            schema(
-                "stickslip.Friction",
-                &[
-                    ("y", "number[]"),
-                    ("t", "number[]"),
-                    ("jump_min", "number"),
-                    ("jump_max", "number"),
-                ],
-            ),
-        )],
-        FigureConfig::Orbit(_) => vec![(
-            TOPIC_ORBIT,
-            "stickslip.Orbit",
-            schema(
-                "stickslip.Orbit",
-                &[
-                    ("sweep", "string"),
-                    ("k", "integer"),
-                    ("value", "number"),
-                    ("start_x", "number"),
-                    ("start_v", "number"),
-                    ("restarted", "boolean"),
-                    ("m", "integer[]"),
-                    ("x", "number[]"),
-                    ("v", "number[]"),
-                    ("class", "string"),
-                    ("amplitude", "number"),
-                    ("stick_fraction", "number"),
-                    ("period", "integer"),
-                ],
-            ),
-        )],
-        FigureConfig::Portrait(_) => {
-            let (tn, ts) = map_schema(TOPIC_TRAJECTORY);
-            let (sn, ss) = map_schema(TOPIC_SECTION);
-            let (txn, txs) = map_schema(TOPIC_TRAJECTORY_X);
-            let (sxn, sxs) = map_schema(TOPIC_SECTION_X);
-            vec![
-                (
-                    TOPIC_PORTRAIT,
-                    "stickslip.Portrait",
-                    schema(
-                        "stickslip.Portrait",
-                        &[
-                            ("point", "integer"),
-                            ("label", "string"),
-                            ("v_star", "number"),
-                            ("gamma", "number"),
-                            ("i", "integer"),
-                            ("j", "integer"),
-                            ("class", "string"),
-                            ("amplitude", "number"),
-                            ("threshold", "number"),
-                            ("t_star", "number"),
-                            ("stick_fraction", "number"),
-                            ("stick_episodes", "integer"),
-                            ("period", "integer"),
-                        ],
-                    ),
-                ),
-                (TOPIC_SECTION, sn, ss),
-                (TOPIC_TRAJECTORY, tn, ts),
-                (TOPIC_SECTION_X, sxn, sxs),
-                (TOPIC_TRAJECTORY_X, txn, txs),
-            ]
-        }
-        FigureConfig::Basin(c) => {
-            let (gn, gs) = ("foxglove.Grid", grid_schema());
-            let mut out = Vec::new();
-            if !c.draw.is_empty() {
-                out.push((TOPIC_BASIN, gn, gs));
-            }
-            out.push((
-                TOPIC_ATTRACTORS,
-                "stickslip.Attractors",
-                schema(
-                    "stickslip.Attractors",
-                    &[
-                        ("k", "integer"),
-                        ("value", "number"),
-                        ("v_star", "number"),
-                        ("gamma", "number"),
-                        ("drawn", "boolean"),
-                        ("starts", "integer"),
-                        ("unbounded", "integer"),
-                        ("id", "integer[]"),
-                        ("period", "integer[]"),
-                        ("well", "string[]"),
-                        ("sticks", "boolean[]"),
-                        ("grid_starts", "integer[]"),
-                        ("share", "number[]"),
-                        ("point_attractor", "integer[]"),
-                        ("point_x", "number[]"),
-                        ("point_v", "number[]"),
-                    ],
-                ),
-            ));
-            if c.uncertainty.is_some() {
-                out.push((
-                    TOPIC_UNCERTAINTY,
-                    "stickslip.Uncertainty",
-                    schema(
-                        "stickslip.Uncertainty",
-                        &[
-                            ("k", "integer"),
-                            ("value", "number"),
-                            ("v_star", "number"),
-                            ("gamma", "number"),
-                            ("starts", "integer"),
-                            ("epsilons", "number[]"),
-                            ("uncertain", "integer[]"),
-                            ("used", "boolean[]"),
-                            ("fitted", "boolean"),
-                            ("uncertainty_exponent", "number"),
-                            ("interval_low", "number"),
-                            ("interval_high", "number"),
-                            ("boundary_dimension", "number"),
-                        ],
-                    ),
-                ));
-            }
-            out
-        }
-    }
 }
 
 /// The basin of one value as a `foxglove.Grid` in frame `basin`: one cell per start, laid
@@ -245,22 +83,32 @@ fn nanos(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-
 /// `(topic, log time, bytes)` of every message, in the order they are written: orbit
 /// values by index (each sweep's value `k` at `k` seconds), portrait summaries and sections
 /// at 0 then trajectory samples by time.
-fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, u64, Vec<u8>)>> {
+/// `(topic, log time, bytes)` of messages.
+type Messages = Vec<(&'static str, u64, Vec<u8>)>;
+
+fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Messages> {
     let mut out = Vec::new();
     let mut orbit: Vec<&OrbitMsg> = Vec::new();
     let mut samples: Vec<(u64, usize, &TrajectoryMsg)> = Vec::new();
     for part in parts {
         match part {
-            Part::Friction(f) => out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?)),
+            Part::Friction(f) => {
+                out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?));
+                let x = FrictionXMsg { y: f.y.clone() };
+                out.push((TOPIC_FRICTION_X, 0, to_json(TOPIC_FRICTION_X, &x)?));
+            }
             Part::Orbit(values) => orbit.extend(values),
             Part::Basin(b) => {
                 let t = b.attractors.k * 1_000_000_000;
                 if let (true, FigureConfig::Basin(c)) = (b.attractors.drawn, config) {
-                    out.push((TOPIC_BASIN, t, to_json(TOPIC_BASIN, &basin_grid(c, b))?));
+                    let msg = BasinMsg {
+                        grid: basin_grid(c, b),
+                        attractors: b.attractors.clone(),
+                    };
+                    out.push((TOPIC_BASIN, t, to_json(TOPIC_BASIN, &msg)?));
                 }
                 out.push((
                     TOPIC_ATTRACTORS,
@@ -269,6 +117,11 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, 
                 ));
                 if let Some(u) = &b.uncertainty {
                     out.push((TOPIC_UNCERTAINTY, t, to_json(TOPIC_UNCERTAINTY, u)?));
+                    let x = UncertaintyXMsg {
+                        k: u.k,
+                        value: u.value,
+                    };
+                    out.push((TOPIC_UNCERTAINTY_X, t, to_json(TOPIC_UNCERTAINTY_X, &x)?));
                 }
             }
             Part::Portrait(p) => {
@@ -287,16 +140,75 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Vec<(&'static str, 
             }
         }
     }
+    let summaries: Vec<PortraitMsg> = parts
+        .iter()
+        .filter_map(|p| match p {
+            Part::Portrait(p) => Some(p.summary.clone()),
+            _ => None,
+        })
+        .collect();
+    if !summaries.is_empty() {
+        let msg = PortraitsMsg { points: summaries };
+        out.push((TOPIC_PORTRAITS, 0, to_json(TOPIC_PORTRAITS, &msg)?));
+    }
+    if let FigureConfig::Orbit(c) = config {
+        out.extend(orbit_marks(c, &orbit)?);
+    }
     // A stable sort: at one k the sweeps keep their part order (initial, up, down).
     orbit.sort_by_key(|m| m.k);
     for m in orbit {
-        out.push((TOPIC_ORBIT, m.k * 1_000_000_000, to_json(TOPIC_ORBIT, m)?));
+        let t = match config {
+            FigureConfig::Orbit(c) => c.log_time(m.value),
+            _ => unreachable!("orbit parts belong to an orbit record"),
+        };
+        out.push((TOPIC_ORBIT, t, to_json(TOPIC_ORBIT, m)?));
     }
     samples.sort_by_key(|(t, point, _)| (*t, *point));
     for (t, _, s) in samples {
         out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
         let x = trajectory_x_msg(s);
         out.push((TOPIC_TRAJECTORY_X, t, to_json(TOPIC_TRAJECTORY_X, &x)?));
+    }
+    Ok(out)
+}
+
+/// Marks of points on the line.
+const LINE_MARKS: usize = 60;
+
+/// The sweep's threshold at log time 0, and for a sweep of gamma whose range holds gamma_c
+/// a vertical line of marks over the sections' range of x at gamma_c's log time.
+fn orbit_marks(c: &OrbitConfig, orbit: &[&OrbitMsg]) -> Result<Messages> {
+    let gamma_c = c.gamma_c();
+    let head = OrbitMelnikovMsg {
+        parameter: c.sweep.parameter.clone(),
+        at: [("v_star", c.at.v_star), ("gamma", c.at.gamma)]
+            .iter()
+            .filter_map(|(name, v)| v.map(|v| format!("{name} = {v}")))
+            .collect::<Vec<_>>()
+            .join(", "),
+        marked: gamma_c.is_some(),
+        gamma_c: gamma_c.unwrap_or(0.0),
+    };
+    let mut out = vec![(
+        TOPIC_ORBIT_MELNIKOV,
+        0,
+        to_json(TOPIC_ORBIT_MELNIKOV, &head)?,
+    )];
+    let xs = orbit.iter().flat_map(|m| m.x.iter().copied());
+    let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    if let Some(g) = gamma_c.filter(|g| (c.sweep.min..=c.sweep.max).contains(g) && lo < hi) {
+        let line = MelnikovLineMsg {
+            x: (0..LINE_MARKS)
+                .map(|k| lo + (hi - lo) * k as f64 / (LINE_MARKS - 1) as f64)
+                .collect(),
+        };
+        out.push((
+            TOPIC_MELNIKOV_LINE,
+            c.log_time(g),
+            to_json(TOPIC_MELNIKOV_LINE, &line)?,
+        ));
     }
     Ok(out)
 }
@@ -323,33 +235,17 @@ pub fn write<W: Write + Seek>(w: W, key: &str, config: &FigureConfig, parts: &[P
     out.finish(METADATA_NAME, meta, Some(pretty))
 }
 
-fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {
-    serde_json::from_slice(data).map_err(|source| RecordError::Json {
-        topic: topic.into(),
-        source,
-    })
-}
-
 /// Verify `bytes` completely and read back a kind's record.
 pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
     crate::record::verify(bytes)?;
-    let meta = crate::record::read::metadata(bytes)?;
-    let get = |k: &str| {
-        meta.get(k)
-            .cloned()
-            .ok_or_else(|| RecordError::Incomplete(format!("metadata has no `{k}`")))
-    };
-    if get("format_version")? != FIGURE_FORMAT_VERSION {
+    let meta = Meta::new("metadata", crate::record::read::metadata(bytes)?);
+    if meta.get("format_version")? != FIGURE_FORMAT_VERSION {
         return Err(RecordError::Mismatch(format!(
             "it has record format {}, this program writes {FIGURE_FORMAT_VERSION}",
-            get("format_version")?
+            meta.get("format_version")?
         )));
     }
-    let config: FigureConfig =
-        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
-            topic: "metadata `config`".into(),
-            source,
-        })?;
+    let config: FigureConfig = meta.json("config")?;
     let mut counts = BTreeMap::new();
     let mut friction = None;
     let mut orbit = Vec::new();
@@ -373,8 +269,8 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
                 uncertainties.insert(u.k, u);
             }
             TOPIC_BASIN => {
-                let g: GridMsg = parse(topic, &m.data)?;
-                grids.insert(g.timestamp.sec, grid_ids(&g)?);
+                let g: BasinMsg = parse(topic, &m.data)?;
+                grids.insert(g.grid.timestamp.sec, grid_ids(&g.grid)?);
             }
             TOPIC_SECTION => {
                 let s: SectionMsg = parse(topic, &m.data)?;
@@ -461,8 +357,8 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
             }
         };
     Ok(FigureRecord {
-        key: get("key")?,
-        engine: get("engine")?,
+        key: meta.get("key")?,
+        engine: meta.get("engine")?,
         config,
         data,
         counts,

@@ -3,9 +3,10 @@
 //! the transient, over its own observation length: the Fig. 3 window has only about 48
 //! periods, far too few.
 
-use crate::classify::{section_batch, Problem, LANES};
+use crate::classify::{Problem, LANES};
 use crate::integrate::{Forcing, TimeGrid};
 use crate::model::Point;
+use crate::replay::section_batch;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 /// `count` values of c in (pi/5, 4 pi/5) from a ChaCha8 stream seeded with `seed` (its

@@ -89,6 +89,18 @@ pub struct OrbitConfig {
 }
 
 impl OrbitConfig {
+    /// The Melnikov threshold at the sweep's belt speed, for a sweep of gamma.
+    pub fn gamma_c(&self) -> Option<f64> {
+        (self.sweep.parameter == "gamma")
+            .then(|| crate::melnikov::gamma_c(&self.dynamics.model, self.at.v_star.unwrap_or(0.0)))
+    }
+
+    /// The log time of sweep value `value` in a record, in ns: the value itself in seconds,
+    /// from 0 or from the sweep's minimum when that is negative, so that a viewer's time
+    /// axis reads the swept value.
+    pub fn log_time(&self, value: f64) -> u64 {
+        ((value - self.sweep.min.min(0.0)) * 1e9).round() as u64
+    }
     /// The model and point at sweep value `x`.
     pub fn at_value(&self, x: f64) -> (Model, crate::model::Point) {
         let mut m = self.dynamics.model;

@@ -7,6 +7,7 @@
 //! needs.
 
 pub mod channels;
+pub mod jsonschema;
 pub mod read;
 pub mod schema;
 pub mod select;

@@ -95,6 +95,35 @@ fn verify_envelope(bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// A metadata record read back: its fields by name, each missing one an error that names it.
+pub struct Meta {
+    /// What the record is called in errors ("metadata", "shard metadata").
+    what: &'static str,
+    pub fields: BTreeMap<String, String>,
+}
+
+impl Meta {
+    pub fn new(what: &'static str, fields: BTreeMap<String, String>) -> Meta {
+        Meta { what, fields }
+    }
+
+    /// The field `k`.
+    pub fn get(&self, k: &str) -> Result<String> {
+        self.fields
+            .get(k)
+            .cloned()
+            .ok_or_else(|| RecordError::Incomplete(format!("{} has no `{k}`", self.what)))
+    }
+
+    /// The field `k` parsed as JSON (the config).
+    pub fn json<T: serde::de::DeserializeOwned>(&self, k: &str) -> Result<T> {
+        serde_json::from_str(&self.get(k)?).map_err(|source| RecordError::Json {
+            topic: format!("metadata `{k}`"),
+            source,
+        })
+    }
+}
+
 /// The `stickslip` metadata record of a verified file.
 pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
     let summary = mcap::Summary::read(bytes)?
@@ -110,17 +139,8 @@ pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
 /// Verify `bytes` and read back the key, config and per-point results.
 pub fn read(bytes: &[u8]) -> Result<Recorded> {
     verify_envelope(bytes)?;
-    let meta = metadata(bytes)?;
-    let get = |k: &str| {
-        meta.get(k)
-            .cloned()
-            .ok_or_else(|| RecordError::Incomplete(format!("metadata has no `{k}`")))
-    };
-    let config: Config =
-        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
-            topic: "metadata `config`".into(),
-            source,
-        })?;
+    let meta = Meta::new("metadata", metadata(bytes)?);
+    let config: Config = meta.json("config")?;
     let mut points = Vec::new();
     let mut counts = BTreeMap::new();
     for m in checked_messages(bytes)? {
@@ -139,15 +159,16 @@ pub fn read(bytes: &[u8]) -> Result<Recorded> {
         )));
     }
     Ok(Recorded {
-        key: get("key")?,
-        engine: get("engine")?,
+        key: meta.get("key")?,
+        engine: meta.get("engine")?,
         config,
         points,
         counts,
     })
 }
 
-fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {
+/// A message of `topic` parsed from JSON.
+pub fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T> {
     serde_json::from_slice(data).map_err(|source| RecordError::Json {
         topic: topic.into(),
         source,

@@ -5,11 +5,11 @@
 //! names the key, engine, config and `K/N`. [`read_shard`] verifies the file like a whole
 //! record before anything in it is believed.
 
-use super::read::verify;
+use super::channels::Channels;
+use super::read::{parse, verify, Meta};
 use super::{RecordError, Result};
 use crate::classify::{Class, Verdict};
 use crate::manifest::{Config, ENGINE};
-use super::channels::Channels;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -99,7 +99,11 @@ pub fn write_shard<W: Write + Seek>(
             "indicators": {"type": "object", "properties": {}}
         }
     });
-    let mut out = Channels::create(w, ENGINE, vec![(TOPIC_VERDICT, "stickslip.Verdict", schema)])?;
+    let mut out = Channels::create(
+        w,
+        ENGINE,
+        vec![(TOPIC_VERDICT, "stickslip.Verdict", schema)],
+    )?;
     for (&id, v) in ids.iter().zip(verdicts) {
         out.put_json(TOPIC_VERDICT, 0, &VerdictMsg::new(id, v))?;
     }
@@ -129,18 +133,12 @@ pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
                 "no `{SHARD_METADATA}` metadata record: not a shard"
             ))
         })?;
-    let meta = mcap::read::metadata(bytes, index)?.metadata;
-    let get = |k: &str| {
-        meta.get(k)
-            .cloned()
-            .ok_or_else(|| RecordError::Incomplete(format!("shard metadata has no `{k}`")))
-    };
-    let config: Config =
-        serde_json::from_str(&get("config")?).map_err(|source| RecordError::Json {
-            topic: "metadata `config`".into(),
-            source,
-        })?;
-    let shard = get("shard")?;
+    let meta = Meta::new(
+        "shard metadata",
+        mcap::read::metadata(bytes, index)?.metadata,
+    );
+    let config: Config = meta.json("config")?;
+    let shard = meta.get("shard")?;
     let (k, n) = shard
         .split_once('/')
         .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)))
@@ -149,18 +147,14 @@ pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         if m.channel.topic == TOPIC_VERDICT {
-            let msg: VerdictMsg =
-                serde_json::from_slice(&m.data).map_err(|source| RecordError::Json {
-                    topic: TOPIC_VERDICT.into(),
-                    source,
-                })?;
+            let msg: VerdictMsg = parse(TOPIC_VERDICT, &m.data)?;
             verdicts.push((msg.point as usize, msg.verdict()?));
         }
     }
     verdicts.sort_by_key(|(id, _)| *id);
     Ok(ShardRecord {
-        key: get("key")?,
-        engine: get("engine")?,
+        key: meta.get("key")?,
+        engine: meta.get("engine")?,
         config,
         k,
         n,

@@ -1,11 +1,13 @@
 //! Writing a run's record.
 
-use super::schema::*;
 use super::channels::{to_json, Channels};
+use super::jsonschema::channels_for;
+use super::schema::*;
 use super::Result;
-use crate::classify::{Class, Sample, Strobe, Trace, Verdict};
+use crate::classify::{Class, Verdict};
 use crate::manifest::{Config, ENGINE};
 use crate::melnikov;
+use crate::replay::{Sample, Strobe, Trace};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::{Seek, Write};

@@ -63,8 +63,7 @@ fn fixed(c: &OrbitConfig) -> String {
 
 /// The Melnikov threshold at the sweep's belt speed, for a sweep of gamma.
 pub fn gamma_c(c: &OrbitConfig) -> Option<f64> {
-    (c.sweep.parameter == "gamma")
-        .then(|| crate::melnikov::gamma_c(&c.dynamics.model, c.at.v_star.unwrap_or(0.0)))
+    c.gamma_c()
 }
 
 pub fn svg(fig: &Figure, c: &OrbitConfig, values: &[OrbitMsg]) -> String {

@@ -14,11 +14,10 @@ pub mod shard;
 pub mod study;
 pub mod verify;
 
-use crate::classify::{
-    classify_batch, trace_batch, Class, Trace, Verdict, Workspace, LANES, TRACE_POINTS,
-};
+use crate::classify::{classify_batch, Class, Verdict, Workspace, LANES};
 use crate::manifest::{Config, Manifest};
 use crate::record::{self, RecordError, RunData};
+use crate::replay::{trace_batch, Trace, TRACE_POINTS};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::fs::File;

@@ -6,10 +6,11 @@ use crate::common::{event_reference, fig3_problem};
 
 use rayon::prelude::*;
 
-use stickslip::classify::{classify_point, trace, Class};
+use stickslip::classify::{classify_point, Class};
 use stickslip::integrate::event::{advance, Mode, Params, StepLog, EVENT_TOL};
 use stickslip::integrate::{rk4_step, BySign, Method, TimeGrid};
 use stickslip::model::{Model, Point};
+use stickslip::replay::trace;
 
 const H: f64 = 3e-3;
 

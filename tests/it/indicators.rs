@@ -357,7 +357,8 @@ fn the_lane_exponent_is_the_scalar_exponent_bit_for_bit() {
 /// `trace_batch` gives it, also when the point sharing its pair of lanes leaves the bounds.
 #[test]
 fn a_section_batch_is_each_points_own_section() {
-    use stickslip::classify::{section_batch, trace_batch, LANES};
+    use stickslip::classify::LANES;
+    use stickslip::replay::{section_batch, trace_batch};
     for method in [Method::Rk4, Method::Rk4Event] {
         let p = problem(Model::FIG3, 60.0, method, 1.0, 0.4);
         let mut points: Vec<Point> = (0..LANES)

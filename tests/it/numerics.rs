@@ -10,6 +10,7 @@ use stickslip::grid::{Axis, Grid};
 use stickslip::integrate::{rk4_step, BySign, Forcing, TimeGrid};
 use stickslip::melnikov;
 use stickslip::model::{Model, Point};
+use stickslip::replay::trace;
 
 fn fig3_problem() -> Problem {
     Problem::new(

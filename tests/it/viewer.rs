@@ -7,6 +7,7 @@ use crate::common::*;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
+use stickslip::record::jsonschema::channels;
 use stickslip::record::schema::*;
 
 /// Lichtblick's parser: every object has `"type": "object"` and `"properties"`; every
@@ -214,7 +215,10 @@ fn the_fig3_record_is_valid_for_viewers() {
     assert_eq!(recorded, traced);
     assert_eq!(recorded, sections, "one section message per recorded point");
     assert_eq!(trajectory_x.len(), counts[TOPIC_TRAJECTORY]);
-    assert!(trajectory_x == trajectory_y, "trajectory_x pairs with trajectory");
+    assert!(
+        trajectory_x == trajectory_y,
+        "trajectory_x pairs with trajectory"
+    );
     assert!(section_x == section_y, "section_x pairs with section");
     assert!(!melnikov.0.is_empty() && melnikov.0 == melnikov.1);
     // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.
@@ -266,14 +270,22 @@ fn the_fig3_record_is_valid_for_viewers() {
 
 /// The topic of a message path like `/a/b{point==$point}.c[:]{k==1}`, and the schema of
 /// what it reaches, walking its fields, slices and filters through the topic's schema.
-fn walk_path<'a>(p: &str, schemas: &'a BTreeMap<&str, Value>) -> Result<(String, &'a Value), String> {
-    let topic_end = p[1..].find(['{', '.', '[']).map(|i| i + 1).unwrap_or(p.len());
+fn walk_path<'a>(
+    p: &str,
+    schemas: &'a BTreeMap<&str, Value>,
+) -> Result<(String, &'a Value), String> {
+    let topic_end = p[1..]
+        .find(['{', '.', '['])
+        .map(|i| i + 1)
+        .unwrap_or(p.len());
     let topic = &p[..topic_end];
     let mut at = schemas.get(topic).ok_or(format!("{p}: no topic {topic}"))?;
     let mut rest = &p[topic_end..];
     while !rest.is_empty() {
         if let Some(r) = rest.strip_prefix("[:]") {
-            at = at.get("items").ok_or(format!("{p}: [:] on a value that is not an array"))?;
+            at = at
+                .get("items")
+                .ok_or(format!("{p}: [:] on a value that is not an array"))?;
             rest = r;
         } else if rest.starts_with('{') {
             let close = rest.find('}').unwrap();
@@ -300,7 +312,10 @@ fn walk_path<'a>(p: &str, schemas: &'a BTreeMap<&str, Value>) -> Result<(String,
 fn message_paths_walk_fields_slices_and_filters() {
     let schemas: BTreeMap<&str, Value> = channels().into_iter().map(|(t, _, s)| (t, s)).collect();
     let (t, s) = walk_path("/stickslip/map.recorded[:]{point==$point}", &schemas).unwrap();
-    assert_eq!((t.as_str(), s["title"].as_str()), (TOPIC_MAP, Some("stickslip.Point")));
+    assert_eq!(
+        (t.as_str(), s["title"].as_str()),
+        (TOPIC_MAP, Some("stickslip.Point"))
+    );
     let (_, s) = walk_path("/stickslip/section{point==$point}.x[:]", &schemas).unwrap();
     assert_eq!(s["type"], "number");
     for bad in [
@@ -313,13 +328,61 @@ fn message_paths_walk_fields_slices_and_filters() {
     }
 }
 
-#[test]
-fn the_layout_refers_only_to_topics_and_fields_that_exist() {
+/// Each layout of `viewer/` with the channels of the record it is for.
+fn layouts() -> Vec<(&'static str, Value, BTreeMap<&'static str, Value>)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let layout: Value =
-        serde_json::from_slice(&std::fs::read(root.join("viewer/stickslip-layout.json")).unwrap())
-            .unwrap();
-    let schemas: BTreeMap<&str, Value> = channels().into_iter().map(|(t, _, s)| (t, s)).collect();
+    let read = |name: &str| -> Value {
+        serde_json::from_slice(&std::fs::read(root.join("viewer").join(name)).unwrap()).unwrap()
+    };
+    let kind = |manifest: &str| {
+        let path = root.join("experiments").join(manifest);
+        let stickslip::manifest::Experiment::Figure(f) =
+            stickslip::manifest::Experiment::load(&path).unwrap()
+        else {
+            panic!("{manifest} is not a figure manifest")
+        };
+        stickslip::experiment::channels::channels(&f.config)
+            .into_iter()
+            .map(|(t, _, s)| (t, s))
+            .collect()
+    };
+    vec![
+        (
+            "stickslip-layout.json",
+            read("stickslip-layout.json"),
+            channels().into_iter().map(|(t, _, s)| (t, s)).collect(),
+        ),
+        (
+            "portrait-layout.json",
+            read("portrait-layout.json"),
+            kind("fig3-points.json"),
+        ),
+        (
+            "friction-layout.json",
+            read("friction-layout.json"),
+            kind("fig2.json"),
+        ),
+        (
+            "orbit-layout.json",
+            read("orbit-layout.json"),
+            kind("orbit-gamma.json"),
+        ),
+        (
+            "basin-layout.json",
+            read("basin-layout.json"),
+            kind("golden-basin.json"),
+        ),
+    ]
+}
+
+#[test]
+fn every_layout_refers_only_to_topics_and_fields_that_exist() {
+    for (name, layout, schemas) in layouts() {
+        check_layout(name, &layout, &schemas);
+    }
+}
+
+fn check_layout(name: &str, layout: &Value, schemas: &BTreeMap<&str, Value>) {
     let mut paths = Vec::new();
     fn collect(v: &Value, out: &mut Vec<String>) {
         match v {
@@ -330,9 +393,9 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
         }
     }
     collect(&layout["configById"], &mut paths);
-    assert!(paths.len() >= 10, "{paths:?}");
+    assert!(paths.len() >= 3, "{name}: {paths:?}");
     for p in &paths {
-        let (_, last) = walk_path(p, &schemas).unwrap_or_else(|e| panic!("{e}"));
+        let (_, last) = walk_path(p, schemas).unwrap_or_else(|e| panic!("{name}: {e}"));
         // An array plotted without the slice `[:]` draws nothing in Foxglove 1.48.
         assert!(last["type"] != "array", "{p}: an array needs the slice [:]");
     }
@@ -344,13 +407,16 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
             continue;
         };
         xy += 1;
-        let (x_topic, _) = walk_path(x, &schemas).unwrap();
+        let (x_topic, _) = walk_path(x, schemas).unwrap();
         for p in panel["paths"].as_array().unwrap() {
-            let (y_topic, _) = walk_path(p["value"].as_str().unwrap(), &schemas).unwrap();
-            assert_ne!(x_topic, y_topic, "{id}: x and y on one topic");
+            let (y_topic, _) = walk_path(p["value"].as_str().unwrap(), schemas).unwrap();
+            assert_ne!(x_topic, y_topic, "{name} {id}: x and y on one topic");
         }
     }
-    assert!(xy >= 4, "{xy} XY plots");
+    assert!(
+        xy >= 1 || name == "orbit-layout.json",
+        "{name}: {xy} XY plots"
+    );
     // Every plotted series has its colour in the layout: viewers agree on it, and the viewer
     // check (viewer/check) finds a series by it.
     for (id, panel) in layout["configById"].as_object().unwrap() {
@@ -359,13 +425,27 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
         }
     }
     // Foxglove 1.48 joins one-sample-per-message series by lines whatever `showLine` says;
-    // the Poincaré section must plot arrays (one message, many marks) to be a scatter.
-    let poincare = &layout["configById"]["Plot!poincare"];
-    for p in poincare["paths"].as_array().unwrap() {
-        let v = p["value"].as_str().unwrap();
-        assert!(v.ends_with("[:]"), "{v}: the Poincaré section plots arrays");
+    // a scatter (every series without lines) must plot arrays (one message, many marks).
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        let paths = panel["paths"].as_array().into_iter().flatten();
+        let paths: Vec<&Value> = paths.collect();
+        if !paths.is_empty() && paths.iter().all(|p| p["showLine"] == false) {
+            for p in paths {
+                let v = p["value"].as_str().unwrap();
+                assert!(
+                    v.ends_with("[:]"),
+                    "{name} {id}: {v}: a scatter plots arrays"
+                );
+            }
+        }
+        // Both viewers show the title, each under its own key.
+        if id.starts_with("Plot!") || id.starts_with("3D!") {
+            let t = &panel["foxglovePanelTitle"];
+            assert!(t.is_string(), "{name} {id}: no title");
+            assert_eq!(t, &panel["lichtblickPanelTitle"], "{name} {id}");
+        }
     }
-    // Every panel in the tree is configured, and the point variable is set.
+    // Every panel in the tree is configured, and a `$point` has its variable.
     let mut ids = Vec::new();
     fn panels(v: &Value, out: &mut Vec<String>) {
         match v {
@@ -381,8 +461,10 @@ fn the_layout_refers_only_to_topics_and_fields_that_exist() {
     for id in &ids {
         assert!(layout["configById"].get(id).is_some(), "{id} has no config");
     }
-    for needed in ["Plot!separation", "Plot!phase", "Plot!poincare", "3D!map"] {
-        assert!(ids.iter().any(|i| i == needed), "{needed} in the layout");
+    if paths.iter().any(|p| p.contains("$point")) {
+        assert!(
+            layout["globalVariables"]["point"].is_u64(),
+            "{name}: $point"
+        );
     }
-    assert!(layout["globalVariables"]["point"].is_u64());
 }

@@ -39,8 +39,6 @@ const TOLERANCE = 60;
 const MIN_PIXELS = 40;
 /** RGB distance for the map's cells, drawn flat in the class's colour. */
 const MAP_TOLERANCE = 30;
-/** Panels whose points are samples of a set, not of a curve in time: they must not be joined. */
-const SCATTERS = ["Plot!poincare"];
 /**
  * Alerts Lichtblick raises for a stickslip record, each explained: the trajectory topics
  * carry 150 points' samples interleaved, 1000 messages per second of log time, above its
@@ -52,7 +50,7 @@ const started = Date.now();
 const layout = JSON.parse(readFileSync(layoutPath, "utf8"));
 const point = layout.globalVariables.point;
 const record = await readRecord(mcapPath);
-const regular = (REGULAR.j - 1) * record.config.grid.v_star.n + (REGULAR.i - 1);
+const spec = kindSpec();
 
 const panelIds = [];
 (function walk(node) {
@@ -146,27 +144,25 @@ try {
   writeFileSync(`${screenshotPath}.tmp`, shot);
   renameSync(`${screenshotPath}.tmp`, screenshotPath);
 
-  // Change the layout variable to the regular point, as a user does in the Variables sidebar.
-  await viewer.setPoint(page, regular);
-  await sleep(2000);
-  const after = await poll(async () => {
-    const sep = separation(await snapshot(page));
-    const text = await panelText(page, "RawMessages!point");
-    const p = record.points.get(regular);
-    const shows = text.includes(`point ${regular}`) && text.includes(`class "${p.class}"`);
-    return { ok: sep.ok && shows && !sep.crosses, detail: { sep, shows, p, text } };
-  });
-  const { sep, shows, p, text } = after.detail;
-  report(
-    `after point = ${regular} (${REGULAR.i}, ${REGULAR.j}): message panel`,
-    shows,
-    shows ? `shows point ${regular}, class "${p.class}"` : `does not show the new point: ${text.slice(0, 120)}`,
-  );
-  report(
-    `after point = ${regular}: separation far below the threshold`,
-    sep.ok && !sep.crosses,
-    sep.detail,
-  );
+  // Change the layout variable to a regular point, as a user does in the Variables sidebar.
+  if (spec.other !== undefined) {
+    await viewer.setPoint(page, spec.other);
+    await sleep(2000);
+    const want = spec.verdict(spec.other);
+    const after = await poll(async () => {
+      const sep = separation(await snapshot(page));
+      const text = await panelText(page, spec.message);
+      const shows = want.texts.every((w) => text.includes(w));
+      return { ok: sep.ok && shows && !sep.crosses, detail: { sep, shows, text } };
+    });
+    const { sep, shows, text } = after.detail;
+    report(
+      `after point = ${spec.other} (${spec.otherName}): message panel`,
+      shows,
+      shows ? `shows ${want.texts.join(", ")}` : `does not show the new point: ${text.slice(0, 120)}`,
+    );
+    report(`after point = ${spec.other}: separation far below the threshold`, sep.ok && !sep.crosses, sep.detail);
+  }
 } catch (error) {
   report("viewer", false, String(error));
 } finally {
@@ -270,7 +266,8 @@ function lichtblick() {
       await panelsUp(page);
       await page.click('[data-testid="topics-left"]');
     },
-    topics: (page) => listsTopics(page, (t, s, n) => new RegExp(`${escape(t)}\\n${escape(s)}\\n[0-9.]+ Hz\\n${escape(n)}(\\n|$)`)),
+    // The rate is a dash for a record whose messages all have one log time.
+    topics: (page) => listsTopics(page, (t, s, n) => new RegExp(`${escape(t)}\\n${escape(s)}\\n([0-9.]+ Hz|—)\\n${escape(n)}(\\n|$)`)),
     async problems(page) {
       await page.click('[data-testid="alerts-left"]');
       await sleep(500);
@@ -407,22 +404,75 @@ function separation(snap) {
 }
 
 /**
- * The map in the 3D panel: each class's share of the drawn cells, told apart by the turbo
- * colour the layout gives it, matches its share of the record's points.
+ * What the layout of the record's kind shows, with the expected values read from the
+ * record: `verdict(v)` gives the texts the message panel shows when the layout variable is
+ * `v` and whether that point is chaotic; `other` is a regular point to switch to; `grid`
+ * names the 3D panel and its grid topic.
  */
-function mapCheck(png) {
-  const name = "3D!map draws the map, each class on its share of the cells";
-  const settings = layout.configById["3D!map"].topics["/stickslip/map"];
+function kindSpec() {
+  if (record.kind === "map") {
+    return {
+      message: "RawMessages!point",
+      verdict: (id) => {
+        const p = record.points.get(id);
+        return { texts: [`point ${id}`, `class "${p.class}"`, `t_star ${p.t_star}`], chaotic: p.chaotic };
+      },
+      other: (REGULAR.j - 1) * record.config.grid.v_star.n + (REGULAR.i - 1),
+      otherName: `(${REGULAR.i}, ${REGULAR.j})`,
+      grid: { panel: "3D!map", topic: "/stickslip/map" },
+    };
+  }
+  if (record.kind === "portrait") {
+    const points = record.first.get("/stickslip/portraits").points;
+    const regular = points.find((p) => p.class === "regular");
+    return {
+      message: "RawMessages!point",
+      verdict: (k) => {
+        const p = points.find((q) => q.point === k);
+        return { texts: [`label "${p.label}"`, `class "${p.class}"`, `stick_fraction ${p.stick_fraction}`], chaotic: p.class === "chaotic" };
+      },
+      other: regular?.point,
+      otherName: regular?.label,
+    };
+  }
+  if (record.kind === "friction") {
+    const f = record.first.get("/stickslip/friction");
+    return { message: "RawMessages!jump", verdict: () => ({ texts: [String(f.jump_max)] }) };
+  }
+  if (record.kind === "orbit") {
+    const head = record.first.get("/stickslip/orbit_melnikov");
+    return { message: "RawMessages!threshold", verdict: () => ({ texts: [`parameter "${head.parameter}"`, `gamma_c ${head.gamma_c}`] }) };
+  }
+  if (record.kind === "basin") {
+    const a = record.first.get("/stickslip/basin").attractors;
+    return {
+      message: "RawMessages!attractors",
+      verdict: () => ({ texts: [`k ${a.k}`, `gamma ${a.gamma}`, `starts ${a.starts}`] }),
+      grid: { panel: "3D!basin", topic: "/stickslip/basin" },
+    };
+  }
+  throw new Error(`no viewer layout for the kind ${record.kind}`);
+}
+
+/**
+ * A grid in the 3D panel: each value of its coloured field on its share of the drawn cells,
+ * told apart by the turbo colour the layout gives it, within 3 percentage points of its
+ * share of the record's cells.
+ */
+function gridCheck(png) {
+  const { panel, topic } = spec.grid;
+  const settings = layout.configById[panel].topics[topic];
+  const name = `${panel} draws the grid, each ${settings.colorField} on its share of the cells`;
   if (!png) return { name, ok: false, detail: "no canvas" };
-  const total = [...record.classes.values()].reduce((a, b) => a + b, 0);
-  const drawn = [...record.classes.keys()].sort().map((c) => {
+  const total = [...record.cells.values()].reduce((a, b) => a + b, 0);
+  const drawn = [...record.cells.keys()].sort((a, b) => a - b).map((c) => {
     const t = (c - settings.minValue) / (settings.maxValue - settings.minValue);
-    return { c, pixels: count(mask(png, [turbo(t)], MAP_TOLERANCE)), share: record.classes.get(c) / total };
+    return { c, pixels: count(mask(png, [turbo(t)], MAP_TOLERANCE)), share: record.cells.get(c) / total };
   });
   const sum = drawn.reduce((a, d) => a + d.pixels, 0);
   const ok = sum >= 0.01 * png.width * png.height && drawn.every((d) => Math.abs(d.pixels / sum - d.share) <= 0.03);
   const detail = drawn
-    .map((d) => `class ${d.c}: ${((100 * d.pixels) / Math.max(sum, 1)).toFixed(1)}% drawn, ${(100 * d.share).toFixed(1)}% of the points`)
+    .map((d) => `${settings.colorField} ${d.c}: ${((100 * d.pixels) / Math.max(sum, 1)).toFixed(1)}% drawn, ${(100 * d.share).toFixed(1)}% of the cells`)
     .join("; ");
   return { name, ok, detail };
 }
@@ -439,14 +489,17 @@ async function checkPanels(page, id) {
       ok: drawn,
       detail: series.map((s) => `${s.label}: ${s.pixels} px of ${s.colour}`).join("; "),
     });
-    if (SCATTERS.includes(panel)) {
-      // A scatter: no drawn stroke spans more than 5% of the plot.
+    if (config.paths.every((p) => p.showLine === false)) {
+      // A scatter (samples of a set, not of a curve in time): at least 10 separate marks,
+      // 80% of them dots, at most 12 px or 1% of the plot across (where marks crowd, as in
+      // an orbit diagram's chaotic bands, they touch; joined by lines they would be strokes).
       const comps = series.flatMap((s) => (s.mask ? components(s.mask, png.width) : []));
-      const longest = Math.max(0, ...comps.map((c) => Math.max(c.width / png.width, c.height / png.height)));
+      const dot = Math.max(12, 0.01 * Math.max(png.width, png.height));
+      const dots = comps.filter((c) => Math.max(c.width, c.height) <= dot).length;
       out.push({
         name: `${panel} is a scatter`,
-        ok: drawn && comps.length >= 10 && longest <= 0.05,
-        detail: `${comps.length} separate marks, the longest spans ${(longest * 100).toFixed(1)}% of the plot`,
+        ok: drawn && comps.length >= 10 && dots >= 0.8 * comps.length,
+        detail: `${comps.length} separate marks, ${((100 * dots) / Math.max(comps.length, 1)).toFixed(1)}% of them dots`,
       });
     }
   }
@@ -457,21 +510,22 @@ async function checkPanels(page, id) {
     const shown = (await panelText(page, panel)).includes(title.replace(/\s+/g, " "));
     out.push({ name: `${panel} shows its title`, ok: shown, detail: shown ? title : `no "${title}" in the panel` });
   }
-  const sep = separation(snap);
-  const expect = record.points.get(id);
+  const expect = spec.verdict(id);
+  if (layout.configById["Plot!separation"]) {
+    const sep = separation(snap);
+    out.push({
+      name: `Plot!separation at point ${id}: ${expect.chaotic ? "chaotic" : "regular"}`,
+      ok: sep.ok && sep.crosses === expect.chaotic,
+      detail: sep.detail,
+    });
+  }
+  const text = await panelText(page, spec.message);
+  const missing = expect.texts.filter((w) => !text.includes(w));
   out.push({
-    name: `Plot!separation at point ${id}: ${expect.class}`,
-    ok: sep.ok && sep.crosses === expect.chaotic,
-    detail: sep.detail,
-  });
-  const text = await panelText(page, "RawMessages!point");
-  const wanted = [`point ${id}`, `class "${expect.class}"`, `t_star ${expect.t_star}`];
-  const missing = wanted.filter((w) => !text.includes(w));
-  out.push({
-    name: "RawMessages!point shows the point's verdict",
+    name: `${spec.message} shows what the record holds`,
     ok: missing.length === 0,
-    detail: missing.length === 0 ? wanted.join(", ") : `missing ${missing.join(", ")}`,
+    detail: missing.length === 0 ? expect.texts.join(", ") : `missing ${missing.join(", ")}`,
   });
-  out.push(mapCheck(canvasOf(snap, "3D!map")));
+  if (spec.grid) out.push(gridCheck(canvasOf(snap, spec.grid.panel)));
   return out;
 }

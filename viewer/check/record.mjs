@@ -19,9 +19,22 @@ class FileReadable {
   }
 }
 
+/** How many cells of a foxglove.Grid message hold each value of its first float32 field. */
+function gridCounts(grid) {
+  const bytes = Buffer.from(grid.data, "base64");
+  const counts = new Map();
+  for (let at = 0; at + 4 <= bytes.length; at += grid.cell_stride) {
+    const v = bytes.readFloatLE(at);
+    counts.set(v, (counts.get(v) ?? 0) + 1);
+  }
+  return counts;
+}
+
 /**
- * Topic -> { schema, count } from the summary, the config from the metadata, the point
- * messages (id -> message), and how many points each class id has.
+ * Topic -> { schema, count } from the summary, the kind (`map` for a map) and config from
+ * the metadata, the first message of each topic at log time 0 or at the record's start
+ * (what a viewer shows on opening), the point messages of a map (id -> message), and how
+ * many cells of the first grid (the map's, or the first basin's) hold each value.
  */
 export async function readRecord(path) {
   const handle = await open(path, "r");
@@ -42,18 +55,23 @@ export async function readRecord(path) {
       });
     }
     let config;
+    let kind = "map";
     for await (const meta of reader.readMetadata({ name: "stickslip" })) {
       config = JSON.parse(meta.metadata.get("config"));
+      kind = meta.metadata.get("kind") ?? "map";
     }
-    const points = new Map();
-    const classes = new Map();
     const decoder = new TextDecoder();
-    for await (const message of reader.readMessages({ topics: ["/stickslip/point"] })) {
+    const points = new Map();
+    const first = new Map();
+    const small = [...topics].filter(([t, { count }]) => count <= 1000 || t === "/stickslip/point").map(([t]) => t);
+    for await (const message of reader.readMessages({ topics: small })) {
+      const topic = reader.channelsById.get(message.channelId).topic;
       const body = JSON.parse(decoder.decode(message.data));
-      points.set(body.point, body);
-      classes.set(body.class_id, (classes.get(body.class_id) ?? 0) + 1);
+      if (!first.has(topic)) first.set(topic, body);
+      if (topic === "/stickslip/point") points.set(body.point, body);
     }
-    return { topics, config, points, classes };
+    const grid = first.get("/stickslip/map") ?? first.get("/stickslip/basin");
+    return { topics, kind, config, points, first, cells: grid ? gridCounts(grid) : new Map() };
   } finally {
     await handle.close();
   }

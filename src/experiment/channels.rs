@@ -1,0 +1,286 @@
+//! The topics of the kinds beside the map, the messages that exist for the viewers, and
+//! the JSON Schema of every channel.
+//!
+//! Like the map's record (see [`crate::record::schema::MapMsg`]), each kind keeps what a
+//! message panel shows in a message a viewer cannot miss, and gives every XY plot its x
+//! axis on a topic of its own: `/stickslip/portraits` (every point's summary in one
+//! message), `/stickslip/basin` (each drawn grid with its value's attractor table),
+//! `/stickslip/friction_x` and `/stickslip/uncertainty_x`.
+
+use super::basin::AttractorsMsg;
+use super::portrait::PortraitMsg;
+use crate::manifest::kinds::FigureConfig;
+use crate::record::jsonschema::{channels as map_channels, grid_schema};
+use crate::record::schema::{
+    GridMsg, TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
+};
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+pub const TOPIC_FRICTION: &str = "/stickslip/friction";
+pub const TOPIC_ORBIT: &str = "/stickslip/orbit";
+pub const TOPIC_PORTRAIT: &str = "/stickslip/portrait";
+pub const TOPIC_BASIN: &str = "/stickslip/basin";
+pub const TOPIC_ATTRACTORS: &str = "/stickslip/attractors";
+pub const TOPIC_UNCERTAINTY: &str = "/stickslip/uncertainty";
+pub const TOPIC_PORTRAITS: &str = "/stickslip/portraits";
+pub const TOPIC_ORBIT_MELNIKOV: &str = "/stickslip/orbit_melnikov";
+pub const TOPIC_MELNIKOV_LINE: &str = "/stickslip/melnikov_line";
+pub const TOPIC_FRICTION_X: &str = "/stickslip/friction_x";
+pub const TOPIC_UNCERTAINTY_X: &str = "/stickslip/uncertainty_x";
+
+/// The sweep and its Melnikov threshold (`/stickslip/orbit_melnikov`, log time 0, where a
+/// viewer's time axis starts; the orbit messages lie at the log time of their value).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitMelnikovMsg {
+    pub parameter: String,
+    /// The point the sweep holds fixed, e.g. `v_star = 0.11`.
+    pub at: String,
+    /// Whether the sweep has a threshold to mark (a sweep of gamma): then `gamma_c`.
+    pub marked: bool,
+    pub gamma_c: f64,
+}
+
+/// A vertical line of marks over the sections' range of x at the log time of gamma_c
+/// (`/stickslip/melnikov_line`, a sweep of gamma only).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MelnikovLineMsg {
+    pub x: Vec<f64>,
+}
+
+/// Every point's summary in one message (`/stickslip/portraits`, log time 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PortraitsMsg {
+    pub points: Vec<PortraitMsg>,
+}
+
+/// The x axis of the friction plot (`/stickslip/friction_x`): `y`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrictionXMsg {
+    pub y: Vec<f64>,
+}
+
+/// The x axis of the exponent against the swept value (`/stickslip/uncertainty_x`), one
+/// beside each `/stickslip/uncertainty` message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UncertaintyXMsg {
+    pub k: u64,
+    pub value: f64,
+}
+
+/// A drawn basin (`/stickslip/basin`, at its value's log time): the grid of attractor
+/// ids, and its value's attractor table beside the cells.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BasinMsg {
+    #[serde(flatten)]
+    pub grid: GridMsg,
+    pub attractors: AttractorsMsg,
+}
+
+/// A JSON schema of an object whose every field is required; `fields` are `(name, type)`
+/// with types `number`, `integer`, `string`, `boolean`, or one of these followed by `[]`.
+fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
+    let props: serde_json::Map<String, Value> = fields
+        .iter()
+        .map(|(name, ty)| {
+            let v = match ty.strip_suffix("[]") {
+                Some(item) => json!({"type": "array", "items": {"type": item}}),
+                None => json!({ "type": ty }),
+            };
+            ((*name).to_string(), v)
+        })
+        .collect();
+    let required: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
+    json!({"title": title, "type": "object", "properties": props, "required": required})
+}
+
+fn map_schema(topic: &str) -> (&'static str, Value) {
+    map_channels()
+        .into_iter()
+        .find(|(t, _, _)| *t == topic)
+        .map(|(_, name, s)| (name, s))
+        .expect("the map records this topic")
+}
+
+/// `(topic, schema name, schema)` of every channel of a kind.
+pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
+    match config {
+        FigureConfig::Friction(_) => vec![
+            (
+                TOPIC_FRICTION,
+                "stickslip.Friction",
+                schema(
+                    "stickslip.Friction",
+                    &[
+                        ("y", "number[]"),
+                        ("t", "number[]"),
+                        ("jump_min", "number"),
+                        ("jump_max", "number"),
+                    ],
+                ),
+            ),
+            (
+                TOPIC_FRICTION_X,
+                "stickslip.FrictionX",
+                schema("stickslip.FrictionX", &[("y", "number[]")]),
+            ),
+        ],
+        FigureConfig::Orbit(_) => vec![
+            (
+                TOPIC_ORBIT_MELNIKOV,
+                "stickslip.OrbitMelnikov",
+                schema(
+                    "stickslip.OrbitMelnikov",
+                    &[
+                        ("parameter", "string"),
+                        ("at", "string"),
+                        ("marked", "boolean"),
+                        ("gamma_c", "number"),
+                    ],
+                ),
+            ),
+            (
+                TOPIC_MELNIKOV_LINE,
+                "stickslip.MelnikovLine",
+                schema("stickslip.MelnikovLine", &[("x", "number[]")]),
+            ),
+            (
+                TOPIC_ORBIT,
+                "stickslip.Orbit",
+                schema(
+                    "stickslip.Orbit",
+                    &[
+                        ("sweep", "string"),
+                        ("k", "integer"),
+                        ("value", "number"),
+                        ("start_x", "number"),
+                        ("start_v", "number"),
+                        ("restarted", "boolean"),
+                        ("m", "integer[]"),
+                        ("x", "number[]"),
+                        ("v", "number[]"),
+                        ("class", "string"),
+                        ("amplitude", "number"),
+                        ("stick_fraction", "number"),
+                        ("period", "integer"),
+                    ],
+                ),
+            ),
+        ],
+        FigureConfig::Portrait(_) => {
+            let summary = portrait_schema();
+            let portraits = json!({
+                "title": "stickslip.Portraits", "type": "object",
+                "properties": {"points": {"type": "array", "items": summary}},
+                "required": ["points"]
+            });
+            let (tn, ts) = map_schema(TOPIC_TRAJECTORY);
+            let (sn, ss) = map_schema(TOPIC_SECTION);
+            let (txn, txs) = map_schema(TOPIC_TRAJECTORY_X);
+            let (sxn, sxs) = map_schema(TOPIC_SECTION_X);
+            vec![
+                (TOPIC_PORTRAIT, "stickslip.Portrait", portrait_schema()),
+                (TOPIC_SECTION, sn, ss),
+                (TOPIC_TRAJECTORY, tn, ts),
+                (TOPIC_SECTION_X, sxn, sxs),
+                (TOPIC_TRAJECTORY_X, txn, txs),
+                (TOPIC_PORTRAITS, "stickslip.Portraits", portraits),
+            ]
+        }
+        FigureConfig::Basin(c) => {
+            let mut out = Vec::new();
+            if !c.draw.is_empty() {
+                let mut basin = grid_schema();
+                basin["properties"]["attractors"] = attractors_schema();
+                basin["required"]
+                    .as_array_mut()
+                    .expect("required")
+                    .push("attractors".into());
+                out.push((TOPIC_BASIN, "foxglove.Grid", basin));
+            }
+            out.push((
+                TOPIC_ATTRACTORS,
+                "stickslip.Attractors",
+                attractors_schema(),
+            ));
+            if c.uncertainty.is_some() {
+                out.push((
+                    TOPIC_UNCERTAINTY,
+                    "stickslip.Uncertainty",
+                    schema(
+                        "stickslip.Uncertainty",
+                        &[
+                            ("k", "integer"),
+                            ("value", "number"),
+                            ("v_star", "number"),
+                            ("gamma", "number"),
+                            ("starts", "integer"),
+                            ("epsilons", "number[]"),
+                            ("uncertain", "integer[]"),
+                            ("used", "boolean[]"),
+                            ("fitted", "boolean"),
+                            ("uncertainty_exponent", "number"),
+                            ("interval_low", "number"),
+                            ("interval_high", "number"),
+                            ("boundary_dimension", "number"),
+                        ],
+                    ),
+                ));
+                out.push((
+                    TOPIC_UNCERTAINTY_X,
+                    "stickslip.UncertaintyX",
+                    schema(
+                        "stickslip.UncertaintyX",
+                        &[("k", "integer"), ("value", "number")],
+                    ),
+                ));
+            }
+            out
+        }
+    }
+}
+
+fn portrait_schema() -> Value {
+    schema(
+        "stickslip.Portrait",
+        &[
+            ("point", "integer"),
+            ("label", "string"),
+            ("v_star", "number"),
+            ("gamma", "number"),
+            ("i", "integer"),
+            ("j", "integer"),
+            ("class", "string"),
+            ("amplitude", "number"),
+            ("threshold", "number"),
+            ("t_star", "number"),
+            ("stick_fraction", "number"),
+            ("stick_episodes", "integer"),
+            ("period", "integer"),
+        ],
+    )
+}
+
+fn attractors_schema() -> Value {
+    schema(
+        "stickslip.Attractors",
+        &[
+            ("k", "integer"),
+            ("value", "number"),
+            ("v_star", "number"),
+            ("gamma", "number"),
+            ("drawn", "boolean"),
+            ("starts", "integer"),
+            ("unbounded", "integer"),
+            ("id", "integer[]"),
+            ("period", "integer[]"),
+            ("well", "string[]"),
+            ("sticks", "boolean[]"),
+            ("grid_starts", "integer[]"),
+            ("share", "number[]"),
+            ("point_attractor", "integer[]"),
+            ("point_x", "number[]"),
+            ("point_v", "number[]"),
+        ],
+    )
+}
