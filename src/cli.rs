@@ -1,0 +1,157 @@
+//! The command line's arguments and their help (clap); `main.rs` dispatches them.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use stickslip::run;
+
+#[derive(Parser)]
+#[command(
+    name = "stickslip",
+    version,
+    about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method",
+    long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
+        Environment: STICKSLIP_SIMD=avx512|avx2|baseline forces the kernels' instruction \
+        set (the bytes of every output are the same on each); RAYON_NUM_THREADS sets the \
+        default thread count.\n\n\
+        `run` integrates every grid point of a manifest and records the results in \
+        results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
+        reports/<name>/. A manifest with a `kind` of \"friction\" (Fig. 2), \"orbit\" (an orbit \
+        diagram along one parameter) or \"portrait\" (phase portraits of a few points) goes \
+        the same way (see experiments/fig2.json, orbit-gamma.json, fig3-points.json). Wherever a manifest is accepted, a study (a base manifest with \
+        variants, e.g. experiments/fig3-alpha.json) is accepted too: `run` runs every \
+        variant, `report` compares them, `key` prints one line per variant. Folders are \
+        relative to the current directory.\n\n\
+        Exit status: 0 success, 1 failure while running (I/O, lock, no results yet, shards \
+        that cannot be merged), 2 invalid input (manifest, arguments, a run too large, a Slurm \
+        array that is not a plain range, an unknown STICKSLIP_SIMD)."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one
+    /// exists); for a study, every variant in turn; for a friction, orbit or portrait
+    /// manifest, its curve, sweeps or points.
+    Run {
+        /// The manifest or study, e.g. experiments/fig3.json, experiments/fig3-alpha.json or
+        /// experiments/orbit-gamma.json.
+        manifest: PathBuf,
+        /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
+        #[arg(long)]
+        force: bool,
+        /// Run even if the estimated time exceeds one hour.
+        #[arg(long)]
+        allow_long: bool,
+        /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
+        /// RAYON_NUM_THREADS).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Compute only shard K of N (every N-th batch of 32 points, from batch K-1) into
+        /// results/<key>.shard-K-of-N.mcap; `stickslip merge` joins them. Under a Slurm job
+        /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
+        #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
+        shard: Option<run::shard::Shard>,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+    },
+    /// Join results/<key>.shard-K-of-N.mcap (K = 1..N) into results/<key>.mcap, the same bytes
+    /// as a single run. Writes nothing (exit 1) if a shard is missing, damaged, of another key
+    /// or split, or has missing or doubled points.
+    Merge {
+        /// The manifest the shards were run from, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Merge again even if results/<key>.mcap exists.
+        #[arg(long)]
+        force: bool,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+    },
+    /// Write reports/<name>/{map.csv, grid.csv, <name>.svg, report.md} from results/<key>.mcap;
+    /// for a study, reports/<study>/{summary.csv, <study>.svg, report.md, <variant>/map.csv};
+    /// for another kind, reports/<name>/{<name>.svg, friction.csv|orbit.csv|points.csv, report.md}.
+    Report {
+        /// The manifest or study, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Folder of results.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        results: PathBuf,
+        /// Folder of reports.
+        #[arg(long, default_value = "reports", value_name = "DIR")]
+        reports: PathBuf,
+    },
+    /// Print the cache key of a manifest (hex sha256 of its canonical form); for a study, one
+    /// line `<key> <label>` per variant.
+    Key {
+        /// The manifest or study, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+        /// Print the canonical text that is hashed instead of the key.
+        #[arg(long)]
+        canonical: bool,
+    },
+    /// Print the Melnikov threshold at every grid v* of a manifest as CSV:
+    /// v_star,gamma_c,gamma_c_quadrature,difference (closed form, docs/numerics.md §5, against
+    /// a quadrature of the Melnikov integral along the homoclinic orbit).
+    Melnikov {
+        /// The manifest, e.g. experiments/fig3.json.
+        manifest: PathBuf,
+    },
+    /// Say whether two manifests (or a manifest and a results file) share a key, and if not,
+    /// which resolved fields differ and whether the engine does.
+    Explain {
+        /// A manifest or a results file (results/<key>.mcap or a shard file).
+        a: PathBuf,
+        /// A manifest or a results file.
+        b: PathBuf,
+    },
+    /// Recompute a sample of a map's results file or shard file with this binary and compare
+    /// every recorded field of each sampled point bit for bit. Exit 0 when all agree, 1
+    /// naming each point and field that differs (or a file that cannot be checked), 2 for
+    /// bad arguments. Never changes the file.
+    Verify {
+        /// A results file (results/<key>.mcap), a shard file, or a map manifest (then its
+        /// results file under --results).
+        file: PathBuf,
+        /// Points to recompute; the default, 459, catches a file with 1% of its points
+        /// forged with probability at least 99% (1 - 0.99^459 >= 0.99).
+        #[arg(long, default_value_t = run::verify::DEFAULT_SAMPLE)]
+        sample: usize,
+        /// Seed of the sample.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: every core, or RAYON_NUM_THREADS).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder of results, for a manifest.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+    },
+    /// Show what a results file holds, or one point's recorded trajectories.
+    Inspect {
+        /// An MCAP file written by `stickslip run`.
+        file: PathBuf,
+        /// A grid node as I,J (1-based), e.g. 10,60.
+        #[arg(long, value_name = "I,J", value_parser = parse_node)]
+        point: Option<(usize, usize)>,
+        /// With --point: write the point's trajectory samples as CSV to stdout.
+        #[arg(long, requires = "point")]
+        csv: bool,
+        /// With --point --csv: write the Poincaré section instead of the trajectory.
+        #[arg(long, requires = "csv")]
+        poincare: bool,
+    },
+}
+
+fn parse_node(s: &str) -> Result<(usize, usize), String> {
+    let (i, j) = s.split_once(',').ok_or("expected I,J, e.g. 10,60")?;
+    let p = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("`{x}` is not a whole number"))
+    };
+    Ok((p(i)?, p(j)?))
+}
