@@ -327,8 +327,14 @@ fn main() -> ExitCode {
             };
             match run::verify::verify(&path, sample, seed) {
                 Ok(o) if o.differences.is_empty() => {
+                    let traced = match o.traced {
+                        0 => String::new(),
+                        n => {
+                            format!(" ({n} of them recorded, with their trajectories and sections)")
+                        }
+                    };
                     println!(
-                        "verified {} of the {} points of {} bit for bit against this binary in {:.2} s (sample seed {seed})",
+                        "verified {} of the {} points of {}{traced} bit for bit against this binary in {:.2} s (sample seed {seed})",
                         o.checked,
                         o.points,
                         path.display(),
@@ -344,6 +350,7 @@ fn main() -> ExitCode {
                         );
                     }
                     let mut bad: Vec<usize> = o.differences.iter().map(|d| d.point).collect();
+                    bad.sort_unstable();
                     bad.dedup();
                     fail(
                         1,

@@ -3,7 +3,7 @@
 use super::schema::*;
 use super::{RecordError, Result};
 use crate::manifest::Config;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// What a report needs from a record.
 #[derive(Debug, Clone)]
@@ -177,24 +177,44 @@ pub fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result
 
 /// The recorded trajectory samples and strobes of one point, in time order.
 pub fn point_trace(bytes: &[u8], point: u64) -> Result<(Vec<TrajectoryMsg>, Vec<PoincareMsg>)> {
-    let (mut traj, mut strobes) = (Vec::new(), Vec::new());
+    Ok(point_traces(bytes, &BTreeSet::from([point]))?
+        .remove(&point)
+        .unwrap_or_default())
+}
+
+/// [`point_trace`] of several points in one pass over the file. A message whose JSON does
+/// not begin with one of their ids is skipped unparsed (`point` is the first field).
+pub fn point_traces(bytes: &[u8], points: &BTreeSet<u64>) -> Result<BTreeMap<u64, Trace>> {
+    let mut out: BTreeMap<u64, Trace> = BTreeMap::new();
+    let id_of = |data: &[u8]| -> Option<u64> {
+        let rest = data.strip_prefix(b"{\"point\":")?;
+        let end = rest.iter().position(|b| !b.is_ascii_digit())?;
+        std::str::from_utf8(&rest[..end]).ok()?.parse().ok()
+    };
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
-        match m.channel.topic.as_str() {
-            TOPIC_TRAJECTORY => {
-                let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, &m.data)?;
-                if t.point == point {
-                    traj.push(t);
-                }
-            }
-            TOPIC_POINCARE => {
-                let s: PoincareMsg = parse(TOPIC_POINCARE, &m.data)?;
-                if s.point == point {
-                    strobes.push(s);
-                }
-            }
+        let topic = m.channel.topic.as_str();
+        if topic != TOPIC_TRAJECTORY && topic != TOPIC_POINCARE {
+            continue;
+        }
+        match id_of(&m.data) {
+            Some(id) if !points.contains(&id) => continue,
             _ => {}
         }
+        if topic == TOPIC_TRAJECTORY {
+            let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, &m.data)?;
+            if points.contains(&t.point) {
+                out.entry(t.point).or_default().0.push(t);
+            }
+        } else {
+            let s: PoincareMsg = parse(TOPIC_POINCARE, &m.data)?;
+            if points.contains(&s.point) {
+                out.entry(s.point).or_default().1.push(s);
+            }
+        }
     }
-    Ok((traj, strobes))
+    Ok(out)
 }
+
+/// A recorded point's trajectory samples and stroboscopic samples, in record order.
+pub type Trace = (Vec<TrajectoryMsg>, Vec<PoincareMsg>);

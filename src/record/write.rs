@@ -170,6 +170,21 @@ pub fn trajectory_msg(
     }
 }
 
+/// One stroboscopic sample of a recorded point (`/stickslip/poincare`).
+pub fn poincare_msg(point: u64, (i, j): (u64, u64), s: &Strobe) -> PoincareMsg {
+    PoincareMsg {
+        point,
+        i,
+        j,
+        m: s.m as u64,
+        t: s.t,
+        x: s.x,
+        v: s.v,
+        x_neighbour: s.x_n,
+        v_neighbour: s.v_n,
+    }
+}
+
 /// The x axis of a trajectory message's plots (`/stickslip/trajectory_x`).
 pub fn trajectory_x_msg(t: &TrajectoryMsg) -> TrajectoryXMsg {
     TrajectoryXMsg {
@@ -264,18 +279,7 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
                 ),
             ])
         } else {
-            let x = &tr.strobes[s as usize];
-            let msg = PoincareMsg {
-                point: *id as u64,
-                i,
-                j,
-                m: x.m as u64,
-                t: x.t,
-                x: x.x,
-                v: x.v,
-                x_neighbour: x.x_n,
-                v_neighbour: x.v_n,
-            };
+            let msg = poincare_msg(*id as u64, (i, j), &tr.strobes[s as usize]);
             Ok(vec![(
                 TOPIC_POINCARE,
                 log_time,

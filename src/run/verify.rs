@@ -11,6 +11,7 @@ use crate::classify::{classify_batch, Verdict, Workspace, LANES};
 use crate::manifest::{Config, ENGINE};
 use crate::record::schema::PointMsg;
 use crate::record::{self, RecordError};
+use crate::replay::{trace_batch, Trace, TRACE_POINTS};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,6 +61,9 @@ pub struct Outcome {
     /// Points recomputed, of the points the file holds.
     pub checked: usize,
     pub points: usize,
+    /// Of the points checked, the recorded ones whose trajectories and section were
+    /// replayed and compared too (map results files only).
+    pub traced: usize,
     pub differences: Vec<Difference>,
     pub seconds: f64,
 }
@@ -105,10 +109,120 @@ fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
         .collect()
 }
 
+/// The recorded points `(id, amplitude)` replayed with this binary (the amplitude is the
+/// recomputed verdict's), their trajectory and stroboscopic samples compared message by
+/// message with the file's.
+fn compare_traces(
+    bytes: &[u8],
+    config: &Config,
+    points: &[(usize, f64)],
+) -> Result<Vec<Difference>, RecordError> {
+    use crate::record::write::{poincare_msg, trajectory_msg};
+    use rayon::prelude::*;
+    let ids: std::collections::BTreeSet<u64> = points.iter().map(|&(id, _)| id as u64).collect();
+    let mut recorded = record::read::point_traces(bytes, &ids)?;
+    let grid = config.grid();
+    let problem = config.problem();
+    let (alpha, k_transient) = (config.wandering.alpha, config.time_grid().k_transient);
+    let traces: Vec<(usize, f64, Trace)> = points
+        .par_chunks(TRACE_POINTS)
+        .flat_map_iter(|chunk| {
+            let items: Vec<_> = chunk.iter().map(|&(id, a)| (grid.point(id), a)).collect();
+            let traces = trace_batch(&problem, &items, config.record.decimate);
+            chunk.iter().zip(traces).map(|(&(id, a), t)| (id, a, t))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (id, amplitude, tr) in traces {
+        let (i, j) = grid.ij(id);
+        let ij = (i as u64, j as u64);
+        let (old_samples, old_strobes) = recorded.remove(&(id as u64)).unwrap_or_default();
+        let samples: Vec<_> = tr
+            .samples
+            .iter()
+            .map(|s| trajectory_msg(id as u64, ij, s, alpha * amplitude, k_transient))
+            .collect();
+        let strobes: Vec<_> = tr
+            .strobes
+            .iter()
+            .map(|s| poincare_msg(id as u64, ij, s))
+            .collect();
+        out.extend(compare_series(
+            id,
+            (i, j),
+            "trajectory",
+            &old_samples,
+            &samples,
+            |m| m.k,
+        ));
+        out.extend(compare_series(
+            id,
+            (i, j),
+            "poincare",
+            &old_strobes,
+            &strobes,
+            |m| m.m,
+        ));
+    }
+    Ok(out)
+}
+
+/// Every field of every message in which a recorded series of one point differs from its
+/// replay, each named by the series and its sample (`trajectory k=120: x`); a series of
+/// another length is one difference.
+fn compare_series<T: serde::Serialize>(
+    id: usize,
+    node: (usize, usize),
+    series: &str,
+    recorded: &[T],
+    replayed: &[T],
+    index: impl Fn(&T) -> u64,
+) -> Vec<Difference> {
+    if recorded.len() != replayed.len() {
+        return vec![Difference {
+            point: id,
+            node,
+            field: format!("{series} samples"),
+            recorded: recorded.len().to_string(),
+            recomputed: replayed.len().to_string(),
+        }];
+    }
+    recorded
+        .iter()
+        .zip(replayed)
+        .flat_map(|(a, b)| {
+            let at = format!(
+                "{series} {}={}",
+                if series == "trajectory" { "k" } else { "m" },
+                index(a)
+            );
+            diff_fields(id, node, &at, a, b)
+        })
+        .collect()
+}
+
 /// Every field in which two point messages differ (floats compared exactly).
 fn compare(recorded: &PointMsg, recomputed: &PointMsg) -> Vec<Difference> {
-    let a = serde_json::to_value(recorded).expect("a point serialises");
-    let b = serde_json::to_value(recomputed).expect("a point serialises");
+    diff_fields(
+        recorded.point as usize,
+        (recorded.i as usize, recorded.j as usize),
+        "",
+        recorded,
+        recomputed,
+    )
+}
+
+/// Every field in which two messages differ, compared as JSON values (floats exactly),
+/// each named `prefix: field` (or `field` without a prefix).
+fn diff_fields<T: serde::Serialize>(
+    point: usize,
+    node: (usize, usize),
+    prefix: &str,
+    recorded: &T,
+    recomputed: &T,
+) -> Vec<Difference> {
+    let a = serde_json::to_value(recorded).expect("a message serialises");
+    let b = serde_json::to_value(recomputed).expect("a message serialises");
     let (a, b) = (
         a.as_object().expect("an object"),
         b.as_object().expect("an object"),
@@ -121,9 +235,13 @@ fn compare(recorded: &PointMsg, recomputed: &PointMsg) -> Vec<Difference> {
         .into_iter()
         .filter(|f| a.get(*f) != b.get(*f))
         .map(|f| Difference {
-            point: recorded.point as usize,
-            node: (recorded.i as usize, recorded.j as usize),
-            field: f.clone(),
+            point,
+            node,
+            field: if prefix.is_empty() {
+                f.clone()
+            } else {
+                format!("{prefix}: {f}")
+            },
             recorded: show(a.get(f)),
             recomputed: show(b.get(f)),
         })
@@ -162,15 +280,25 @@ pub fn verify(path: &Path, n: usize, seed: u64) -> Result<Outcome, VerifyError> 
         });
     }
     let mut differences = Vec::new();
+    let mut traced = 0;
     let (checked, points) = if meta.is_some() {
         let rec = record::read(&bytes).map_err(rerr)?;
         check_key(path, &rec.key, &rec.config)?;
         let ids = sample(rec.points.len(), n, seed);
-        for (&id, v) in ids.iter().zip(recompute(&rec.config, &ids)) {
+        let verdicts = recompute(&rec.config, &ids);
+        for (&id, v) in ids.iter().zip(&verdicts) {
             let old = &rec.points[id];
-            let new = record::write::point_msg(&rec.config, id, &v, old.recorded);
+            let new = record::write::point_msg(&rec.config, id, v, old.recorded);
             differences.extend(compare(old, &new));
         }
+        let recorded: Vec<(usize, f64)> = ids
+            .iter()
+            .zip(&verdicts)
+            .filter(|(&id, _)| rec.points[id].recorded)
+            .map(|(&id, v)| (id, v.amplitude))
+            .collect();
+        traced = recorded.len();
+        differences.extend(compare_traces(&bytes, &rec.config, &recorded).map_err(rerr)?);
         (ids.len(), rec.points.len())
     } else {
         let shard = record::shard::read_shard(&bytes).map_err(rerr)?;
@@ -187,6 +315,7 @@ pub fn verify(path: &Path, n: usize, seed: u64) -> Result<Outcome, VerifyError> 
     Ok(Outcome {
         checked,
         points,
+        traced,
         differences,
         seconds: start.elapsed().as_secs_f64(),
     })

@@ -95,6 +95,87 @@ fn an_honest_file_verifies_and_a_forged_one_is_named_point_and_field() {
     );
 }
 
+/// Rewrite the map record at `path` into `out` with `change` applied to each message (as
+/// JSON), keeping its channels, metadata and attachment: valid CRCs, the same key.
+fn forge_record(d: &Dir, path: &str, out: &str, change: impl Fn(&str, &mut serde_json::Value)) {
+    use stickslip::record::channels::Channels;
+    let bytes = d.read(path);
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut chans: Vec<_> = summary.channels.values().cloned().collect();
+    chans.sort_by_key(|c| c.id);
+    let leak = |s: &str| -> &'static str { Box::leak(s.to_string().into_boxed_str()) };
+    let channels = chans
+        .iter()
+        .map(|c| {
+            let s = c.schema.as_ref().unwrap();
+            let schema = serde_json::from_slice(&s.data).unwrap();
+            (leak(&c.topic), leak(&s.name), schema)
+        })
+        .collect();
+    let cursor = std::io::Cursor::new(Vec::new());
+    let mut w = Channels::create(cursor, stickslip::manifest::ENGINE, channels).unwrap();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        change(&m.channel.topic, &mut v);
+        let body = serde_json::to_vec(&v).unwrap();
+        w.put(leak(&m.channel.topic), m.log_time, &body).unwrap();
+    }
+    let meta = stickslip::record::read::metadata(&bytes).unwrap();
+    let index = &summary.attachment_indexes[0];
+    let config = mcap::read::attachment(&bytes, index).unwrap().data.to_vec();
+    let name = stickslip::record::schema::METADATA_NAME;
+    let forged = w.finish(name, meta, Some(config)).unwrap().into_inner();
+    d.write_bytes(out, &forged);
+}
+
+#[test]
+fn a_changed_trajectory_sample_of_a_recorded_point_is_named() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(40, 40, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let key = stdout(&d.run(&["key", "m.json"])).trim().to_string();
+    let file = format!("results/{key}.mcap");
+    let rec = stickslip::record::read(&d.read(&file)).unwrap();
+    let traced = rec.points.iter().filter(|p| p.recorded).count();
+    let target = rec
+        .points
+        .iter()
+        .find(|p| p.recorded && p.point > 100)
+        .unwrap();
+    let (id, node) = (target.point, format!("({}, {})", target.i, target.j));
+
+    // The forger itself changes nothing that verify sees.
+    forge_record(&d, &file, "same.mcap", |_, _| {});
+    let o = d.run(&["verify", "same.mcap", "--sample", "1600"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains(&format!(
+            "({traced} of them recorded, with their trajectories"
+        )),
+        "{}",
+        stdout(&o)
+    );
+
+    // One sample of one recorded trajectory, x changed in its last bit.
+    let k = 40;
+    forge_record(&d, &file, "forged.mcap", |topic, v| {
+        if topic == "/stickslip/trajectory" && v["point"] == id && v["k"] == k {
+            let x = v["x"].as_f64().unwrap();
+            v["x"] = serde_json::json!(f64::from_bits(x.to_bits() ^ 1));
+        }
+    });
+    let o = d.run(&["verify", "forged.mcap", "--sample", "1600"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let want = format!("point {node} (id {id}): `trajectory k={k}: x`");
+    assert!(stdout(&o).contains(&want), "{want} in {}", stdout(&o));
+    assert!(
+        stderr(&o).contains("1 of the 1600 points checked differ"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 #[test]
 fn the_default_sample_catches_one_percent_of_verdicts_flipped() {
     let d = Dir::new();
