@@ -153,15 +153,11 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Messages> {
     }
     if let FigureConfig::Orbit(c) = config {
         out.extend(orbit_marks(c, &orbit)?);
-    }
-    // A stable sort: at one k the sweeps keep their part order (initial, up, down).
-    orbit.sort_by_key(|m| m.k);
-    for m in orbit {
-        let t = match config {
-            FigureConfig::Orbit(c) => c.log_time(m.value),
-            _ => unreachable!("orbit parts belong to an orbit record"),
-        };
-        out.push((TOPIC_ORBIT, t, to_json(TOPIC_ORBIT, m)?));
+        // A stable sort: at one k the sweeps keep their part order (initial, up, down).
+        orbit.sort_by_key(|m| m.k);
+        for m in orbit {
+            out.push((TOPIC_ORBIT, c.log_time(m.value), to_json(TOPIC_ORBIT, m)?));
+        }
     }
     samples.sort_by_key(|(t, point, _)| (*t, *point));
     for (t, _, s) in samples {
