@@ -108,6 +108,7 @@ fn time_run(m: &Manifest) -> f64 {
         allow_long: true,
         progress: false,
         bar: None,
+        verify: None,
     };
     let start = Instant::now();
     stickslip::run::run(m, &opts, &|_| {}).expect("run");

@@ -4,6 +4,9 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use stickslip::run;
 
+/// `--verify` without a value: [`run::verify::DEFAULT_SAMPLE`] points.
+const VERIFY_DEFAULT: &str = "459";
+
 #[derive(Parser)]
 #[command(
     name = "stickslip",
@@ -54,6 +57,13 @@ pub enum Command {
         /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
         #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
         shard: Option<run::shard::Shard>,
+        /// Before a cached file (or shard) is reused, recompute N of its points (parts of
+        /// another kind) with this binary and compare them bit for bit, as `stickslip verify`
+        /// does with seed 1 (N: 459 when not given); a file that differs is set aside as
+        /// <file>.unverified and recomputed. Writes <file>.verify.json.
+        #[arg(long, value_name = "N", num_args = 0..=1, require_equals = true,
+              default_missing_value = VERIFY_DEFAULT, value_parser = clap::value_parser!(u64).range(1..))]
+        verify: Option<u64>,
         /// Folder of results.
         #[arg(long, default_value = "results", value_name = "DIR")]
         results: PathBuf,
@@ -67,6 +77,14 @@ pub enum Command {
         /// Merge again even if results/<key>.mcap exists.
         #[arg(long)]
         force: bool,
+        /// Recompute N of its points (parts of
+        /// another kind) of every shard (and of a merged file
+        /// before it is reused) with this binary and compare them bit for bit, as
+        /// `stickslip verify` does with seed 1 (N: 459 when not given); a shard that differs
+        /// stops the merge. Writes <file>.verify.json.
+        #[arg(long, value_name = "N", num_args = 0..=1, require_equals = true,
+              default_missing_value = VERIFY_DEFAULT, value_parser = clap::value_parser!(u64).range(1..))]
+        verify: Option<u64>,
         /// Folder of results.
         #[arg(long, default_value = "results", value_name = "DIR")]
         results: PathBuf,
@@ -77,6 +95,13 @@ pub enum Command {
     Report {
         /// The manifest or study, e.g. experiments/fig3.json.
         manifest: PathBuf,
+        /// Before reading each results file, recompute N of its points (parts of another
+        /// kind) with this binary and compare them bit for bit, as `stickslip verify` does
+        /// with seed 1 (N: 459 when not given); a file that differs is named (exit 1) and
+        /// no report is written. Writes <file>.verify.json.
+        #[arg(long, value_name = "N", num_args = 0..=1, require_equals = true,
+              default_missing_value = VERIFY_DEFAULT, value_parser = clap::value_parser!(u64).range(1..))]
+        verify: Option<u64>,
         /// Folder of results.
         #[arg(long, default_value = "results", value_name = "DIR")]
         results: PathBuf,
@@ -108,16 +133,19 @@ pub enum Command {
         /// A manifest or a results file.
         b: PathBuf,
     },
-    /// Recompute a sample of a map's results file or shard file with this binary and compare
-    /// every recorded field of each sampled point bit for bit. Exit 0 when all agree, 1
-    /// naming each point and field that differs (or a file that cannot be checked), 2 for
-    /// bad arguments. Never changes the file.
+    /// Recompute a sample of a results file or shard file with this binary and compare it
+    /// bit for bit: every recorded field of each sampled point of a map (and a recorded
+    /// point's trajectories and section), or each sampled part of another kind (the
+    /// friction curve, a sweep, a portrait's point, a basin's value). Exit 0 when all agree,
+    /// 1 naming each point or part and field that differs (or a file that cannot be
+    /// checked), 2 for bad arguments. Never changes the file; writes <file>.verify.json.
     Verify {
         /// A results file (results/<key>.mcap), a shard file, or a map manifest (then its
         /// results file under --results).
         file: PathBuf,
-        /// Points to recompute; the default, 459, catches a file with 1% of its points
-        /// forged with probability at least 99% (1 - 0.99^459 >= 0.99).
+        /// Points (parts of another kind) to recompute; the default, 459, catches a map with
+        /// 1% of its points forged with probability at least 99% (1 - 0.99^459 >= 0.99), and
+        /// is every part of every kind's manifest in experiments/.
         #[arg(long, default_value_t = run::verify::DEFAULT_SAMPLE)]
         sample: usize,
         /// Seed of the sample.
@@ -154,4 +182,13 @@ fn parse_node(s: &str) -> Result<(usize, usize), String> {
             .map_err(|_| format!("`{x}` is not a whole number"))
     };
     Ok((p(i)?, p(j)?))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_bare_verify_recomputes_the_default_sample() {
+        let n: usize = super::VERIFY_DEFAULT.parse().unwrap();
+        assert_eq!(n, stickslip::run::verify::DEFAULT_SAMPLE);
+    }
 }

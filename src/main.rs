@@ -6,6 +6,7 @@ mod cli;
 use clap::Parser;
 use cli::{Cli, Command};
 use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
 use stickslip::manifest::{Experiment, Manifest};
 use stickslip::{explain, inspect, report, run};
@@ -27,6 +28,53 @@ fn run_failed(e: run::RunError) -> ExitCode {
     match e {
         e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. }) => fail(2, e),
         e => fail(1, e),
+    }
+}
+
+/// The results files a manifest, study or kind's manifest reads.
+fn results_paths(exp: &Experiment, results: &std::path::Path) -> Vec<PathBuf> {
+    let keys: Vec<String> = match exp {
+        Experiment::Figure(f) => vec![f.key()],
+        _ => exp.manifests().iter().map(|(_, m)| m.key()).collect(),
+    };
+    keys.iter()
+        .map(|k| run::Paths::new(results, k).mcap)
+        .collect()
+}
+
+/// Verify `n` points or parts (seed `seed`) of each file, writing each one's provenance;
+/// what agreed goes to stdout (`report` keeps its stdout for the files it writes: stderr),
+/// each difference to stdout, and one failure naming every file that differs.
+fn verify_paths(paths: &[PathBuf], n: usize, seed: u64, for_report: bool) -> Result<(), ExitCode> {
+    let progress = std::io::stderr().is_terminal();
+    let mut failures = Vec::new();
+    for path in paths {
+        let started = std::time::SystemTime::now();
+        let o = run::verify::verify(path, n, seed, progress).map_err(|e| fail(1, e))?;
+        match run::verify::write_provenance(&o, started) {
+            Ok(p) if !for_report => eprintln!("wrote {}", p.display()),
+            Ok(_) => {}
+            Err(e) => eprintln!("could not write the provenance of this verify: {e}"),
+        }
+        if o.differences.is_empty() {
+            match for_report {
+                true => eprintln!("{}", o.summary()),
+                false => println!("{}", o.summary()),
+            }
+            continue;
+        }
+        for line in o.difference_lines() {
+            println!("{line}");
+        }
+        failures.push(o.failure());
+    }
+    match failures.is_empty() {
+        true => Ok(()),
+        false if for_report => Err(fail(
+            1,
+            format!("{}; no report written", failures.join("; ")),
+        )),
+        false => Err(fail(1, failures.join("; "))),
     }
 }
 
@@ -130,6 +178,7 @@ fn main() -> ExitCode {
             allow_long,
             threads,
             shard,
+            verify,
             results,
         } => {
             let exp = match load_any(&manifest) {
@@ -166,6 +215,7 @@ fn main() -> ExitCode {
                 allow_long,
                 progress: std::io::stderr().is_terminal(),
                 bar: None,
+                verify: verify.map(|n| n as usize),
             };
             let log = |line: &str| eprintln!("{line}");
             let outcomes = match (&exp, shard) {
@@ -202,6 +252,7 @@ fn main() -> ExitCode {
         Command::Merge {
             manifest,
             force,
+            verify,
             results,
         } => {
             let m = match load(&manifest) {
@@ -214,6 +265,7 @@ fn main() -> ExitCode {
                 allow_long: true,
                 progress: false,
                 bar: None,
+                verify: verify.map(|n| n as usize),
             };
             match run::shard::merge(&m, &opts, &|line| eprintln!("{line}")) {
                 Ok(o) => {
@@ -225,6 +277,7 @@ fn main() -> ExitCode {
         }
         Command::Report {
             manifest,
+            verify,
             results,
             reports,
         } => {
@@ -232,6 +285,12 @@ fn main() -> ExitCode {
                 Ok(m) => m,
                 Err(c) => return c,
             };
+            if let Some(n) = verify {
+                let paths = results_paths(&exp, &results);
+                if let Err(c) = verify_paths(&paths, n as usize, run::VERIFY_SEED, true) {
+                    return c;
+                }
+            }
             let written = match &exp {
                 Experiment::Manifest(m) => report::report(m, &results, &reports),
                 Experiment::Study(s) => report::study::report(s, &results, &reports),
@@ -317,52 +376,17 @@ fn main() -> ExitCode {
             if let Err(c) = set_threads(threads) {
                 return c;
             }
-            let path = if file.extension().is_some_and(|e| e == "json") {
-                match load(&file) {
-                    Ok(m) => run::Paths::new(&results, &m.key()).mcap,
+            let paths = if file.extension().is_some_and(|e| e == "json") {
+                match load_any(&file) {
+                    Ok(exp) => results_paths(&exp, &results),
                     Err(c) => return c,
                 }
             } else {
-                file
+                vec![file]
             };
-            match run::verify::verify(&path, sample, seed) {
-                Ok(o) if o.differences.is_empty() => {
-                    let traced = match o.traced {
-                        0 => String::new(),
-                        n => {
-                            format!(" ({n} of them recorded, with their trajectories and sections)")
-                        }
-                    };
-                    println!(
-                        "verified {} of the {} points of {}{traced} bit for bit against this binary in {:.2} s (sample seed {seed})",
-                        o.checked,
-                        o.points,
-                        path.display(),
-                        o.seconds
-                    );
-                    ExitCode::SUCCESS
-                }
-                Ok(o) => {
-                    for d in &o.differences {
-                        println!(
-                            "point ({}, {}) (id {}): `{}` is {} in the file, {} recomputed",
-                            d.node.0, d.node.1, d.point, d.field, d.recorded, d.recomputed
-                        );
-                    }
-                    let mut bad: Vec<usize> = o.differences.iter().map(|d| d.point).collect();
-                    bad.sort_unstable();
-                    bad.dedup();
-                    fail(
-                        1,
-                        format!(
-                            "{}: {} of the {} points checked differ from this binary's results",
-                            path.display(),
-                            bad.len(),
-                            o.checked
-                        ),
-                    )
-                }
-                Err(e) => fail(1, e),
+            match verify_paths(&paths, sample, seed, false) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(c) => c,
             }
         }
         Command::Inspect {

@@ -360,3 +360,35 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
         counts,
     })
 }
+
+/// The parts of a record read back, in the order of [`super::parts`], so that a part
+/// recomputed by [`super::compute`] can be compared with its recorded form.
+pub fn recorded_parts(rec: &FigureRecord) -> Vec<Part> {
+    match &rec.data {
+        Data::Friction(f) => vec![Part::Friction(f.clone())],
+        Data::Orbit(values) => super::orbit::Sweep::ALL
+            .iter()
+            .map(|s| {
+                let mut sweep: Vec<OrbitMsg> = values
+                    .iter()
+                    .filter(|m| m.sweep == s.as_str())
+                    .cloned()
+                    .collect();
+                // In the order the sweep ran: the sweep down from the last value.
+                sweep.sort_by_key(|m| m.k);
+                if *s == super::orbit::Sweep::Down {
+                    sweep.reverse();
+                }
+                Part::Orbit(sweep)
+            })
+            .collect(),
+        Data::Portrait(points) => points
+            .iter()
+            .map(|p| Part::Portrait(Box::new(p.clone())))
+            .collect(),
+        Data::Basin(values) => values
+            .iter()
+            .map(|b| Part::Basin(Box::new(b.clone())))
+            .collect(),
+    }
+}

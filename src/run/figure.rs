@@ -89,15 +89,16 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
     if paths.mcap.exists() && !opts.force {
-        match check_cached(&paths.mcap, fig, &key) {
-            Ok(_) => {
+        let check = check_cached(&paths.mcap, fig, &key);
+        match super::reusable(&paths.mcap, check, opts, log) {
+            Ok(()) => {
                 log(&format!(
                     "used {} (verified); no integration",
                     paths.mcap.display()
                 ));
                 return Ok(FigureOutcome::Cached { path: paths.mcap });
             }
-            Err(e) => set_aside(&paths.mcap, &e, log)?,
+            Err(why) => set_aside(&paths.mcap, &why, log)?,
         }
     }
     let _ = std::fs::remove_file(tmp_name(&paths.mcap));

@@ -109,6 +109,9 @@ pub struct Options {
     pub progress: bool,
     /// A bar to advance instead of drawing one of this run's own (a study's runs share one).
     pub bar: Option<ProgressBar>,
+    /// Recompute this many points (or parts of a kind) of a cached file before reusing it;
+    /// one that differs is set aside as `<file>.unverified` and recomputed.
+    pub verify: Option<usize>,
 }
 
 /// What a run did.
@@ -155,12 +158,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
-/// `<file>.damaged`, or `<file>.damaged.N` for the first N not taken, so that no earlier
-/// damaged file is overwritten.
-fn aside_name(path: &Path) -> PathBuf {
-    let base = path.with_extension("mcap.damaged");
+/// `<file>.<why>`, or `<file>.<why>.N` for the first N not taken, so that no earlier file
+/// set aside is overwritten.
+fn aside_name(path: &Path, why: &str) -> PathBuf {
+    let base = path.with_extension(format!("mcap.{why}"));
     std::iter::once(base.clone())
-        .chain((1..).map(|n| base.with_extension(format!("damaged.{n}"))))
+        .chain((1..).map(|n| base.with_extension(format!("{why}.{n}"))))
         .find(|p| !p.exists())
         .expect("an unused name exists")
 }
@@ -249,9 +252,65 @@ fn lock(path: &Path) -> Result<File> {
     }
 }
 
-/// Move a file that cannot be used aside (never delete what a user computed).
-fn set_aside(path: &Path, why: &dyn std::fmt::Display, log: &dyn Fn(&str)) -> Result<()> {
-    let aside = aside_name(path);
+/// Why a file that is there cannot be reused.
+#[derive(Debug)]
+enum Unusable {
+    /// Its CRCs, key, config or layout are not those of the manifest.
+    Damaged(String),
+    /// `--verify` recomputed a sample of it and found other bits.
+    Unverified(String),
+}
+
+impl std::fmt::Display for Unusable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unusable::Damaged(why) | Unusable::Unverified(why) => f.write_str(why),
+        }
+    }
+}
+
+/// The seed of the sample `--verify` recomputes (that of `stickslip verify`).
+pub const VERIFY_SEED: u64 = 1;
+
+/// Whether the file at `path`, which passed or failed its `check`, may be reused: with
+/// `--verify`, only after a sample of it was recomputed and agreed (its provenance is
+/// written beside it either way).
+fn reusable<T, E: std::fmt::Display>(
+    path: &Path,
+    check: std::result::Result<T, E>,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> std::result::Result<(), Unusable> {
+    check.map_err(|e| Unusable::Damaged(e.to_string()))?;
+    let Some(n) = opts.verify else {
+        return Ok(());
+    };
+    let started = std::time::SystemTime::now();
+    let o = verify::verify(path, n, VERIFY_SEED, opts.progress)
+        .map_err(|e| Unusable::Unverified(e.to_string()))?;
+    if let Err(e) = verify::write_provenance(&o, started) {
+        log(&format!(
+            "could not write the provenance of the verify: {e}"
+        ));
+    }
+    if o.differences.is_empty() {
+        log(&o.summary());
+        return Ok(());
+    }
+    for line in o.difference_lines().iter().take(verify::LISTED_PER_UNIT) {
+        log(line);
+    }
+    Err(Unusable::Unverified(o.failure()))
+}
+
+/// Move a file that cannot be used aside (never delete what a user computed), as
+/// `<file>.damaged` or `<file>.unverified`.
+fn set_aside(path: &Path, why: &Unusable, log: &dyn Fn(&str)) -> Result<()> {
+    let suffix = match why {
+        Unusable::Damaged(_) => "damaged",
+        Unusable::Unverified(_) => "unverified",
+    };
+    let aside = aside_name(path, suffix);
     log(&format!(
         "{} cannot be used ({why}); moved it to {} and recomputing",
         path.display(),
@@ -321,15 +380,8 @@ fn compute(
                 let (first, end) = span(b);
                 let mut out = Vec::with_capacity(end - first);
                 for chunk in ids[first..end].chunks(LANES) {
-                    let pts: Vec<_> = chunk.iter().map(|&id| grid.point(id)).collect();
-                    let mut verdicts = classify_batch(&problem, &pts, ws);
-                    if let Some(ind) = &indicators {
-                        for (v, values) in verdicts.iter_mut().zip(ind.values(&problem, &pts)) {
-                            v.indicators = values;
-                        }
-                    }
-                    out.extend(verdicts);
-                    bar.inc(pts.len() as u64);
+                    out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
+                    bar.inc(chunk.len() as u64);
                 }
                 checkpoint::save(partial, key, b, first, &out)
                     .map_err(io(&checkpoint::path(partial, b)))?;
@@ -348,6 +400,25 @@ fn compute(
         .flat_map(|v| v.expect("every block done"))
         .collect();
     Ok((verdicts, resumed))
+}
+
+/// The verdicts of one batch of grid points `ids` (at most [`LANES`]), with the
+/// indicators when the manifest asks for them: what a run records of each point.
+pub(crate) fn verdicts_of(
+    problem: &crate::classify::Problem,
+    indicators: Option<&crate::indicators::Prepared>,
+    grid: &crate::grid::Grid,
+    ids: &[usize],
+    ws: &mut Workspace,
+) -> Vec<Verdict> {
+    let pts: Vec<_> = ids.iter().map(|&id| grid.point(id)).collect();
+    let mut verdicts = classify_batch(problem, &pts, ws);
+    if let Some(ind) = indicators {
+        for (v, values) in verdicts.iter_mut().zip(ind.values(problem, &pts)) {
+            v.indicators = values;
+        }
+    }
+    verdicts
 }
 
 /// Write `bytes` through `writer` to `path` atomically: a temporary file, synced, renamed.
@@ -424,15 +495,16 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     let _lock = lock(&paths.lock)?;
 
     if paths.mcap.exists() && !opts.force {
-        match check_cached(&paths.mcap, config, &key) {
-            Ok(_) => {
+        let check = check_cached(&paths.mcap, config, &key);
+        match reusable(&paths.mcap, check, opts, log) {
+            Ok(()) => {
                 log(&format!(
                     "used {} (verified); no integration",
                     paths.mcap.display()
                 ));
                 return Ok(Outcome::Cached { path: paths.mcap });
             }
-            Err(e) => set_aside(&paths.mcap, &e, log)?,
+            Err(why) => set_aside(&paths.mcap, &why, log)?,
         }
     }
     if !opts.force {

@@ -32,14 +32,16 @@ pub fn path_for(output: &Path) -> PathBuf {
     output.with_extension("provenance.json")
 }
 
+/// Hex sha256 of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 fn sha256_file(path: &Path) -> Option<String> {
-    let bytes = std::fs::read(path).ok()?;
-    Some(
-        Sha256::digest(&bytes)
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect(),
-    )
+    std::fs::read(path).ok().map(|b| sha256_hex(&b))
 }
 
 fn file(path: &Path) -> Value {
@@ -78,16 +80,15 @@ fn property(name: &str, value: impl Into<Value>) -> Value {
     json!({ "@type": "PropertyValue", "name": name, "value": value.into() })
 }
 
-fn utc(t: SystemTime) -> String {
+pub(super) fn utc(t: SystemTime) -> String {
     humantime::format_rfc3339_seconds(t).to_string()
 }
 
-/// The provenance document of a finished run.
-pub fn document(info: &RunInfo) -> Value {
-    let args: Vec<String> = std::env::args().collect();
+/// What is known of the program, the machine and the environment, as `PropertyValue`s.
+pub(super) fn machine(engine: &str, key: &str) -> Vec<Value> {
     let mut props = vec![
-        property("engine", info.engine),
-        property("key", info.key),
+        property("engine", engine),
+        property("key", key),
         property("threads", rayon::current_num_threads() as u64),
         property("simd", simd::current().as_str()),
         property(
@@ -117,15 +118,35 @@ pub fn document(info: &RunInfo) -> Value {
             git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
         props.push(property("git_dirty", dirty));
     }
-    if let Some(s) = &info.shard {
-        props.push(property("shard", s.as_str()));
-    }
-    let environment: Vec<Value> = std::env::vars()
+    props
+}
+
+/// The variables that steer a run.
+pub(super) fn environment() -> Vec<Value> {
+    std::env::vars()
         .filter(|(k, _)| {
             k.starts_with("STICKSLIP_") || k.starts_with("SLURM_") || k == "RAYON_NUM_THREADS"
         })
         .map(|(k, v)| property(&k, v))
-        .collect();
+        .collect()
+}
+
+pub(super) fn instrument(engine: &str) -> Value {
+    json!({
+        "@type": "SoftwareApplication",
+        "name": "stickslip",
+        "version": env!("CARGO_PKG_VERSION"),
+        "identifier": engine
+    })
+}
+
+/// The provenance document of a finished run.
+pub fn document(info: &RunInfo) -> Value {
+    let args: Vec<String> = std::env::args().collect();
+    let mut props = machine(info.engine, info.key);
+    if let Some(s) = &info.shard {
+        props.push(property("shard", s.as_str()));
+    }
     json!({
         "@context": "https://w3id.org/ro/crate/1.1/context",
         "@type": "CreateAction",
@@ -133,15 +154,10 @@ pub fn document(info: &RunInfo) -> Value {
         "actionStatus": "http://schema.org/CompletedActionStatus",
         "startTime": utc(info.start),
         "endTime": utc(SystemTime::now()),
-        "instrument": {
-            "@type": "SoftwareApplication",
-            "name": "stickslip",
-            "version": env!("CARGO_PKG_VERSION"),
-            "identifier": info.engine
-        },
+        "instrument": instrument(info.engine),
         "object": info.inputs.iter().map(|p| file(p)).collect::<Vec<_>>(),
         "result": info.outputs.iter().map(|p| file(p)).collect::<Vec<_>>(),
-        "environment": environment,
+        "environment": environment(),
         "additionalProperty": props
     })
 }

@@ -184,8 +184,9 @@ pub fn run_shard(
     let _lock = lock(&shard.lock(results, &key))?;
     let path = shard.file(results, &key);
     if path.exists() && !opts.force {
-        match check_shard(&path, manifest, &key, shard) {
-            Ok(_) => {
+        let check = check_shard(&path, manifest, &key, shard);
+        match super::reusable(&path, check, opts, log) {
+            Ok(()) => {
                 log(&format!(
                     "used {} (verified); no integration",
                     path.display()
@@ -233,15 +234,20 @@ pub fn merge(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
-    if paths.mcap.exists()
-        && !opts.force
-        && check_cached(&paths.mcap, &manifest.config, &key).is_ok()
-    {
-        log(&format!(
-            "used {} (verified); nothing to merge",
-            paths.mcap.display()
-        ));
-        return Ok(Outcome::Cached { path: paths.mcap });
+    if paths.mcap.exists() && !opts.force {
+        let check = check_cached(&paths.mcap, &manifest.config, &key);
+        match super::reusable(&paths.mcap, check, opts, log) {
+            Ok(()) => {
+                log(&format!(
+                    "used {} (verified); nothing to merge",
+                    paths.mcap.display()
+                ));
+                return Ok(Outcome::Cached { path: paths.mcap });
+            }
+            // A damaged merge is merged again over; an unverified one is kept aside.
+            Err(why @ super::Unusable::Unverified(_)) => set_aside(&paths.mcap, &why, log)?,
+            Err(super::Unusable::Damaged(_)) => {}
+        }
     }
     merge_locked(manifest, opts, log)
 }
@@ -289,6 +295,9 @@ pub(super) fn merge_locked(
             }
             match check_shard(&path, manifest, &key, shard) {
                 Ok(vs) => {
+                    if let Err(why) = super::reusable(&path, Ok::<_, String>(()), opts, log) {
+                        problems.push(format!("{} did not verify: {why}", path.display()));
+                    }
                     for (id, v) in vs {
                         verdicts[id] = Some(v);
                     }

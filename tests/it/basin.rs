@@ -152,10 +152,10 @@ fn the_damped_two_well_oscillator_has_two_point_attractors_and_a_smooth_boundary
     assert!(lo < a && a < hi, "[{lo}, {hi}]");
 }
 
-mod kind {
+pub(crate) mod kind {
     use crate::common::*;
 
-    fn basin(extra: &str) -> String {
+    pub(crate) fn basin(extra: &str) -> String {
         format!(
             r#"{{
   "kind": "basin", "name": "b",

@@ -95,7 +95,7 @@ fn the_shipped_figure_manifests_load_and_match_their_schema() {
     assert!(!v.is_valid(&fig3));
 }
 
-const ORBIT: &str = r#"{
+pub(crate) const ORBIT: &str = r#"{
   "kind": "orbit", "name": "small-orbit",
   "model": { "a": 1.0, "b": 1.0, "alpha": 0.3, "beta": 0.3, "t0": 0.3, "omega": 2.0, "epsilon": 1.0 },
   "initial": { "x": 1.0, "v": 0.4 },
@@ -104,13 +104,13 @@ const ORBIT: &str = r#"{
   "at": { "v_star": 0.11 }
 }"#;
 
-const PORTRAIT: &str = r#"{
+pub(crate) const PORTRAIT: &str = r#"{
   "kind": "portrait", "name": "small-points", "base": "map.json",
   "points": [ { "label": "a", "node": [1, 2] }, { "label": "b", "v_star": 0.5, "gamma": 0.3 } ],
   "decimate": 5
 }"#;
 
-const FRICTION: &str = r#"{
+pub(crate) const FRICTION: &str = r#"{
   "kind": "friction", "name": "law",
   "friction": { "t0": 0.3, "alpha": 0.3, "beta": 0.3 }, "y": { "min": -1.0, "max": 1.0, "n": 21 }
 }"#;

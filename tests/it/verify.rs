@@ -98,6 +98,17 @@ fn an_honest_file_verifies_and_a_forged_one_is_named_point_and_field() {
 /// Rewrite the map record at `path` into `out` with `change` applied to each message (as
 /// JSON), keeping its channels, metadata and attachment: valid CRCs, the same key.
 fn forge_record(d: &Dir, path: &str, out: &str, change: impl Fn(&str, &mut serde_json::Value)) {
+    forge_with(d, path, out, stickslip::manifest::ENGINE, change)
+}
+
+/// [`forge_record`] for a record whose header names `library` (a kind's engine).
+fn forge_with(
+    d: &Dir,
+    path: &str,
+    out: &str,
+    library: &str,
+    change: impl Fn(&str, &mut serde_json::Value),
+) {
     use stickslip::record::channels::Channels;
     let bytes = d.read(path);
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
@@ -113,7 +124,7 @@ fn forge_record(d: &Dir, path: &str, out: &str, change: impl Fn(&str, &mut serde
         })
         .collect();
     let cursor = std::io::Cursor::new(Vec::new());
-    let mut w = Channels::create(cursor, stickslip::manifest::ENGINE, channels).unwrap();
+    let mut w = Channels::create(cursor, library, channels).unwrap();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
@@ -210,4 +221,232 @@ fn bad_arguments_and_other_kinds_are_refused() {
     assert!(stderr(&o).contains("results/"), "{}", stderr(&o));
     let o = d.run(&["verify", "nope.json"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// The JSON body of the provenance a verify wrote beside `file`.
+fn verify_provenance(d: &Dir, file: &str) -> serde_json::Value {
+    let p = file.replace(".mcap", ".verify.json");
+    serde_json::from_slice(&d.read(&p)).expect("a verify's provenance")
+}
+
+fn sha256(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+#[test]
+fn every_kind_verifies_by_part_and_a_forged_part_is_named() {
+    let d = Dir::new();
+    d.write("map.json", &small_manifest(4, 4, 30.0));
+    d.write("orbit.json", crate::kinds::ORBIT);
+    d.write("points.json", crate::kinds::PORTRAIT);
+    d.write("law.json", crate::kinds::FRICTION);
+    d.write(
+        "b.json",
+        &crate::basin::kind::basin(r#", "at": { "v_star": 0.11, "gamma": 0.74 }"#),
+    );
+    for (m, parts) in [
+        ("orbit.json", 3),
+        ("points.json", 2),
+        ("law.json", 1),
+        ("b.json", 1),
+    ] {
+        assert!(d.run(&["run", m]).status.success(), "{m}");
+        let o = d.run(&["verify", m]);
+        assert!(o.status.success(), "{m}: {}{}", stdout(&o), stderr(&o));
+        let want = format!("verified {parts} of the {parts} parts");
+        assert!(stdout(&o).contains(&want), "{m}: {}", stdout(&o));
+    }
+    let library = stickslip::manifest::kinds::FIGURE_ENGINE;
+    // One section point of the sweep up, in its last bit.
+    let file = format!("results/{}.mcap", d.key("orbit.json"));
+    forge_with(&d, &file, "orbit-forged.mcap", library, |topic, v| {
+        if topic == "/stickslip/orbit" && v["sweep"] == "up" && v["k"] == 3 {
+            let x = v["x"][2].as_f64().unwrap();
+            v["x"][2] = serde_json::json!(f64::from_bits(x.to_bits() ^ 1));
+        }
+    });
+    let o = d.run(&["verify", "orbit-forged.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains("part up: `[2].x[2]`"), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("1 of the 3 parts checked differ"),
+        "{}",
+        stderr(&o)
+    );
+    // A sample of one part checks one sweep only.
+    for seed in ["1", "2", "3", "4"] {
+        let o = d.run(&[
+            "verify",
+            "orbit-forged.mcap",
+            "--sample",
+            "1",
+            "--seed",
+            seed,
+        ]);
+        match o.status.success() {
+            true => assert!(
+                stdout(&o).contains("verified 1 of the 3 parts"),
+                "{}",
+                stdout(&o)
+            ),
+            false => assert!(
+                stderr(&o).contains("1 of the 1 parts checked differ"),
+                "{}",
+                stderr(&o)
+            ),
+        }
+    }
+    // A portrait's stick share, and a basin's attractor table.
+    let file = format!("results/{}.mcap", d.key("points.json"));
+    forge_with(&d, &file, "points-forged.mcap", library, |topic, v| {
+        if topic == "/stickslip/portrait" && v["point"] == 1 {
+            v["stick_fraction"] = serde_json::json!(0.5);
+        }
+    });
+    let o = d.run(&["verify", "points-forged.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("part point-1: `summary.stick_fraction` is 0.5"),
+        "{}",
+        stdout(&o)
+    );
+    let file = format!("results/{}.mcap", d.key("b.json"));
+    forge_with(&d, &file, "b-forged.mcap", library, |topic, v| {
+        if topic == "/stickslip/attractors" {
+            v["unbounded"] = serde_json::json!(v["unbounded"].as_u64().unwrap() + 1);
+        }
+    });
+    let o = d.run(&["verify", "b-forged.mcap"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("part value-1: `attractors.unbounded`"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn run_and_report_verify_a_cached_file_before_they_reuse_it() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(40, 40, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let file = format!("results/{}.mcap", d.key("m.json"));
+    let honest = d.read(&file);
+    // Every amplitude changed in its last bit: valid CRCs, the same key and config.
+    forge_record(&d, &file, "forged.mcap", |topic, v| {
+        if topic == "/stickslip/point" {
+            let a = v["amplitude"].as_f64().unwrap();
+            v["amplitude"] = serde_json::json!(f64::from_bits(a.to_bits() ^ 1));
+        }
+    });
+    let forged = d.read("forged.mcap");
+    d.write_bytes(&file, &forged);
+    // Without --verify the forgery passes the checks of CRC, key and config.
+    let o = d.run(&["run", "m.json"]);
+    assert!(
+        stderr(&o).contains("(verified); no integration"),
+        "{}",
+        stderr(&o)
+    );
+
+    let o = d.run(&["report", "m.json", "--verify"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).contains("`amplitude`"), "{}", stdout(&o));
+    assert!(stderr(&o).contains("no report written"), "{}", stderr(&o));
+    assert!(!d.path().join("reports").exists(), "no report is written");
+    let p = verify_provenance(&d, &file);
+    assert_eq!(p["@type"], "CheckAction");
+    assert_eq!(p["object"]["sha256"], sha256(&forged));
+    assert_eq!(p["result"]["value"], "differs");
+    assert_eq!(p["result"]["sample"], 459);
+    assert_eq!(p["result"]["seed"], 1);
+
+    let o = d.run(&["run", "m.json", "--verify=100"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("differ from this binary's results"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(d.read(&file), honest, "recomputed");
+    assert_eq!(d.read(&format!("{file}.unverified")), forged, "kept aside");
+    let o = d.run(&["run", "m.json", "--verify"]);
+    assert!(
+        stderr(&o).contains("verified 459 of the 1600 points"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains("(verified); no integration"),
+        "{}",
+        stderr(&o)
+    );
+    let o = d.run(&["report", "m.json", "--verify=50"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let p = verify_provenance(&d, &file);
+    assert_eq!(p["object"]["sha256"], sha256(&honest));
+    assert_eq!(p["result"]["value"], "agrees");
+    assert_eq!(p["result"]["checked"], 50);
+    // --verify takes its value after `=` only, and at least 1.
+    assert_eq!(
+        d.run(&["run", "m.json", "--verify=0"]).status.code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn shards_computed_on_every_simd_path_verify_on_another_and_merge_verified() {
+    use stickslip::integrate::simd::SimdPath;
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(40, 40, 30.0));
+    let paths: Vec<&str> = SimdPath::NAMES
+        .into_iter()
+        .filter(|n| SimdPath::parse(n).unwrap().supported())
+        .collect();
+    let n = paths.len();
+    let key = d.key("m.json");
+    for (k, path) in paths.iter().enumerate() {
+        let shard = format!("{}/{n}", k + 1);
+        let o = d.run_env(
+            &["run", "m.json", "--shard", &shard],
+            "STICKSLIP_SIMD",
+            path,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        // Each shard is recomputed on the next path and agrees bit for bit.
+        let other = paths[(k + 1) % n];
+        let file = format!("results/{key}.shard-{}-of-{n}.mcap", k + 1);
+        let o = d.run_env(
+            &["verify", &file, "--sample", "1600"],
+            "STICKSLIP_SIMD",
+            other,
+        );
+        assert!(o.status.success(), "{} on {other}: {}", file, stdout(&o));
+        assert_eq!(verify_provenance(&d, &file)["result"]["value"], "agrees");
+    }
+    let o = d.run(&["merge", "m.json", "--verify"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o).matches("verified ").count(), n, "{}", stderr(&o));
+    let merged = d.read(&format!("results/{key}.mcap"));
+    let single = Dir::new();
+    single.write("m.json", &small_manifest(40, 40, 30.0));
+    assert!(single.run(&["run", "m.json"]).status.success());
+    assert_eq!(merged, single.read(&format!("results/{key}.mcap")));
+
+    // A shard with one verdict forged stops a verified merge, which writes nothing.
+    let first = format!("results/{key}.shard-1-of-{n}.mcap");
+    forge(&d, &first, &first, |v| {
+        for p in v.iter_mut() {
+            p.1.amplitude = f64::from_bits(p.1.amplitude.to_bits() ^ 1);
+        }
+    });
+    std::fs::remove_file(d.path().join(format!("results/{key}.mcap"))).unwrap();
+    let o = d.run(&["merge", "m.json", "--verify=20"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did not verify"), "{}", stderr(&o));
+    assert!(!d.path().join(format!("results/{key}.mcap")).exists());
 }

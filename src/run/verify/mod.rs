@@ -1,0 +1,399 @@
+//! `stickslip verify`: trust a result someone else computed by recomputing a sample of it.
+//!
+//! A record's CRCs, key and config catch damage, not a wrong result: a file rewritten with
+//! every verdict flipped and valid CRCs passes them. Every point and every part of a kind
+//! is deterministic, so a sample of them can be recomputed with this binary and compared
+//! with what the file says, field by field and bit for bit (floats by their shortest
+//! round-trip text, which differs whenever their bits do). The sample is drawn from a
+//! seeded ChaCha8 stream; [`DEFAULT_SAMPLE`] points catch a map with 1% of its points
+//! forged with probability at least 99%. The file is only read; what was checked goes to
+//! `<file>.verify.json` ([`write_provenance`]).
+//!
+//! A map's results and shard files are checked by point ([`map`]); the other kinds by
+//! part ([`kind`]): a sweep of an orbit diagram, a point of a portrait, a value of a basin.
+
+pub mod kind;
+pub mod map;
+
+use super::provenance::{self, environment, instrument, machine, utc};
+use crate::manifest::{kinds::FIGURE_ENGINE, ENGINE};
+use crate::record::{self, RecordError};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::time::{Instant, SystemTime};
+
+/// The smallest n with 1 - 0.99^n >= 0.99: a sample of this many points includes one of
+/// the forged points of a file with 1% of them forged with probability at least 99%.
+pub const DEFAULT_SAMPLE: usize = 459;
+
+/// Differences listed per point or part; the rest are counted.
+pub const LISTED_PER_UNIT: usize = 20;
+
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: not a whole stickslip record ({source})", path.display())]
+    Record {
+        path: PathBuf,
+        #[source]
+        source: RecordError,
+    },
+    #[error("{}: its key {recorded} is not the key of its config under this binary ({this}, engine {engine}): it was computed by another engine or its config was changed, so it cannot be checked bit for bit; recompute it with `stickslip run --force`", path.display())]
+    Key {
+        path: PathBuf,
+        recorded: String,
+        this: String,
+        engine: String,
+    },
+}
+
+pub type Result<T, E = VerifyError> = std::result::Result<T, E>;
+
+/// One field of one point or part that the file and the recomputation disagree on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Difference {
+    /// What differs: `point (10, 60) (id 2369)`, or `part up` of a kind.
+    pub unit: String,
+    /// The field, e.g. `class`, `trajectory k=40: x` or `k=3: x[12]`.
+    pub field: String,
+    pub recorded: String,
+    pub recomputed: String,
+}
+
+/// What a verify found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub path: PathBuf,
+    /// Hex sha256 of the file's bytes as read.
+    pub sha256: String,
+    /// The file's key and the engine that recomputed it.
+    pub key: String,
+    pub engine: &'static str,
+    /// `points` for a map's file, `parts` for another kind's.
+    pub unit: &'static str,
+    /// Points or parts recomputed, of those the file holds.
+    pub checked: usize,
+    pub total: usize,
+    /// Of the points checked, the recorded ones whose trajectories and section were
+    /// replayed and compared too (map results files only).
+    pub traced: usize,
+    pub differences: Vec<Difference>,
+    /// Differences found beyond the [`LISTED_PER_UNIT`] listed for their unit.
+    pub unlisted: usize,
+    pub sample: usize,
+    pub seed: u64,
+    pub seconds: f64,
+}
+
+impl Outcome {
+    /// Points or parts with at least one difference.
+    pub fn differing(&self) -> usize {
+        let mut units: Vec<&str> = self.differences.iter().map(|d| d.unit.as_str()).collect();
+        units.sort_unstable();
+        units.dedup();
+        units.len()
+    }
+
+    /// The line that says what agreed.
+    pub fn summary(&self) -> String {
+        let traced = match self.traced {
+            0 => String::new(),
+            n => format!(" ({n} of them recorded, with their trajectories and sections)"),
+        };
+        format!(
+            "verified {} of the {} {} of {}{traced} bit for bit against this binary in {:.2} s (sample seed {})",
+            self.checked,
+            self.total,
+            self.unit,
+            self.path.display(),
+            self.seconds,
+            self.seed
+        )
+    }
+
+    /// One line per difference, then the count of those not listed.
+    pub fn difference_lines(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .differences
+            .iter()
+            .map(|d| {
+                format!(
+                    "{}: `{}` is {} in the file, {} recomputed",
+                    d.unit, d.field, d.recorded, d.recomputed
+                )
+            })
+            .collect();
+        if self.unlisted > 0 {
+            out.push(format!("... and {} more differences", self.unlisted));
+        }
+        out
+    }
+
+    /// The sentence of a failed verify.
+    pub fn failure(&self) -> String {
+        format!(
+            "{}: {} of the {} {} checked differ from this binary's results",
+            self.path.display(),
+            self.differing(),
+            self.checked,
+            self.unit
+        )
+    }
+}
+
+/// `n` distinct indices of `0..len` (all of them when `n >= len`), sorted, from a ChaCha8
+/// stream seeded with `seed` (a partial Fisher-Yates shuffle).
+pub fn sample(len: usize, n: usize, seed: u64) -> Vec<usize> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut all: Vec<usize> = (0..len).collect();
+    let n = n.min(len);
+    for k in 0..n {
+        let pick = k + (rng.next_u64() % (len - k) as u64) as usize;
+        all.swap(k, pick);
+    }
+    let mut out = all[..n].to_vec();
+    out.sort_unstable();
+    out
+}
+
+/// Every leaf in which two serialised values differ, each named by its path under
+/// `prefix` (`x[3]`, `summary.class`); arrays of other lengths are one difference.
+/// Leaves are compared by their JSON text, so floats are compared bit for bit.
+pub fn diff_values(prefix: &str, a: &Value, b: &Value, out: &mut Vec<(String, String, String)>) {
+    let join = |key: &str| match prefix {
+        "" => key.to_string(),
+        p if key.starts_with('[') => format!("{p}{key}"),
+        p => format!("{p}.{key}"),
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                match (x.get(k), y.get(k)) {
+                    (Some(p), Some(q)) => diff_values(&join(k), p, q, out),
+                    (p, q) => out.push((join(k), show(p), show(q))),
+                }
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                diff_values(&join(&format!("[{k}]")), p, q, out);
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            out.push((join("length"), x.len().to_string(), y.len().to_string()))
+        }
+        (p, q) if text(p) != text(q) => out.push((prefix.to_string(), text(p), text(q))),
+        _ => {}
+    }
+}
+
+/// A leaf's JSON text: floats in their shortest round-trip form, so that two leaves with
+/// other bits (0.0 and -0.0 included, which `==` takes as equal) have other texts.
+fn text(v: &Value) -> String {
+    v.to_string()
+}
+
+fn show(v: Option<&Value>) -> String {
+    v.map_or("(absent)".to_string(), |v| v.to_string())
+}
+
+/// Every field in which two messages differ, each named `prefix: field` (or `field`
+/// without a prefix), as differences of `unit`.
+pub fn diff_fields<T: serde::Serialize>(
+    unit: &str,
+    prefix: &str,
+    recorded: &T,
+    recomputed: &T,
+) -> Vec<Difference> {
+    let a = serde_json::to_value(recorded).expect("a message serialises");
+    let b = serde_json::to_value(recomputed).expect("a message serialises");
+    let mut found = Vec::new();
+    diff_values("", &a, &b, &mut found);
+    found
+        .into_iter()
+        .map(|(field, recorded, recomputed)| Difference {
+            unit: unit.to_string(),
+            field: match prefix {
+                "" => field,
+                p => format!("{p}: {field}"),
+            },
+            recorded,
+            recomputed,
+        })
+        .collect()
+}
+
+/// Refuse a file whose key is not its config's under this binary: it cannot be compared
+/// bit for bit.
+fn check_key(path: &Path, key: &str, this: String, engine: &str) -> Result<()> {
+    if this != key {
+        return Err(VerifyError::Key {
+            path: path.into(),
+            recorded: key.into(),
+            this,
+            engine: engine.into(),
+        });
+    }
+    Ok(())
+}
+
+/// Verify `n` points or parts (drawn with `seed`) of the results or shard file at `path`.
+/// With `progress`, a kind's recomputation draws a bar on a terminal.
+pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcome> {
+    let start = Instant::now();
+    let bytes = std::fs::read(path).map_err(|source| VerifyError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let rerr = |source| VerifyError::Record {
+        path: path.into(),
+        source,
+    };
+    let meta = record::read::metadata(&bytes).ok();
+    let (found, sha256) = rayon::join(
+        || -> Result<_> {
+            match &meta {
+                Some(m) if m.contains_key("kind") => {
+                    let rec = crate::experiment::record::read(&bytes).map_err(rerr)?;
+                    check_key(path, &rec.key, rec.config.key(), FIGURE_ENGINE)?;
+                    let (checked, total, d) = kind::check(&rec, n, seed, progress);
+                    Ok((rec.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
+                }
+                Some(_) => {
+                    let rec = record::read(&bytes).map_err(rerr)?;
+                    check_key(path, &rec.key, rec.config.key(), ENGINE)?;
+                    let (checked, traced, d) = map::check(&bytes, &rec, n, seed).map_err(rerr)?;
+                    Ok((
+                        rec.key,
+                        ENGINE,
+                        "points",
+                        checked,
+                        rec.points.len(),
+                        traced,
+                        d,
+                    ))
+                }
+                None => {
+                    let shard = record::shard::read_shard(&bytes).map_err(rerr)?;
+                    check_key(path, &shard.key, shard.config.key(), ENGINE)?;
+                    let (checked, d) = map::check_shard(&shard, n, seed);
+                    let total = shard.verdicts.len();
+                    Ok((shard.key, ENGINE, "points", checked, total, 0, d))
+                }
+            }
+        },
+        || provenance::sha256_hex(&bytes),
+    );
+    let (key, engine, unit, checked, total, traced, mut differences) = found?;
+    let unlisted = cap_per_unit(&mut differences);
+    Ok(Outcome {
+        path: path.into(),
+        sha256,
+        key,
+        engine,
+        unit,
+        checked,
+        total,
+        traced,
+        differences,
+        unlisted,
+        sample: n,
+        seed,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// `<file without .mcap>.verify.json`.
+pub fn provenance_path(file: &Path) -> PathBuf {
+    file.with_extension("verify.json")
+}
+
+/// The provenance document of a verify: a schema.org `CheckAction` whose object is the
+/// file as it was read (its sha256) and whose result says what was recomputed and found.
+pub fn document(o: &Outcome, start: SystemTime) -> Value {
+    let args: Vec<String> = std::env::args().collect();
+    let agree = o.differences.is_empty();
+    let result = json!({
+        "@type": "PropertyValue",
+        "name": "verify",
+        "value": if agree { "agrees" } else { "differs" },
+        "unit": o.unit,
+        "sample": o.sample,
+        "seed": o.seed,
+        "checked": o.checked,
+        "total": o.total,
+        "traced": o.traced,
+        "differing": o.differing(),
+        "differences": o.difference_lines(),
+    });
+    json!({
+        "@context": "https://w3id.org/ro/crate/1.1/context",
+        "@type": "CheckAction",
+        "name": args.join(" "),
+        "actionStatus": "http://schema.org/CompletedActionStatus",
+        "startTime": utc(start),
+        "endTime": utc(SystemTime::now()),
+        "instrument": instrument(o.engine),
+        "object": {
+            "@id": o.path.display().to_string(),
+            "@type": "File",
+            "sha256": o.sha256,
+        },
+        "result": result,
+        "environment": environment(),
+        "additionalProperty": machine(o.engine, &o.key)
+    })
+}
+
+/// Write the provenance of a verify beside the file it checked.
+pub fn write_provenance(o: &Outcome, start: SystemTime) -> std::io::Result<PathBuf> {
+    let path = provenance_path(&o.path);
+    let mut bytes = serde_json::to_vec_pretty(&document(o, start)).expect("JSON serialises");
+    bytes.push(b'\n');
+    crate::run::write_atomic(&path, &bytes)?;
+    Ok(path)
+}
+
+/// Keep the first [`LISTED_PER_UNIT`] differences of each unit; the number dropped.
+fn cap_per_unit(differences: &mut Vec<Difference>) -> usize {
+    let before = differences.len();
+    let mut seen: std::collections::HashMap<String, usize> = Default::default();
+    differences.retain(|d| {
+        let n = seen.entry(d.unit.clone()).or_default();
+        *n += 1;
+        *n <= LISTED_PER_UNIT
+    });
+    before - differences.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn leaves_are_compared_bit_for_bit_and_named_by_their_path() {
+        let mut out = Vec::new();
+        let a = json!({ "x": [1.0, 0.0], "s": { "c": "chaotic" } });
+        let b = json!({ "x": [1.0, -0.0], "s": { "c": "regular" } });
+        diff_values("", &a, &b, &mut out);
+        assert_eq!(
+            out,
+            [
+                ("s.c".into(), "\"chaotic\"".into(), "\"regular\"".into()),
+                ("x[1]".into(), "0.0".into(), "-0.0".into())
+            ]
+        );
+        let mut out = Vec::new();
+        diff_values("p", &json!([1, 2]), &json!([1]), &mut out);
+        assert_eq!(out, [("p.length".into(), "2".into(), "1".into())]);
+    }
+}
