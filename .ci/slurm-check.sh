@@ -93,6 +93,11 @@ cmp "results/$key.mcap" "single/$key.mcap" || { echo "FAIL: the merged file diff
 printf 'slurm: 3 array tasks + merge: merged file equals a single run byte for byte (%.1f s)\n' \
   "$(echo "$(date +%s.%N) - $start" | bc)"
 [ -f reports/ci-small/report.md ] || { echo "FAIL: the merge job wrote no report"; exit 1; }
+# The merge job recomputed a sample of each shard (merge --verify), and each agreed.
+for k in 1 2 3; do
+  grep -q '"value": "agrees"' "results/$key.shard-$k-of-3.verify.json" \
+    || { echo "FAIL: shard $k of 3 was not verified before the merge"; exit 1; }
+done
 
 # 2. A shard killed mid-run and resubmitted resumes.
 python3 - "$root/.ci/small.json" experiments/big.json <<'PY'

@@ -48,9 +48,8 @@ jobs:
           pattern: shard-*-of-${{ env.SHARDS }}
           path: results
           merge-multiple: true
-      - name: Recompute a sample of every shard before it is merged
-        run: for s in results/*.shard-*-of-*.mcap; do target/release/stickslip verify "$s"; done
-      - run: target/release/stickslip merge "$MANIFEST"
+      - name: Merge, recomputing a sample of every shard first
+        run: target/release/stickslip merge --verify "$MANIFEST"
       - run: target/release/stickslip report "$MANIFEST"
       - uses: actions/upload-artifact@v4
         with:

@@ -9,11 +9,8 @@
 set -euo pipefail
 manifest=${1:-experiments/fig3.json}
 bin=${STICKSLIP:-target/release/stickslip}
-# Each shard's CRCs, key and config are checked by the merge; a sample of its points is
-# recomputed here, so that a node that computed other bits is caught before its shard is used.
-key=$("$bin" key "$manifest")
-for shard in results/"$key".shard-*-of-*.mcap; do
-  "$bin" verify "$shard"
-done
-"$bin" merge "$manifest"
+# The merge checks each shard's CRCs, key and config; --verify also recomputes 459 points of
+# each, so that a node that computed other bits is caught before its shard is used (the merge
+# then writes nothing). Each shard's check is in results/<key>.shard-K-of-N.verify.json.
+"$bin" merge --verify "$manifest"
 "$bin" report "$manifest"
