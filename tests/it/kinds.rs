@@ -394,3 +394,21 @@ fn bad_manifests_of_each_kind_are_refused_with_the_field() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("`kind` = \"orbit\""), "{}", stderr(&o));
 }
+
+/// A portrait's threshold is the verdict's: alpha times the amplitude (condition 4), in its
+/// summary and beside each trajectory sample, and a chaotic point's separation crosses it.
+#[test]
+fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
+    let fig = load("fig3-points.json");
+    let FigureConfig::Portrait(c) = &fig.config else {
+        panic!("not a portrait")
+    };
+    let alpha = c.dynamics.problem().wandering.alpha;
+    let p = stickslip::experiment::portrait::compute(c, 0);
+    let s = &p.summary;
+    assert_eq!(s.class, "chaotic");
+    assert!(s.amplitude > 0.0 && alpha > 0.0 && alpha != 1.0);
+    assert_eq!(s.threshold.to_bits(), (alpha * s.amplitude).to_bits());
+    assert!(p.trajectory.iter().all(|m| m.threshold == s.threshold));
+    assert!(p.trajectory.iter().any(|m| m.separation > s.threshold));
+}
