@@ -254,7 +254,7 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         let topic = m.channel.topic.as_str();
-        *counts.entry(topic.to_string()).or_insert(0) += 1;
+        crate::record::read::count(&mut counts, topic);
         match topic {
             TOPIC_FRICTION => friction = Some(parse::<FrictionMsg>(topic, &m.data)?),
             TOPIC_ORBIT => orbit.push(parse::<OrbitMsg>(topic, &m.data)?),

@@ -138,16 +138,50 @@ pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
 
 /// Verify `bytes` and read back the key, config and per-point results.
 pub fn read(bytes: &[u8]) -> Result<Recorded> {
+    Ok(read_traced(bytes, &BTreeSet::new())?.0)
+}
+
+/// [`read`], and in the same pass [`point_traces`] of `traced` (for `verify`, which would
+/// otherwise decompress the whole file twice).
+pub fn read_traced(
+    bytes: &[u8],
+    traced: &BTreeSet<u64>,
+) -> Result<(Recorded, BTreeMap<u64, Trace>)> {
     verify_envelope(bytes)?;
     let meta = Meta::new("metadata", metadata(bytes)?);
     let config: Config = meta.json("config")?;
-    let mut points = Vec::new();
-    let mut counts = BTreeMap::new();
-    for m in checked_messages(bytes)? {
-        let m = m?;
-        *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
-        if m.channel.topic == TOPIC_POINT {
-            points.push(parse::<PointMsg>(TOPIC_POINT, &m.data)?);
+    struct Part<'a> {
+        points: Vec<PointMsg>,
+        counts: BTreeMap<String, u64>,
+        traces: Traces<'a>,
+    }
+    let parts = fold_messages(
+        bytes,
+        || Part {
+            points: Vec::new(),
+            counts: BTreeMap::new(),
+            traces: Traces::new(traced),
+        },
+        |part, topic, data| {
+            count(&mut part.counts, topic);
+            if topic == TOPIC_POINT {
+                part.points.push(parse::<PointMsg>(TOPIC_POINT, data)?);
+                Ok(())
+            } else {
+                part.traces.visit(topic, data)
+            }
+        },
+    )?;
+    let (mut points, mut counts, mut traces) = (Vec::new(), BTreeMap::new(), BTreeMap::new());
+    for part in parts {
+        points.extend(part.points);
+        for (topic, n) in part.counts {
+            *counts.entry(topic).or_insert(0) += n;
+        }
+        for (id, (samples, strobes)) in part.traces.out {
+            let t: &mut Trace = traces.entry(id).or_default();
+            t.0.extend(samples);
+            t.1.extend(strobes);
         }
     }
     points.sort_by_key(|p| p.point);
@@ -158,13 +192,71 @@ pub fn read(bytes: &[u8]) -> Result<Recorded> {
             points.len()
         )));
     }
-    Ok(Recorded {
+    let rec = Recorded {
         key: meta.get("key")?,
         engine: meta.get("engine")?,
         config,
         points,
         counts,
-    })
+    };
+    Ok((rec, traces))
+}
+
+/// Fold every message of `bytes` (topic, data) into partial results, one per chunk, in
+/// file order; each chunk's CRC is checked as it is decompressed. Chunks are independent,
+/// so they are decoded in parallel on the caller's rayon pool: decoding is most of the
+/// time of reading a record, and of `verify`. A file whose chunk index does not account
+/// for every message of its statistics (or has none) is read in one pass instead.
+fn fold_messages<T: Send>(
+    bytes: &[u8],
+    init: impl Fn() -> T + Sync,
+    visit: impl Fn(&mut T, &str, &[u8]) -> Result<()> + Sync,
+) -> Result<Vec<T>> {
+    use rayon::prelude::*;
+    let sequential = || -> Result<Vec<T>> {
+        let mut one = init();
+        for m in checked_messages(bytes)? {
+            let m = m?;
+            visit(&mut one, &m.channel.topic, &m.data)?;
+        }
+        Ok(vec![one])
+    };
+    let Some(summary) = mcap::Summary::read(bytes)? else {
+        return sequential();
+    };
+    let mut chunks = summary.chunk_indexes.clone();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    let expected = summary.stats.as_ref().map(|s| s.message_count);
+    if chunks.is_empty() || expected.is_none() {
+        return sequential();
+    }
+    let parts: Vec<(T, u64)> = chunks
+        .par_iter()
+        .map(|c| {
+            let mut part = init();
+            let mut n = 0;
+            for m in summary.stream_chunk(bytes, c)? {
+                let m = m?;
+                visit(&mut part, &m.channel.topic, &m.data)?;
+                n += 1;
+            }
+            Ok((part, n))
+        })
+        .collect::<Result<_>>()?;
+    if Some(parts.iter().map(|(_, n)| n).sum()) != expected {
+        return sequential();
+    }
+    Ok(parts.into_iter().map(|(p, _)| p).collect())
+}
+
+/// One more message on `topic` (without a new `String` for each of a record's 600k).
+pub fn count(counts: &mut BTreeMap<String, u64>, topic: &str) {
+    match counts.get_mut(topic) {
+        Some(n) => *n += 1,
+        None => {
+            counts.insert(topic.to_string(), 1);
+        }
+    }
 }
 
 /// A message of `topic` parsed from JSON.
@@ -182,38 +274,58 @@ pub fn point_trace(bytes: &[u8], point: u64) -> Result<(Vec<TrajectoryMsg>, Vec<
         .unwrap_or_default())
 }
 
-/// [`point_trace`] of several points in one pass over the file. A message whose JSON does
-/// not begin with one of their ids is skipped unparsed (`point` is the first field).
+/// [`point_trace`] of several points in one pass over the file.
 pub fn point_traces(bytes: &[u8], points: &BTreeSet<u64>) -> Result<BTreeMap<u64, Trace>> {
-    let mut out: BTreeMap<u64, Trace> = BTreeMap::new();
-    let id_of = |data: &[u8]| -> Option<u64> {
-        let rest = data.strip_prefix(b"{\"point\":")?;
-        let end = rest.iter().position(|b| !b.is_ascii_digit())?;
-        std::str::from_utf8(&rest[..end]).ok()?.parse().ok()
-    };
+    let mut traces = Traces::new(points);
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
-        let topic = m.channel.topic.as_str();
-        if topic != TOPIC_TRAJECTORY && topic != TOPIC_POINCARE {
-            continue;
+        traces.visit(&m.channel.topic, &m.data)?;
+    }
+    Ok(traces.out)
+}
+
+/// The trajectory and stroboscopic messages of some points, gathered message by message.
+/// A message whose JSON does not begin with one of their ids is skipped unparsed
+/// (`point` is the first field).
+struct Traces<'a> {
+    points: &'a BTreeSet<u64>,
+    out: BTreeMap<u64, Trace>,
+}
+
+impl<'a> Traces<'a> {
+    fn new(points: &'a BTreeSet<u64>) -> Self {
+        Traces {
+            points,
+            out: BTreeMap::new(),
         }
-        match id_of(&m.data) {
-            Some(id) if !points.contains(&id) => continue,
+    }
+
+    fn visit(&mut self, topic: &str, data: &[u8]) -> Result<()> {
+        if self.points.is_empty() || (topic != TOPIC_TRAJECTORY && topic != TOPIC_POINCARE) {
+            return Ok(());
+        }
+        let id_of = |data: &[u8]| -> Option<u64> {
+            let rest = data.strip_prefix(b"{\"point\":")?;
+            let end = rest.iter().position(|b| !b.is_ascii_digit())?;
+            std::str::from_utf8(&rest[..end]).ok()?.parse().ok()
+        };
+        match id_of(data) {
+            Some(id) if !self.points.contains(&id) => return Ok(()),
             _ => {}
         }
         if topic == TOPIC_TRAJECTORY {
-            let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, &m.data)?;
-            if points.contains(&t.point) {
-                out.entry(t.point).or_default().0.push(t);
+            let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, data)?;
+            if self.points.contains(&t.point) {
+                self.out.entry(t.point).or_default().0.push(t);
             }
         } else {
-            let s: PoincareMsg = parse(TOPIC_POINCARE, &m.data)?;
-            if points.contains(&s.point) {
-                out.entry(s.point).or_default().1.push(s);
+            let s: PoincareMsg = parse(TOPIC_POINCARE, data)?;
+            if self.points.contains(&s.point) {
+                self.out.entry(s.point).or_default().1.push(s);
             }
         }
+        Ok(())
     }
-    Ok(out)
 }
 
 /// A recorded point's trajectory samples and stroboscopic samples, in record order.

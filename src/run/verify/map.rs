@@ -5,10 +5,12 @@
 use super::{diff_fields, sample, Difference};
 use crate::classify::{Verdict, Workspace, LANES};
 use crate::manifest::Config;
+use crate::record::read::Trace as RecordedTrace;
 use crate::record::schema::PointMsg;
 use crate::record::shard::ShardRecord;
 use crate::record::{self, RecordError, Recorded};
 use crate::replay::{trace_batch, Trace, TRACE_POINTS};
+use std::collections::BTreeSet;
 
 /// How a point is named in a difference.
 fn unit(id: usize, (i, j): (usize, usize)) -> String {
@@ -32,34 +34,30 @@ fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
         .collect()
 }
 
-/// The recorded points `(id, amplitude)` replayed with this binary (the amplitude is the
-/// recomputed verdict's), their trajectory and stroboscopic samples compared message by
-/// message with the file's.
-fn compare_traces(
-    bytes: &[u8],
-    config: &Config,
-    points: &[(usize, f64)],
-) -> Result<Vec<Difference>, RecordError> {
+/// The recorded points `(id, amplitude, recorded trace)` replayed with this binary, their
+/// trajectory and stroboscopic samples compared message by message with the file's.
+fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Vec<Difference> {
     use crate::record::write::{poincare_msg, trajectory_msg};
     use rayon::prelude::*;
-    let ids: std::collections::BTreeSet<u64> = points.iter().map(|&(id, _)| id as u64).collect();
-    let mut recorded = record::read::point_traces(bytes, &ids)?;
     let grid = config.grid();
     let problem = config.problem();
     let (alpha, k_transient) = (config.wandering.alpha, config.time_grid().k_transient);
     let traces: Vec<(usize, f64, Trace)> = points
         .par_chunks(TRACE_POINTS)
         .flat_map_iter(|chunk| {
-            let items: Vec<_> = chunk.iter().map(|&(id, a)| (grid.point(id), a)).collect();
+            let items: Vec<_> = chunk
+                .iter()
+                .map(|(id, a, _)| (grid.point(*id), *a))
+                .collect();
             let traces = trace_batch(&problem, &items, config.record.decimate);
-            chunk.iter().zip(traces).map(|(&(id, a), t)| (id, a, t))
+            chunk.iter().zip(traces).map(|((id, a, _), t)| (*id, *a, t))
         })
         .collect();
     let mut out = Vec::new();
-    for (id, amplitude, tr) in traces {
+    for ((id, amplitude, tr), (_, _, (old_samples, old_strobes))) in traces.into_iter().zip(points)
+    {
         let (i, j) = grid.ij(id);
         let ij = (i as u64, j as u64);
-        let (old_samples, old_strobes) = recorded.remove(&(id as u64)).unwrap_or_default();
         let samples: Vec<_> = tr
             .samples
             .iter()
@@ -74,19 +72,19 @@ fn compare_traces(
         out.extend(compare_series(
             &name,
             "trajectory",
-            &old_samples,
+            old_samples,
             &samples,
             |m| m.k,
         ));
         out.extend(compare_series(
             &name,
             "poincare",
-            &old_strobes,
+            old_strobes,
             &strobes,
             |m| m.m,
         ));
     }
-    Ok(out)
+    out
 }
 
 /// Every field of every message in which a recorded series of one point differs from its
@@ -132,30 +130,46 @@ fn compare(recorded: &PointMsg, recomputed: &PointMsg) -> Vec<Difference> {
     )
 }
 
-/// Check `n` points (drawn with `seed`) of the results file `bytes`, read as `rec`: the
-/// points checked, how many of them were traced, and the differences.
+/// Check `n` points (drawn with `seed`) of the results file `bytes`: the record, the
+/// points checked, how many of them were traced, and the differences. The sample is drawn
+/// from the grid of the metadata's config and recomputed while the file is read (every CRC,
+/// the points, and the sampled points' traces, in one pass).
 pub fn check(
     bytes: &[u8],
-    rec: &Recorded,
     n: usize,
     seed: u64,
-) -> Result<(usize, usize, Vec<Difference>), RecordError> {
-    let ids = sample(rec.points.len(), n, seed);
-    let verdicts = recompute(&rec.config, &ids);
+) -> Result<(Recorded, usize, usize, Vec<Difference>), RecordError> {
+    let meta = record::read::Meta::new("metadata", record::read::metadata(bytes)?);
+    let config: Config = meta.json("config")?;
+    let ids = sample(config.grid().len(), n, seed);
+    let wanted: BTreeSet<u64> = ids.iter().map(|&id| id as u64).collect();
+    // The recorded points among the sample are replayed with the file's amplitude (which
+    // sets the neighbour's start), beside the recomputation of the verdicts rather than
+    // after it: an honest amplitude is the recomputed one, and a forged one is named by the
+    // point's own comparison (its neighbour's samples then differ too).
+    let read_and_replay = || -> Result<_, RecordError> {
+        let (rec, mut traces) = record::read::read_traced(bytes, &wanted)?;
+        let recorded: Vec<(usize, f64, RecordedTrace)> = ids
+            .iter()
+            .filter(|&&id| rec.points[id].recorded)
+            .map(|&id| {
+                let trace = traces.remove(&(id as u64)).unwrap_or_default();
+                (id, rec.points[id].amplitude, trace)
+            })
+            .collect();
+        let replayed = compare_traces(&rec.config, &recorded);
+        Ok((rec, recorded.len(), replayed))
+    };
+    let (read, verdicts) = rayon::join(read_and_replay, || recompute(&config, &ids));
+    let (rec, traced, replayed) = read?;
     let mut differences = Vec::new();
     for (&id, v) in ids.iter().zip(&verdicts) {
         let old = &rec.points[id];
         let new = record::write::point_msg(&rec.config, id, v, old.recorded);
         differences.extend(compare(old, &new));
     }
-    let recorded: Vec<(usize, f64)> = ids
-        .iter()
-        .zip(&verdicts)
-        .filter(|(&id, _)| rec.points[id].recorded)
-        .map(|(&id, v)| (id, v.amplitude))
-        .collect();
-    differences.extend(compare_traces(bytes, &rec.config, &recorded)?);
-    Ok((ids.len(), recorded.len(), differences))
+    differences.extend(replayed);
+    Ok((rec, ids.len(), traced, differences))
 }
 
 /// Check `n` points (drawn with `seed`) of a shard: the points checked and the differences.

@@ -269,9 +269,8 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
                     Ok((rec.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
                 }
                 Some(_) => {
-                    let rec = record::read(&bytes).map_err(rerr)?;
+                    let (rec, checked, traced, d) = map::check(&bytes, n, seed).map_err(rerr)?;
                     check_key(path, &rec.key, rec.config.key(), ENGINE)?;
-                    let (checked, traced, d) = map::check(&bytes, &rec, n, seed).map_err(rerr)?;
                     Ok((
                         rec.key,
                         ENGINE,
