@@ -450,3 +450,66 @@ fn shards_computed_on_every_simd_path_verify_on_another_and_merge_verified() {
     assert!(stderr(&o).contains("did not verify"), "{}", stderr(&o));
     assert!(!d.path().join(format!("results/{key}.mcap")).exists());
 }
+
+/// The record at `path` copied by the mcap crate's own writer with `opts`: every message,
+/// the metadata and the attachment.
+fn rewrite(d: &Dir, path: &str, opts: mcap::WriteOptions) -> Vec<u8> {
+    let bytes = d.read(path);
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut w = opts.create(std::io::Cursor::new(Vec::new())).unwrap();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        w.write(&m.unwrap()).unwrap();
+    }
+    for index in &summary.metadata_indexes {
+        w.write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
+            .unwrap();
+    }
+    for index in &summary.attachment_indexes {
+        w.attach(&mcap::read::attachment(&bytes, index).unwrap())
+            .unwrap();
+    }
+    w.finish().unwrap();
+    w.into_inner().into_inner()
+}
+
+/// A record whose chunks are not indexed, or whose summary has no statistics, is read in
+/// one pass instead of chunk by chunk, to the same points and traces.
+#[test]
+fn a_record_without_a_chunk_index_or_statistics_reads_the_same_in_one_pass() {
+    use stickslip::record::read::read_traced;
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(40, 40, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let file = format!("results/{}.mcap", d.key("m.json"));
+    let original = d.read(&file);
+    let (rec, _) = read_traced(&original, &Default::default()).unwrap();
+    let traced: std::collections::BTreeSet<u64> = rec
+        .points
+        .iter()
+        .filter(|p| p.recorded)
+        .map(|p| p.point)
+        .collect();
+    let (want, want_traces) = read_traced(&original, &traced).unwrap();
+    assert!(!want_traces.is_empty());
+    for (name, opts) in [
+        (
+            "unindexed",
+            mcap::WriteOptions::new().emit_chunk_indexes(false),
+        ),
+        ("no-stats", mcap::WriteOptions::new().emit_statistics(false)),
+        (
+            "small-chunks",
+            mcap::WriteOptions::new().chunk_size(Some(4096)),
+        ),
+    ] {
+        let bytes = rewrite(&d, &file, opts);
+        let (got, traces) = read_traced(&bytes, &traced).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(got.points, want.points, "{name}");
+        assert_eq!(got.counts, want.counts, "{name}");
+        assert_eq!(traces, want_traces, "{name}");
+        let out = format!("{name}.mcap");
+        d.write_bytes(&out, &bytes);
+        let o = d.run(&["verify", &out, "--sample", "300"]);
+        assert!(o.status.success(), "{name}: {}{}", stdout(&o), stderr(&o));
+    }
+}
