@@ -131,3 +131,27 @@ fn bad_period_settings_are_named() {
         assert!(!d.path().join("results").exists(), "{set}: nothing written");
     }
 }
+
+/// The manifest's period rule is the one the classifier reads: the period-3 window at
+/// v* = 0.11, gamma = 1.35 is aperiodic with p_max = 2.
+#[test]
+fn the_manifests_period_rule_reaches_the_classifier() {
+    let d = Dir::new();
+    let text = small_manifest(2, 2, 30.0).replacen(
+        "\"record\"",
+        "\"period\": { \"p_max\": 2, \"tolerance\": 0.02 },\n  \"record\"",
+        1,
+    );
+    let path = d.write("m.json", &text);
+    let m = stickslip::manifest::Manifest::load(&path).unwrap();
+    let rule = m.config.problem().period;
+    assert_eq!((rule.p_max, rule.tolerance), (2, 0.02));
+    let p3 = Point {
+        v_star: 0.11,
+        gamma: 1.35,
+    };
+    let p = fig3_problem(300.0, 150.0, Method::Rk4);
+    assert_eq!(classify_point(&p, p3).period, 3);
+    let short = p.with_period(PeriodRule { p_max: 2, ..RULE });
+    assert_eq!(classify_point(&short, p3).period, 0);
+}

@@ -410,5 +410,26 @@ fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
     assert!(s.amplitude > 0.0 && alpha > 0.0 && alpha != 1.0);
     assert_eq!(s.threshold.to_bits(), (alpha * s.amplitude).to_bits());
     assert!(p.trajectory.iter().all(|m| m.threshold == s.threshold));
-    assert!(p.trajectory.iter().any(|m| m.separation > s.threshold));
+    // t* is the time of the first observed sample past the threshold (the trajectory is
+    // decimated, so its first such sample lies within `decimate` steps after t*).
+    let h = c.dynamics.integration.step;
+    let tg = c.dynamics.problem().time;
+    let t_transient = tg.t(tg.k_transient);
+    let first = p
+        .trajectory
+        .iter()
+        .find(|m| m.observed && m.separation > s.threshold)
+        .expect("a chaotic point's separation crosses its threshold");
+    assert!(
+        s.t_star > t_transient,
+        "t* = {} after the transient",
+        s.t_star
+    );
+    let after = first.t - s.t_star;
+    assert!(
+        (-1e-9..=c.decimate as f64 * h + 1e-9).contains(&after),
+        "first crossing sample at {} for t* = {}",
+        first.t,
+        s.t_star
+    );
 }
