@@ -84,10 +84,16 @@ basins: build
 	for m in $(BASINS); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # cargo-mutants (install: cargo install cargo-mutants --locked) over the numerics, with the
-# incremental `mutants` profile; each mutant rebuilds the library and runs every test.
-MUTATED := src/indicators/*.rs src/classify.rs src/melnikov.rs src/integrate/*.rs
+# incremental `mutants` profile; each mutant rebuilds the library and runs the tests. A pass
+# takes hours on 2 cores, so it can be taken in sittings: MUTATED=src/classify.rs for one
+# file, MUTANT_TESTS="kinds attractor" to run only the tests whose names hold those words
+# (a mutant they miss must then be retried with every test), ITERATE=1 to skip the mutants
+# an earlier sitting caught (cargo-mutants --iterate, from mutants.out/).
+MUTATED ?= src/indicators/*.rs src/classify.rs src/melnikov.rs src/integrate/*.rs src/integrate/event/*.rs
+MUTANT_TESTS ?=
 mutants:
-	cargo mutants --profile mutants $(foreach f,$(MUTATED),--file '$(f)') -- --locked
+	cargo mutants --profile mutants $(foreach f,$(wildcard $(MUTATED)),--file '$(f)') \
+	  $(if $(ITERATE),--iterate) -- --locked $(if $(MUTANT_TESTS),-- $(MUTANT_TESTS))
 
 lint:
 	$(CARGO) fmt --all -- --check
