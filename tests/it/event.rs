@@ -415,6 +415,10 @@ fn fig3_points_keep_their_verdicts_with_the_exact_stick_phase() {
     );
     assert_eq!(never.class, Class::Regular);
     assert_eq!((never.stick_fraction, never.stick_episodes), (0.0, 0));
+    assert!(
+        !never.sticks(),
+        "a cycle that never sticks is not stick-slip"
+    );
 }
 
 #[test]
