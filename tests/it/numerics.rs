@@ -368,3 +368,26 @@ fn each_strobe_is_a_partial_step_from_the_sample_before_it() {
         }
     }
 }
+
+/// A state is out of bounds when either coordinate is past [`BOUND`] (or not a number),
+/// not only both: a start past it in x alone or in v alone is unbounded at once, on a grid
+/// of one sample, before any step could carry the other coordinate past it too.
+#[test]
+fn a_start_past_the_bound_in_one_coordinate_is_unbounded() {
+    let w = fig3_problem().wandering;
+    let pt = Point {
+        v_star: 0.1,
+        gamma: 0.5,
+    };
+    let at = |x0: f64, v0: f64| {
+        let p = Problem::new(Model::FIG3, TimeGrid::new(0.003, 0.0, 0.0), w, x0, v0);
+        classify_point(&p, pt).class
+    };
+    assert_eq!(at(1.0, 0.4), Class::Regular);
+    assert_eq!(at(0.5 * BOUND, -0.5 * BOUND), Class::Regular);
+    assert_eq!(at(2.0 * BOUND, 0.4), Class::Unbounded);
+    assert_eq!(at(-2.0 * BOUND, 0.4), Class::Unbounded);
+    assert_eq!(at(1.0, 2.0 * BOUND), Class::Unbounded);
+    assert_eq!(at(1.0, -2.0 * BOUND), Class::Unbounded);
+    assert_eq!(at(f64::NAN, 0.4), Class::Unbounded);
+}
