@@ -391,3 +391,42 @@ fn a_start_past_the_bound_in_one_coordinate_is_unbounded() {
     assert_eq!(at(1.0, -2.0 * BOUND), Class::Unbounded);
     assert_eq!(at(f64::NAN, 0.4), Class::Unbounded);
 }
+
+/// A strobe that falls exactly on a grid time is that grid sample, bit for bit (it is taken
+/// at its own step, not by a partial step from the one before). With omega = 2 pi the
+/// strobes fall at t = m, and with h = 0.1 the grid times 10 * 0.1 and 20 * 0.1 are
+/// exactly 1 and 2.
+#[test]
+fn a_strobe_on_a_grid_time_is_that_sample() {
+    let m = Model {
+        omega: 2.0 * std::f64::consts::PI,
+        ..Model::FIG3
+    };
+    let p = Problem::new(
+        m,
+        TimeGrid::new(0.1, 20.0, 0.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    let pt = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
+    let v = classify_point(&p, pt);
+    let tr = trace(&p, pt, v.amplitude, 1);
+    let mut on_grid = 0;
+    for s in &tr.strobes {
+        if let Some(a) = tr.samples.iter().find(|a| a.t == s.t) {
+            on_grid += 1;
+            let same = [(a.x, s.x), (a.v, s.v), (a.x_n, s.x_n), (a.v_n, s.v_n)];
+            assert!(
+                same.iter().all(|(a, b)| a.to_bits() == b.to_bits()),
+                "strobe {} at t = {}: {same:?}",
+                s.m,
+                s.t
+            );
+        }
+    }
+    assert!(on_grid >= 3, "t = 0, 1 and 2 are grid times ({on_grid})");
+}
