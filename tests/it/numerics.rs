@@ -300,39 +300,6 @@ fn verdicts_with_blow_ups_do_not_depend_on_the_batch() {
     assert!(classes.len() >= 2, "the case mixes verdicts: {classes:?}");
 }
 
-/// One RK4 step of size `dt` from `(x, v)` at time `t`, written from the contract (eq. 1,
-/// cos at each stage's time).
-fn rk4_partial(m: &Model, pt: Point, (x, v): (f64, f64), t: f64, dt: f64) -> (f64, f64) {
-    let f = |x: f64, v: f64, t: f64| {
-        let y = v - pt.v_star;
-        let sgn = if y > 0.0 {
-            1.0
-        } else if y < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
-        m.a * x - m.b * x * x * x
-            + m.epsilon
-                * (pt.gamma * libm::cos(m.omega * t)
-                    - (m.t0 * sgn - m.alpha * y + m.beta * y * y * y))
-    };
-    let k1 = (v, f(x, v, t));
-    let k2 = (
-        v + dt / 2.0 * k1.1,
-        f(x + dt / 2.0 * k1.0, v + dt / 2.0 * k1.1, t + dt / 2.0),
-    );
-    let k3 = (
-        v + dt / 2.0 * k2.1,
-        f(x + dt / 2.0 * k2.0, v + dt / 2.0 * k2.1, t + dt / 2.0),
-    );
-    let k4 = (v + dt * k3.1, f(x + dt * k3.0, v + dt * k3.1, t + dt));
-    (
-        x + dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-        v + dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-    )
-}
-
 /// Each stroboscopic sample is the state at t = 2 pi m / omega: a partial RK4 step from the
 /// grid sample at or before it (docs/numerics.md), for the reference and the neighbour,
 /// the last one at t_N included.
@@ -356,7 +323,7 @@ fn each_strobe_is_a_partial_step_from_the_sample_before_it() {
             let a = &tr.samples[k];
             assert!(k == p.time.n_steps || s.t < tr.samples[k + 1].t);
             for (state, strobe) in [((a.x, a.v), (s.x, s.v)), ((a.x_n, a.v_n), (s.x_n, s.v_n))] {
-                let (x, v) = rk4_partial(&p.model, pt, state, a.t, s.t - a.t);
+                let (x, v) = reference::rk4(&p.model, pt, state, a.t, s.t - a.t);
                 assert!(
                     (x - strobe.0).abs() < 1e-12 && (v - strobe.1).abs() < 1e-12,
                     "({i}, {j}) strobe {}: ({}, {}) against ({x}, {v})",
