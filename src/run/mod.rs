@@ -9,6 +9,7 @@
 
 pub mod checkpoint;
 pub mod figure;
+mod files;
 pub mod provenance;
 pub mod shard;
 pub mod study;
@@ -20,10 +21,11 @@ use crate::record::{self, RecordError, RunData};
 use crate::replay::{trace_batch, Trace, TRACE_POINTS};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+use files::{lock, reusable, set_aside, tmp_name, write_with, Unusable};
+pub use files::{write_atomic, VERIFY_SEED};
 
 /// Grid points per checkpoint block: about 64 blocks per grid (so two or more cores stay
 /// busy to the end), a whole number of SIMD batches, at most 1024 points. It depends on the
@@ -142,47 +144,6 @@ pub enum Outcome {
     Merged { path: PathBuf, shards: usize },
 }
 
-/// Write `bytes` to `path` so that `path` is either absent, unchanged, or complete.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = tmp_name(path);
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        sync_dir(path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// `<file>.<why>`, or `<file>.<why>.N` for the first N not taken, so that no earlier file
-/// set aside is overwritten.
-fn aside_name(path: &Path, why: &str) -> PathBuf {
-    let base = path.with_extension(format!("mcap.{why}"));
-    std::iter::once(base.clone())
-        .chain((1..).map(|n| base.with_extension(format!("{why}.{n}"))))
-        .find(|p| !p.exists())
-        .expect("an unused name exists")
-}
-
-fn tmp_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
-
-fn sync_dir(path: &Path) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    Ok(())
-}
-
 /// Paths of a key's files under the results folder.
 pub struct Paths {
     pub mcap: PathBuf,
@@ -240,83 +201,6 @@ fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<()> {
         });
     }
     Ok(())
-}
-
-/// Take the advisory lock `path` (released by the OS even on `kill -9`).
-fn lock(path: &Path) -> Result<File> {
-    let lock = File::create(path).map_err(io(path))?;
-    match lock.try_lock() {
-        Ok(()) => Ok(lock),
-        Err(std::fs::TryLockError::WouldBlock) => Err(RunError::Locked { path: path.into() }),
-        Err(std::fs::TryLockError::Error(e)) => Err(io(path)(e)),
-    }
-}
-
-/// Why a file that is there cannot be reused.
-#[derive(Debug)]
-enum Unusable {
-    /// Its CRCs, key, config or layout are not those of the manifest.
-    Damaged(String),
-    /// `--verify` recomputed a sample of it and found other bits.
-    Unverified(String),
-}
-
-impl std::fmt::Display for Unusable {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Unusable::Damaged(why) | Unusable::Unverified(why) => f.write_str(why),
-        }
-    }
-}
-
-/// The seed of the sample `--verify` recomputes (that of `stickslip verify`).
-pub const VERIFY_SEED: u64 = 1;
-
-/// Whether the file at `path`, which passed or failed its `check`, may be reused: with
-/// `--verify`, only after a sample of it was recomputed and agreed (its provenance is
-/// written beside it either way).
-fn reusable<T, E: std::fmt::Display>(
-    path: &Path,
-    check: std::result::Result<T, E>,
-    opts: &Options,
-    log: &dyn Fn(&str),
-) -> std::result::Result<(), Unusable> {
-    check.map_err(|e| Unusable::Damaged(e.to_string()))?;
-    let Some(n) = opts.verify else {
-        return Ok(());
-    };
-    let started = std::time::SystemTime::now();
-    let o = verify::verify(path, n, VERIFY_SEED, opts.progress)
-        .map_err(|e| Unusable::Unverified(e.to_string()))?;
-    if let Err(e) = verify::write_provenance(&o, started) {
-        log(&format!(
-            "could not write the provenance of the verify: {e}"
-        ));
-    }
-    if o.differences.is_empty() {
-        log(&o.summary());
-        return Ok(());
-    }
-    for line in o.difference_lines().iter().take(verify::LISTED_PER_UNIT) {
-        log(line);
-    }
-    Err(Unusable::Unverified(o.failure()))
-}
-
-/// Move a file that cannot be used aside (never delete what a user computed), as
-/// `<file>.damaged` or `<file>.unverified`.
-fn set_aside(path: &Path, why: &Unusable, log: &dyn Fn(&str)) -> Result<()> {
-    let suffix = match why {
-        Unusable::Damaged(_) => "damaged",
-        Unusable::Unverified(_) => "unverified",
-    };
-    let aside = aside_name(path, suffix);
-    log(&format!(
-        "{} cannot be used ({why}); moved it to {} and recomputing",
-        path.display(),
-        aside.display()
-    ));
-    std::fs::rename(path, &aside).map_err(io(path))
 }
 
 /// The verdicts of `ids` (in that order), resuming from and saving checkpoints under
@@ -419,32 +303,6 @@ pub(crate) fn verdicts_of(
         }
     }
     verdicts
-}
-
-/// Write `bytes` through `writer` to `path` atomically: a temporary file, synced, renamed.
-fn write_with(
-    path: &Path,
-    writer: impl FnOnce(
-        std::io::BufWriter<File>,
-    ) -> std::result::Result<std::io::BufWriter<File>, RecordError>,
-) -> Result<()> {
-    let tmp = tmp_name(path);
-    let write = || -> std::result::Result<(), RecordError> {
-        let file = File::create(&tmp)?;
-        let w = writer(std::io::BufWriter::new(file))?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        sync_dir(path)?;
-        Ok(())
-    };
-    write().map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        RunError::Record {
-            path: path.into(),
-            source,
-        }
-    })
 }
 
 /// Trace the recorded points of a finished grid and write the whole record to `path`.
