@@ -49,9 +49,9 @@ fn verify_paths(paths: &[PathBuf], n: usize, seed: u64, for_report: bool) -> Res
     let progress = std::io::stderr().is_terminal();
     let mut failures = Vec::new();
     for path in paths {
-        let started = std::time::SystemTime::now();
-        let o = run::verify::verify(path, n, seed, progress).map_err(|e| fail(1, e))?;
-        match run::verify::write_provenance(&o, started) {
+        let (o, written) =
+            run::verify::verify_and_record(path, n, seed, progress).map_err(|e| fail(1, e))?;
+        match written {
             Ok(p) if !for_report => eprintln!("wrote {}", p.display()),
             Ok(_) => {}
             Err(e) => eprintln!("could not write the provenance of this verify: {e}"),

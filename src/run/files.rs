@@ -92,10 +92,9 @@ pub(super) fn reusable<T, E: std::fmt::Display>(
     let Some(n) = opts.verify else {
         return Ok(());
     };
-    let started = std::time::SystemTime::now();
-    let o = verify::verify(path, n, VERIFY_SEED, opts.progress)
+    let (o, written) = verify::verify_and_record(path, n, VERIFY_SEED, opts.progress)
         .map_err(|e| Unusable::Unverified(e.to_string()))?;
-    if let Err(e) = verify::write_provenance(&o, started) {
+    if let Err(e) = written {
         log(&format!(
             "could not write the provenance of the verify: {e}"
         ));

@@ -362,6 +362,20 @@ pub fn write_provenance(o: &Outcome, start: SystemTime) -> std::io::Result<PathB
     Ok(path)
 }
 
+/// [`verify`], then its provenance beside the file: the outcome, and where the provenance
+/// went (or why it could not be written, which does not fail the verify).
+pub fn verify_and_record(
+    path: &Path,
+    n: usize,
+    seed: u64,
+    progress: bool,
+) -> Result<(Outcome, std::io::Result<PathBuf>)> {
+    let started = SystemTime::now();
+    let o = verify(path, n, seed, progress)?;
+    let written = write_provenance(&o, started);
+    Ok((o, written))
+}
+
 /// Keep the first [`LISTED_PER_UNIT`] differences of each unit; the number dropped.
 fn cap_per_unit(differences: &mut Vec<Difference>) -> usize {
     let before = differences.len();
