@@ -166,7 +166,9 @@ impl Problem {
 }
 
 /// Scratch memory of one worker: the reference's observed window and its Poincaré
-/// section, reused across batches so the hot loop allocates nothing.
+/// section, reused across batches so the hot loop allocates nothing. The window is
+/// reserved, not zeroed: pass 1 writes every sample before pass 2 reads it, and zeroing
+/// 12.8 MB (Fig. 3) for every rayon split cost 4% of a 16 x 16 map (callgrind).
 pub struct Workspace {
     window: Vec<[f64; LANES]>,
     section: Vec<([f64; LANES], [f64; LANES])>,
@@ -175,7 +177,7 @@ pub struct Workspace {
 impl Workspace {
     pub fn new(tg: &TimeGrid) -> Self {
         Workspace {
-            window: vec![[0.0; LANES]; tg.window_len()],
+            window: Vec::with_capacity(tg.window_len()),
             section: Vec::new(),
         }
     }
@@ -210,7 +212,7 @@ pub fn classify_point(p: &Problem, point: Point) -> Verdict {
 crate::simd_dispatch! {
     /// The two passes over one full batch, compiled for each instruction set of
     /// [`crate::integrate::simd`] (the results are the same on each; only the speed differs).
-    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut [[f64; LANES]], section: &mut Vec<([f64; LANES], [f64; LANES])>) -> [Verdict; LANES] => by_method
+    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut Vec<[f64; LANES]>, section: &mut Vec<([f64; LANES], [f64; LANES])>) -> [Verdict; LANES] => by_method
 }
 
 #[inline(always)]
@@ -218,7 +220,7 @@ fn by_method(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
-    window: &mut [[f64; LANES]],
+    window: &mut Vec<[f64; LANES]>,
     section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     match p.method {
@@ -265,7 +267,7 @@ fn passes<S: Lanes<LANES>>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
-    window: &mut [[f64; LANES]],
+    window: &mut Vec<[f64; LANES]>,
     section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     let b = p.batch(*v_star, *gamma);
@@ -274,6 +276,7 @@ fn passes<S: Lanes<LANES>>(
     let strobe_period = 2.0 * std::f64::consts::PI / p.model.omega;
     let mut strobe_m = first_strobe(tg, strobe_period);
     section.clear();
+    window.clear();
 
     // Pass 1: the reference, keeping x over the observed window.
     let mut x = [p.x0; LANES];
@@ -293,7 +296,7 @@ fn passes<S: Lanes<LANES>>(
             };
         }
         if k >= k1 {
-            window[k - k1] = x;
+            window.push(x);
             for l in 0..LANES {
                 lo[l] = lo[l].min(x[l]);
                 hi[l] = hi[l].max(x[l]);
