@@ -201,6 +201,92 @@ fn batched_kernel_agrees_with_the_scalar_reference_model() {
     }
 }
 
+/// A neighbour that starts past the threshold diverges at the first observed sample, k1,
+/// whatever k1 is: for k1 = 0, 1 and 2 here. The classifier's "not yet crossed" marker must
+/// be no sample index.
+#[test]
+fn a_neighbour_past_the_threshold_at_the_start_diverges_at_the_first_observed_sample() {
+    let g = Grid {
+        v_star: Axis { max: 1.1, n: 4 },
+        gamma: Axis { max: 1.5, n: 4 },
+    };
+    let pts: Vec<Point> = (0..g.len()).map(|id| g.point(id)).collect();
+    for k1 in 0..3 {
+        let h = 0.003;
+        let p = Problem::new(
+            Model::FIG3,
+            TimeGrid::new(h, 3.0, k1 as f64 * h),
+            Wandering {
+                alpha: 0.001,
+                delta_rel: 0.005,
+            },
+            1.0,
+            0.4,
+        );
+        assert_eq!(p.time.k_transient, k1);
+        let mut ws = Workspace::new(&p.time);
+        for chunk in pts.chunks(LANES) {
+            for (v, pt) in classify_batch(&p, chunk, &mut ws).iter().zip(chunk) {
+                assert_eq!(v.class, Class::Chaotic, "k1 = {k1}, {pt:?}");
+                assert_eq!(v.k_star, Some(k1), "k1 = {k1}, {pt:?}");
+                assert_eq!(reference_verdict(&p, *pt).k_star, Some(k1));
+            }
+        }
+    }
+}
+
+/// The neighbour is checked against the bound only while its point is undecided. With a
+/// softening friction (beta < 0) some neighbours run away while the reference stays bounded:
+/// one that leaves every bound before it diverges makes its point unbounded, one that
+/// diverges first leaves its point chaotic (its batch-mates keep it stepping).
+#[test]
+fn a_neighbour_leaving_every_bound_counts_only_before_it_diverges() {
+    let model = Model {
+        beta: -0.03,
+        ..Model::FIG3
+    };
+    let problem = |delta_rel: f64, alpha: f64| {
+        Problem::new(
+            model,
+            TimeGrid::new(0.003, 60.0, 30.0),
+            Wandering { alpha, delta_rel },
+            1.0,
+            0.4,
+        )
+    };
+    let (p, reference_only, never_diverges) = (
+        problem(0.005, 1.0 / 3.0),
+        problem(0.0, 1.0 / 3.0),
+        problem(0.005, 1e9),
+    );
+    let before = [(0.0385, 0.8025), (0.121, 0.84)];
+    let after = [(0.066, 0.915), (0.231, 0.5775)];
+    // Regular, so its batch runs to t_N after the others are decided.
+    let companion = (0.011, 0.015);
+    let pts: Vec<Point> = before
+        .iter()
+        .chain(&after)
+        .chain([&companion])
+        .map(|&(v_star, gamma)| Point { v_star, gamma })
+        .collect();
+    let mut ws = Workspace::new(&p.time);
+    let verdicts = classify_batch(&p, &pts, &mut ws);
+    let bounded_reference = classify_batch(&reference_only, &pts, &mut ws);
+    let escapes = classify_batch(&never_diverges, &pts, &mut ws);
+    assert_eq!(verdicts[pts.len() - 1].class, Class::Regular);
+    for (n, pt) in pts.iter().enumerate().take(before.len() + after.len()) {
+        assert_ne!(bounded_reference[n].class, Class::Unbounded, "{pt:?}");
+        assert_eq!(escapes[n].class, Class::Unbounded, "{pt:?}");
+        let diverged_first = n >= before.len();
+        if diverged_first {
+            assert_eq!(verdicts[n].class, Class::Chaotic, "{pt:?}");
+            assert!(verdicts[n].k_star.is_some(), "{pt:?}");
+        } else {
+            assert_eq!(verdicts[n].class, Class::Unbounded, "{pt:?}");
+        }
+    }
+}
+
 #[test]
 fn a_point_gets_the_same_verdict_in_any_lane_and_batch() {
     let p = Problem::new(
