@@ -480,3 +480,41 @@ fn the_kernel_agrees_with_an_independent_implementation_of_the_contract() {
         disagree.len()
     );
 }
+
+/// A Zeno-like cascade in the reference makes its point `zeno`, whatever its neighbour does,
+/// and a point that is not valid carries no amplitude, separation, t*, stick share or period
+/// (docs/numerics.md §6). Node (30, 30) of Fig. 3 meets the cascade between t = 600 and 700;
+/// with alpha below delta_rel its neighbour has diverged at the first observed sample.
+#[test]
+fn a_cascade_in_the_reference_makes_its_point_zeno_with_nothing_measured() {
+    use stickslip::classify::{Problem, Wandering};
+    let pt = Point {
+        v_star: 0.33,
+        gamma: 0.45,
+    };
+    for alpha in [1.0 / 3.0, 0.001] {
+        let p = Problem::new(
+            Model::FIG3,
+            TimeGrid::new(0.003, 700.0, 150.0),
+            Wandering {
+                alpha,
+                delta_rel: 0.005,
+            },
+            1.0,
+            0.4,
+        )
+        .with_method(Method::Rk4Event);
+        let v = classify_point(&p, pt);
+        assert_eq!(v.class, Class::Zeno, "alpha {alpha}");
+        assert_eq!(
+            (v.amplitude, v.max_separation, v.k_star),
+            (0.0, 0.0, None),
+            "alpha {alpha}"
+        );
+        assert_eq!(
+            (v.stick_fraction, v.stick_episodes, v.period),
+            (0.0, 0, 0),
+            "alpha {alpha}"
+        );
+    }
+}

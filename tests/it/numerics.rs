@@ -282,7 +282,11 @@ fn a_neighbour_leaving_every_bound_counts_only_before_it_diverges() {
             assert_eq!(verdicts[n].class, Class::Chaotic, "{pt:?}");
             assert!(verdicts[n].k_star.is_some(), "{pt:?}");
         } else {
-            assert_eq!(verdicts[n].class, Class::Unbounded, "{pt:?}");
+            let v = verdicts[n];
+            assert_eq!(v.class, Class::Unbounded, "{pt:?}");
+            // Nothing is measured of a point that is not valid.
+            assert_eq!((v.amplitude, v.max_separation, v.k_star), (0.0, 0.0, None));
+            assert_eq!((v.stick_fraction, v.stick_episodes, v.period), (0.0, 0, 0));
         }
     }
 }
