@@ -4,7 +4,7 @@
 
 use crate::common::fig3_problem;
 use stickslip::classify::Problem;
-use stickslip::indicators::{lyapunov, zero_one};
+use stickslip::indicators::{lyapunov, zero_one, Indicators, LyapunovSpec, ZeroOneSpec};
 use stickslip::integrate::Method;
 use stickslip::integrate::{rk4_step_tangent, BySign};
 use stickslip::model::Point;
@@ -234,3 +234,28 @@ fn k_and_the_exponent_keep_their_bits() {
 
 const K_BITS: u64 = 0x3fef_ee2d_786b_eac7;
 const EXPONENT_BITS: u64 = 0x3fdc_c504_8cd7_ba27;
+
+/// An indicator asked for with an empty object gets the defaults docs/indicators.md gives.
+#[test]
+fn an_indicator_left_empty_gets_the_documented_defaults() {
+    let i: Indicators = serde_json::from_str(r#"{"lyapunov": {}, "zero_one": {}}"#).unwrap();
+    assert_eq!(
+        i.lyapunov,
+        Some(LyapunovSpec {
+            every: 1.0,
+            threshold: 0.02,
+            d0: [1e-8, 1e-4],
+        })
+    );
+    assert_eq!(
+        i.zero_one,
+        Some(ZeroOneSpec {
+            periods: 1000,
+            c_values: 100,
+            seed: 1,
+            threshold: 0.5,
+        })
+    );
+    let none: Indicators = serde_json::from_str("{}").unwrap();
+    assert_eq!((none.lyapunov, none.zero_one), (None, None));
+}

@@ -291,6 +291,29 @@ fn a_neighbour_leaving_every_bound_counts_only_before_it_diverges() {
     }
 }
 
+/// A window of no length (a transient to t_N, which the library allows and a manifest does
+/// not) has no stick share: 0, not 0/0.
+#[test]
+fn a_window_of_no_length_has_no_stick_share() {
+    let p = Problem::new(
+        Model::FIG3,
+        TimeGrid::new(0.003, 3.0, 3.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    assert_eq!(p.time.k_transient, p.time.n_steps);
+    let v = classify_point(
+        &p,
+        Point {
+            v_star: 0.5,
+            gamma: 0.5,
+        },
+    );
+    assert_eq!(v.class, Class::Regular);
+    assert_eq!(v.stick_fraction, 0.0);
+}
+
 #[test]
 fn a_point_gets_the_same_verdict_in_any_lane_and_batch() {
     let p = Problem::new(
