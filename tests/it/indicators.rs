@@ -383,3 +383,39 @@ fn a_section_batch_is_each_points_own_section() {
         assert!(!batch[4].is_empty());
     }
 }
+
+/// What a manifest's `indicators` give each point: the variational exponent under either
+/// method, the two-trajectory estimates (at each `d0`, as `two_trajectory` gives them) under
+/// `rk4` only, and K when asked for.
+#[test]
+fn prepared_indicators_give_the_two_trajectory_estimates_under_rk4_only() {
+    use stickslip::indicators::{Indicators, Prepared};
+    let spec: Indicators = serde_json::from_str(r#"{"lyapunov": {}}"#).unwrap();
+    let l = spec.lyapunov.unwrap();
+    let pts = [
+        Point {
+            v_star: 0.11,
+            gamma: 0.9,
+        },
+        Point {
+            v_star: 0.55,
+            gamma: 0.3,
+        },
+    ];
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let p = crate::common::fig3_problem(60.0, 30.0, method);
+        let values = Prepared::new(&p, spec).values(&p, &pts);
+        for (v, &pt) in values.iter().zip(&pts) {
+            assert_eq!(v.lyapunov, lyapunov::variational(&p, pt, l.every));
+            assert_eq!(v.k01, None);
+            let d0 = match method {
+                Method::Rk4 => Some([
+                    lyapunov::two_trajectory(&p, pt, l.d0[0], l.every).unwrap(),
+                    lyapunov::two_trajectory(&p, pt, l.d0[1], l.every).unwrap(),
+                ]),
+                Method::Rk4Event => None,
+            };
+            assert_eq!(v.lyapunov_d0, d0, "{method:?} {pt:?}");
+        }
+    }
+}
