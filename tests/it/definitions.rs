@@ -259,3 +259,25 @@ fn an_indicator_left_empty_gets_the_documented_defaults() {
     let none: Indicators = serde_json::from_str("{}").unwrap();
     assert_eq!((none.lyapunov, none.zero_one), (None, None));
 }
+
+/// An exponent over a window of no length (a transient to t_N, which the library allows and
+/// a manifest does not) is no exponent: `None`, not 0/0.
+#[test]
+fn an_exponent_over_a_window_of_no_length_is_none() {
+    let pt = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let p = fig3_problem(3.0, 3.0, method);
+        assert_eq!(p.time.k_transient, p.time.n_steps);
+        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
+        assert_eq!(
+            lyapunov::variational_batch(&p, &[pt], 1.0),
+            vec![None],
+            "{method:?}"
+        );
+    }
+    let p = fig3_problem(3.0, 3.0, Method::Rk4);
+    assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 1.0), None);
+}
