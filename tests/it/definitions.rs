@@ -281,3 +281,34 @@ fn an_exponent_over_a_window_of_no_length_is_none() {
     let p = fig3_problem(3.0, 3.0, Method::Rk4);
     assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 1.0), None);
 }
+
+/// A point whose trajectory leaves every bound has no exponent, by either estimate. With a
+/// softening friction (beta < 0), (0.011, 0.7275) runs away within 60 time units.
+#[test]
+fn a_trajectory_that_leaves_every_bound_has_no_exponent() {
+    use stickslip::classify::{classify_point, Class};
+    let pt = Point {
+        v_star: 0.011,
+        gamma: 0.7275,
+    };
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let p = fig3_problem(60.0, 30.0, method);
+        let p = Problem {
+            model: stickslip::model::Model {
+                beta: -0.03,
+                ..p.model
+            },
+            ..p
+        };
+        assert_eq!(classify_point(&p, pt).class, Class::Unbounded, "{method:?}");
+        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
+        assert_eq!(
+            lyapunov::variational_batch(&p, &[pt], 1.0),
+            vec![None],
+            "{method:?}"
+        );
+        if method == Method::Rk4 {
+            assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 1.0), None);
+        }
+    }
+}
