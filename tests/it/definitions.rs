@@ -312,3 +312,38 @@ fn a_trajectory_that_leaves_every_bound_has_no_exponent() {
         }
     }
 }
+
+/// The bound holds for each coordinate alone: one step from a start with v past the bound
+/// gives no exponent, though x stays far inside it (about 6000 after the step). Without
+/// friction the step stays finite, so the bound alone decides.
+#[test]
+fn a_velocity_past_the_bound_alone_gives_no_exponent() {
+    let pt = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
+    let h = 3e-3;
+    for method in [Method::Rk4, Method::Rk4Event] {
+        let frictionless = stickslip::model::Model {
+            t0: 0.0,
+            alpha: 0.0,
+            beta: 0.0,
+            ..stickslip::model::Model::FIG3
+        };
+        let p = Problem::new(
+            frictionless,
+            stickslip::integrate::TimeGrid::new(h, h, 0.0),
+            fig3_problem(3.0, 1.5, method).wandering,
+            1.0,
+            2e6,
+        )
+        .with_method(method);
+        assert_eq!(p.time.n_steps, 1);
+        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
+        assert_eq!(
+            lyapunov::variational_batch(&p, &[pt], 1.0),
+            vec![None],
+            "{method:?}"
+        );
+    }
+}
