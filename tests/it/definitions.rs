@@ -163,9 +163,9 @@ fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
 
 #[test]
 fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() {
-    // Mutants: renormalising off the interval, counting the transient, another divisor.
-    let p = fig3_problem(60.0, 30.0, Method::Rk4);
-    for (pt, every) in [
+    // Mutants: renormalising off the interval, counting the transient, another divisor, and
+    // (with no transient, where the first interval counts) another starting tangent.
+    for (p, pt, every) in [
         (
             Point {
                 v_star: 0.11,
@@ -187,7 +187,18 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
             },
             2.0,
         ),
-    ] {
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            1.0,
+        ),
+    ]
+    .into_iter()
+    .zip([30.0, 30.0, 30.0, 0.0])
+    .map(|((pt, every), t_transient)| (fig3_problem(60.0, t_transient, Method::Rk4), pt, every))
+    {
         let ours = lyapunov::variational(&p, pt, every).expect("bounded");
         let plain = exponent_plain(&p, pt, every);
         assert!(
