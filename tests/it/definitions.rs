@@ -269,6 +269,29 @@ fn an_indicator_left_empty_gets_the_documented_defaults() {
     );
     let none: Indicators = serde_json::from_str("{}").unwrap();
     assert_eq!((none.lyapunov, none.zero_one), (None, None));
+
+    // The manifest schema gives the same defaults.
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("experiments/manifest.schema.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let mut from_schema = serde_json::Map::new();
+    for name in ["lyapunov", "zero_one"] {
+        let keys = schema["properties"]["indicators"]["properties"][name]["properties"]
+            .as_object()
+            .unwrap();
+        let defaults: serde_json::Map<_, _> = keys
+            .iter()
+            .map(|(k, v)| (k.clone(), v["default"].clone()))
+            .collect();
+        from_schema.insert(name.into(), defaults.into());
+    }
+    let from_schema: Indicators = serde_json::from_value(from_schema.into()).unwrap();
+    assert_eq!(from_schema, i);
 }
 
 /// An exponent over a window of no length (a transient to t_N, which the library allows and
