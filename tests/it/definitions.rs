@@ -294,6 +294,17 @@ fn an_indicator_left_empty_gets_the_documented_defaults() {
     assert_eq!(from_schema, i);
 }
 
+/// Neither the variational exponent nor its lanes give `p` an exponent at `pt`.
+fn assert_no_exponent(p: &Problem, pt: Point) {
+    let what = p.method;
+    assert_eq!(lyapunov::variational(p, pt, 1.0), None, "{what:?}");
+    assert_eq!(
+        lyapunov::variational_batch(p, &[pt], 1.0),
+        vec![None],
+        "{what:?}"
+    );
+}
+
 /// An exponent over a window of no length (a transient to t_N, which the library allows and
 /// a manifest does not) is no exponent: `None`, not 0/0.
 #[test]
@@ -305,12 +316,7 @@ fn an_exponent_over_a_window_of_no_length_is_none() {
     for method in [Method::Rk4, Method::Rk4Event] {
         let p = fig3_problem(3.0, 3.0, method);
         assert_eq!(p.time.k_transient, p.time.n_steps);
-        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
-        assert_eq!(
-            lyapunov::variational_batch(&p, &[pt], 1.0),
-            vec![None],
-            "{method:?}"
-        );
+        assert_no_exponent(&p, pt);
     }
     let p = fig3_problem(3.0, 3.0, Method::Rk4);
     assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 1.0), None);
@@ -335,12 +341,7 @@ fn a_trajectory_that_leaves_every_bound_has_no_exponent() {
             ..p
         };
         assert_eq!(classify_point(&p, pt).class, Class::Unbounded, "{method:?}");
-        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
-        assert_eq!(
-            lyapunov::variational_batch(&p, &[pt], 1.0),
-            vec![None],
-            "{method:?}"
-        );
+        assert_no_exponent(&p, pt);
         if method == Method::Rk4 {
             assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 1.0), None);
         }
@@ -373,11 +374,6 @@ fn a_velocity_past_the_bound_alone_gives_no_exponent() {
         )
         .with_method(method);
         assert_eq!(p.time.n_steps, 1);
-        assert_eq!(lyapunov::variational(&p, pt, 1.0), None, "{method:?}");
-        assert_eq!(
-            lyapunov::variational_batch(&p, &[pt], 1.0),
-            vec![None],
-            "{method:?}"
-        );
+        assert_no_exponent(&p, pt);
     }
 }
