@@ -481,12 +481,38 @@ fn the_kernel_agrees_with_an_independent_implementation_of_the_contract() {
     );
 }
 
-/// A Zeno-like cascade in the reference makes its point `zeno`, whatever its neighbour does,
-/// and a point that is not valid carries no amplitude, separation, t*, stick share or period
-/// (docs/numerics.md §6). Node (30, 30) of Fig. 3 meets the cascade between t = 600 and 700;
-/// with alpha below delta_rel its neighbour has diverged at the first observed sample.
+/// Node (30, 30) of Fig. 3 leaves a stick 1.9e-9 before the end of step 213910 (t = 641.73),
+/// where a partial step that short cannot move `v` off `v_star` in f64. The lane must end
+/// that step in slip on the side of the force, and leave `y = 0` in the next: taking the
+/// unmoved end as a return to `y = 0` repeated the event 65 times and called the point Zeno.
 #[test]
-fn a_cascade_in_the_reference_makes_its_point_zeno_with_nothing_measured() {
+fn a_stick_ending_just_before_the_step_ends_is_no_cascade() {
+    let pt = Point {
+        v_star: 0.33,
+        gamma: 0.45,
+    };
+    let p = Params::new(Model::FIG3, pt);
+    // The state at the start of step 213910, from x0 = 1, v0 = 0.4 (every start tried from
+    // x0 = 0.98 to 1.05 had met the same bits here: the stick phases had merged them).
+    let mut mode = Mode::stick(1.070348046250996, 641.628580570818);
+    let (x, v) = (1.1038164578810519, pt.v_star);
+    let t = 213910.0 * H;
+    let mut log = StepLog::default();
+    let (x, v) = advance(&p, &mut mode, x, v, t, H, &mut log).expect("no cascade");
+    assert_eq!((mode.side, v, log.events), (-1.0, pt.v_star, 1), "{mode:?}");
+    assert!(log.last_event > t + H - 1e-8 && log.last_event < t + H);
+    assert!((log.stick_time - (log.last_event - t)).abs() < 1e-12);
+    let mut log = StepLog::default();
+    let (_, v) = advance(&p, &mut mode, x, v, t + H, H, &mut log).expect("no cascade");
+    assert_eq!((mode.side, log.events), (-1.0, 0), "{mode:?}");
+    assert!(v < pt.v_star, "left y = 0 towards side -1: v {v}");
+}
+
+/// The same point classified to t = 700: regular, with what the independent implementation
+/// of numerics.md §6 measures, whether alpha leaves the neighbour undecided or (below
+/// delta_rel) has it diverge at the first observed sample.
+#[test]
+fn a_point_that_leaves_a_stick_at_the_end_of_a_step_keeps_its_verdict() {
     use stickslip::classify::{Problem, Wandering};
     let pt = Point {
         v_star: 0.33,
@@ -505,16 +531,41 @@ fn a_cascade_in_the_reference_makes_its_point_zeno_with_nothing_measured() {
         )
         .with_method(Method::Rk4Event);
         let v = classify_point(&p, pt);
-        assert_eq!(v.class, Class::Zeno, "alpha {alpha}");
-        assert_eq!(
-            (v.amplitude, v.max_separation, v.k_star),
-            (0.0, 0.0, None),
+        let r = event_reference::event_reference_verdict(&p, pt);
+        let expected = if r.chaotic {
+            Class::Chaotic
+        } else {
+            Class::Regular
+        };
+        assert_eq!(v.class, expected, "alpha {alpha}");
+        assert!((v.amplitude - r.amplitude).abs() < 1e-8, "alpha {alpha}");
+        assert!(
+            (v.stick_fraction - r.stick_fraction).abs() < 1e-7,
             "alpha {alpha}"
         );
-        assert_eq!(
-            (v.stick_fraction, v.stick_episodes, v.period),
-            (0.0, 0, 0),
-            "alpha {alpha}"
-        );
+        assert!(v.stick_fraction > 0.0 && v.stick_episodes > 0);
     }
+}
+
+/// A static limit below kinetic friction (`limit < |F| < eps T0`) has no motion at `y = 0`:
+/// the rule says slip towards F, and the friction of that side drives the mass straight
+/// back. The guard ends the step as a cascade instead of looping.
+#[test]
+fn static_friction_below_kinetic_chatters_into_the_guard() {
+    let pt = Point {
+        v_star: 0.2,
+        gamma: 0.0,
+    };
+    let mut p = Params::new(Model::FIG3, pt);
+    p.limit = 0.5 * Model::FIG3.static_limit();
+    // F = x - x^3 = 0.2 lies between the limit 0.15 and kinetic friction 0.3.
+    let x0 = 0.2085;
+    let f = x0 - x0 * x0 * x0;
+    assert!(f > p.limit && f < Model::FIG3.static_limit(), "F {f}");
+    let mut mode = p.start(x0, pt.v_star);
+    assert_eq!(mode.side, 1.0);
+    let mut log = StepLog::default();
+    let r = advance(&p, &mut mode, x0, pt.v_star, 0.0, H, &mut log);
+    assert_eq!(r, Err(stickslip::integrate::event::Zeno));
+    assert!(log.events > stickslip::integrate::event::MAX_EVENTS_PER_STEP);
 }

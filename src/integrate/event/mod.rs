@@ -347,6 +347,18 @@ fn step(
             }
             let e = match lo {
                 Some((lo, g_lo)) => locate(lo, g_lo, len, s * (ve - v_star), g),
+                // An event so close to the step's end that no partial step moves `v` off
+                // `v_star` in f64: the lane has not come back to `y = 0`, it has not yet
+                // visibly left it. It ends the step there, still on side s. (Taking it as
+                // an event at `a` repeated the same event until the guard called a
+                // regular point Zeno: docs/numerics.md §6.)
+                None if ve == v_star => {
+                    if let Some(d) = tangent.as_deref_mut() {
+                        *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, len - a);
+                    }
+                    (x, v) = (xe, ve);
+                    break;
+                }
                 None => a,
             };
             x = if e == len {
