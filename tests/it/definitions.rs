@@ -5,6 +5,7 @@
 use crate::common::fig3_problem;
 use stickslip::classify::Problem;
 use stickslip::indicators::{lyapunov, zero_one, Indicators, LyapunovSpec, ZeroOneSpec};
+use stickslip::integrate::event::{advance_tangent, Params, StepLog};
 use stickslip::integrate::Method;
 use stickslip::integrate::{rk4_step_tangent, BySign};
 use stickslip::model::Point;
@@ -214,6 +215,104 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
     let a = lyapunov::variational(&fig3_problem(60.0, 30.0, Method::Rk4), pt, 1.0).unwrap();
     let b = lyapunov::variational(&fig3_problem(60.0, 20.0, Method::Rk4), pt, 1.0).unwrap();
     assert!((a - b).abs() > 1e-3, "{a} against {b}");
+}
+
+/// The exponent under `rk4-event` written out with `advance_tangent` from the tangent `d`,
+/// renormalised where [`exponent_plain`] renormalises.
+fn exponent_plain_event(p: &Problem, pt: Point, every: f64, mut d: (f64, f64)) -> f64 {
+    let tg = &p.time;
+    let stride = (every / tg.h).round() as usize;
+    let params = Params::new(p.model, pt);
+    let mut mode = params.start(p.x0, p.v0);
+    let (mut x, mut v) = (p.x0, p.v0);
+    let mut sum = 0.0;
+    for k in 0..tg.n_steps {
+        let mut log = StepLog::default();
+        (x, v) = advance_tangent(&params, &mut mode, x, v, tg.t(k), tg.h, &mut log, &mut d)
+            .expect("no cascade");
+        let j = k + 1;
+        let due = j == tg.k_transient
+            || j == tg.n_steps
+            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
+        if due {
+            let norm = d.0.hypot(d.1);
+            if j > tg.k_transient {
+                sum += norm.ln();
+            }
+            d = (d.0 / norm, d.1 / norm);
+        }
+    }
+    sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h)
+}
+
+/// A start that `rk4-event` puts in stick (v0 = v*, |F| <= eps T0) begins its tangent along
+/// x, since dv is 0 in stick; every other start, and every start under `rk4` (which never
+/// sticks), along the diagonal. With no transient the first interval counts, so the
+/// starting tangent shows in the exponent.
+#[test]
+fn a_start_in_stick_begins_its_tangent_along_x_under_rk4_event_only() {
+    let diagonal = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
+    // x0 = 1, v0 = 0.4: F = eps gamma = 0.15 at the start, within eps T0 = 0.3.
+    let sticking = Point {
+        v_star: 0.4,
+        gamma: 0.15,
+    };
+    let slipping = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
+    let event = fig3_problem(60.0, 0.0, Method::Rk4Event);
+    assert!(Params::new(event.model, sticking)
+        .start(event.x0, event.v0)
+        .sticking());
+    for (pt, d) in [(sticking, (1.0, 0.0)), (slipping, diagonal)] {
+        let ours = lyapunov::variational(&event, pt, 1.0).expect("bounded");
+        let plain = exponent_plain_event(&event, pt, 1.0, d);
+        let other = exponent_plain_event(&event, pt, 1.0, (d.1, d.0 + d.1));
+        assert!(
+            (ours - plain).abs() < 1e-12,
+            "{pt:?}: {ours} against {plain}"
+        );
+        assert!((ours - other).abs() > 1e-6, "{pt:?}: the start shows");
+    }
+    let rk4 = fig3_problem(60.0, 0.0, Method::Rk4);
+    let ours = lyapunov::variational(&rk4, sticking, 1.0).expect("bounded");
+    let plain = exponent_plain(&rk4, sticking, 1.0);
+    assert!((ours - plain).abs() < 1e-12, "rk4: {ours} against {plain}");
+}
+
+/// The transient is not renormalised, so over a long one the tangent of a chaotic point
+/// overflows (e^(0.45 t) passes f64::MAX near t = 1580, and is NaN by t = 2000) and that of a
+/// strongly contracting regular point sinks to the smallest subnormal (e^(-0.7 t), near
+/// t = 1060, where rounding keeps it). Either way the window starts from a unit tangent and
+/// measures the exponent of the window alone; dividing by a NaN norm gave -715 here.
+#[test]
+fn a_tangent_that_overflows_or_sinks_in_the_transient_starts_the_window_afresh() {
+    let p = fig3_problem(2100.0, 2000.0, Method::Rk4);
+    for (pt, lo, hi) in [
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            0.1,
+            1.0,
+        ),
+        (
+            Point {
+                v_star: 1.1,
+                gamma: 1.5,
+            },
+            -1.0,
+            -0.3,
+        ),
+    ] {
+        let l = lyapunov::variational(&p, pt, 1.0).expect("bounded");
+        assert!(l > lo && l < hi, "{pt:?}: exponent {l}");
+    }
 }
 
 #[test]
