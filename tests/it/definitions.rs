@@ -315,6 +315,145 @@ fn a_tangent_that_overflows_or_sinks_in_the_transient_starts_the_window_afresh()
     }
 }
 
+/// Benettin's estimate written out: the neighbour starts `d0` away in x, and at the window's
+/// first sample, every `every` time units after it and at its last sample it is put back at
+/// `d0` along the separation (or in x, when the two have merged in f64); the logarithms of
+/// the growth inside the window are averaged.
+fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> f64 {
+    let tg = &p.time;
+    let stride = (every / tg.h).round() as usize;
+    let step = |(x, v): (f64, f64), k: usize| {
+        stickslip::integrate::rk4_step(
+            &p.model,
+            BySign,
+            pt.v_star,
+            pt.gamma,
+            x,
+            v,
+            tg.h,
+            p.forcing.stage(k),
+        )
+    };
+    let (mut a, mut b) = ((p.x0, p.v0), (p.x0 + d0, p.v0));
+    let mut sum = 0.0;
+    for k in 0..tg.n_steps {
+        (a, b) = (step(a, k), step(b, k));
+        let j = k + 1;
+        let due = j == tg.k_transient
+            || j == tg.n_steps
+            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
+        if due {
+            let (dx, dv) = (b.0 - a.0, b.1 - a.1);
+            let dist = dx.hypot(dv);
+            if j > tg.k_transient {
+                // A pair merged in f64 has no growth to measure; its log is floored.
+                sum += (dist / d0).max(f64::MIN_POSITIVE).ln();
+            }
+            b = if dist > 0.0 {
+                (a.0 + dx * (d0 / dist), a.1 + dv * (d0 / dist))
+            } else {
+                (a.0 + d0, a.1)
+            };
+        }
+    }
+    sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h)
+}
+
+/// The two-trajectory estimate is Benettin's method as written out above: where the
+/// neighbour starts, where it is renormalised and how the separation is measured. With no
+/// transient the first interval counts, so the starting offset shows too.
+#[test]
+fn the_two_trajectory_estimate_starts_d0_away_and_renormalises_every_interval() {
+    for (pt, t_transient, d0, every) in [
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            0.0,
+            1e-8,
+            1.0,
+        ),
+        (
+            Point {
+                v_star: 0.11,
+                gamma: 0.9,
+            },
+            30.0,
+            1e-6,
+            0.5,
+        ),
+        (
+            Point {
+                v_star: 0.88,
+                gamma: 0.3,
+            },
+            0.0,
+            1e-8,
+            2.0,
+        ),
+    ] {
+        let p = fig3_problem(60.0, t_transient, Method::Rk4);
+        let ours = lyapunov::two_trajectory(&p, pt, d0, every).expect("bounded");
+        let plain = two_trajectory_plain(&p, pt, d0, every);
+        assert!(
+            (ours - plain).abs() < 1e-12,
+            "{pt:?} from t {t_transient}, d0 {d0}, every {every}: {ours} against {plain}"
+        );
+    }
+    // A strongly contracting point (exponent -0.7) over 40 time units: the pair merges in
+    // f64 (1e-8 e^-28 is far below an ulp of x) and is started again d0 away, so the short
+    // last interval (20 units) measures a growth again.
+    let pt = Point {
+        v_star: 1.1,
+        gamma: 1.5,
+    };
+    let p = fig3_problem(60.0, 0.0, Method::Rk4);
+    let ours = lyapunov::two_trajectory(&p, pt, 1e-8, 40.0).expect("bounded");
+    let plain = two_trajectory_plain(&p, pt, 1e-8, 40.0);
+    assert!((ours - plain).abs() < 1e-12, "{ours} against {plain}");
+    let floor = f64::MIN_POSITIVE.ln() / 60.0;
+    assert!(
+        ours < floor + 1.0 && ours > 2.0 * floor,
+        "merged once: {ours}"
+    );
+}
+
+/// A neighbour that leaves every bound while its reference stays bounded leaves no
+/// two-trajectory estimate. With a softening friction (beta = -0.03) the wandering test's
+/// neighbour of (0.0385, 0.8025), 0.005 amplitudes away, runs away; so does this
+/// estimate's, started there and renormalised only at the window's ends.
+#[test]
+fn a_neighbour_that_leaves_every_bound_leaves_no_two_trajectory_estimate() {
+    use stickslip::classify::{classify_point, Class, Wandering};
+    let pt = Point {
+        v_star: 0.0385,
+        gamma: 0.8025,
+    };
+    let base = fig3_problem(60.0, 30.0, Method::Rk4);
+    let p = Problem {
+        model: stickslip::model::Model {
+            beta: -0.03,
+            ..base.model
+        },
+        ..base
+    };
+    let reference = classify_point(
+        &Problem {
+            wandering: Wandering {
+                alpha: 1.0 / 3.0,
+                delta_rel: 0.0,
+            },
+            ..p.clone()
+        },
+        pt,
+    );
+    assert_ne!(reference.class, Class::Unbounded);
+    assert_eq!(classify_point(&p, pt).class, Class::Unbounded);
+    let d0 = 0.005 * reference.amplitude;
+    assert_eq!(lyapunov::two_trajectory(&p, pt, d0, 30.0), None);
+}
+
 #[test]
 fn k_and_the_exponent_keep_their_bits() {
     // Golden values of this build: any change of formula or operation order (even one that
