@@ -6,8 +6,8 @@ use crate::common::fig3_problem;
 use stickslip::classify::Problem;
 use stickslip::indicators::{lyapunov, zero_one, Indicators, LyapunovSpec, ZeroOneSpec};
 use stickslip::integrate::event::{advance_tangent, Params, StepLog};
-use stickslip::integrate::Method;
 use stickslip::integrate::{rk4_step_tangent, BySign};
+use stickslip::integrate::{Method, TimeGrid};
 use stickslip::model::Point;
 
 const PI: f64 = std::f64::consts::PI;
@@ -124,34 +124,31 @@ fn c_is_drawn_over_the_whole_interval_pi_5_to_4_pi_5() {
     );
 }
 
-/// The paper-mode exponent written out: the tangent renormalised at the window's first
-/// sample and every `every` time units after it (and at its last sample), the logarithms
-/// of the growth summed over the intervals inside the window, divided by its length.
-fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
+/// Whether sample `j` is a renormalisation point: the window's first sample, every
+/// `stride` samples after it, and its last.
+fn renormalises(tg: &TimeGrid, stride: usize, j: usize) -> bool {
+    j == tg.k_transient
+        || j == tg.n_steps
+        || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride))
+}
+
+/// The exponent written out for a one-step map `step(k, state, tangent)`: the tangent `d`
+/// renormalised at [`renormalises`] points, the logarithms of the growth summed over the
+/// intervals inside the window, divided by its length.
+fn exponent_written_out(
+    p: &Problem,
+    every: f64,
+    mut d: (f64, f64),
+    mut step: impl FnMut(usize, (f64, f64), &mut (f64, f64)) -> (f64, f64),
+) -> f64 {
     let tg = &p.time;
     let stride = (every / tg.h).round() as usize;
-    let (mut x, mut v) = (p.x0, p.v0);
-    let mut d = (
-        std::f64::consts::FRAC_1_SQRT_2,
-        std::f64::consts::FRAC_1_SQRT_2,
-    );
+    let mut s = (p.x0, p.v0);
     let mut sum = 0.0;
     for k in 0..tg.n_steps {
-        ((x, v), d) = rk4_step_tangent(
-            &p.model,
-            BySign,
-            pt.v_star,
-            pt.gamma,
-            (x, v),
-            d,
-            tg.h,
-            p.forcing.stage(k),
-        );
+        s = step(k, s, &mut d);
         let j = k + 1;
-        let due = j == tg.k_transient
-            || j == tg.n_steps
-            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
-        if due {
+        if renormalises(tg, stride, j) {
             let norm = d.0.hypot(d.1);
             if j > tg.k_transient {
                 sum += norm.ln();
@@ -160,6 +157,28 @@ fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
         }
     }
     sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h)
+}
+
+/// The paper-mode exponent written out, from the diagonal.
+fn exponent_plain(p: &Problem, pt: Point, every: f64) -> f64 {
+    let diagonal = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
+    exponent_written_out(p, every, diagonal, |k, s, d| {
+        let (s, t) = rk4_step_tangent(
+            &p.model,
+            BySign,
+            pt.v_star,
+            pt.gamma,
+            s,
+            *d,
+            p.time.h,
+            p.forcing.stage(k),
+        );
+        *d = t;
+        s
+    })
 }
 
 #[test]
@@ -217,32 +236,15 @@ fn the_exponent_renormalises_every_interval_and_averages_over_the_window_only() 
     assert!((a - b).abs() > 1e-3, "{a} against {b}");
 }
 
-/// The exponent under `rk4-event` written out with `advance_tangent` from the tangent `d`,
-/// renormalised where [`exponent_plain`] renormalises.
-fn exponent_plain_event(p: &Problem, pt: Point, every: f64, mut d: (f64, f64)) -> f64 {
-    let tg = &p.time;
-    let stride = (every / tg.h).round() as usize;
+/// The exponent under `rk4-event` written out with `advance_tangent`, from the tangent `d`.
+fn exponent_plain_event(p: &Problem, pt: Point, every: f64, d: (f64, f64)) -> f64 {
     let params = Params::new(p.model, pt);
     let mut mode = params.start(p.x0, p.v0);
-    let (mut x, mut v) = (p.x0, p.v0);
-    let mut sum = 0.0;
-    for k in 0..tg.n_steps {
+    exponent_written_out(p, every, d, |k, (x, v), d| {
         let mut log = StepLog::default();
-        (x, v) = advance_tangent(&params, &mut mode, x, v, tg.t(k), tg.h, &mut log, &mut d)
-            .expect("no cascade");
-        let j = k + 1;
-        let due = j == tg.k_transient
-            || j == tg.n_steps
-            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
-        if due {
-            let norm = d.0.hypot(d.1);
-            if j > tg.k_transient {
-                sum += norm.ln();
-            }
-            d = (d.0 / norm, d.1 / norm);
-        }
-    }
-    sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h)
+        advance_tangent(&params, &mut mode, x, v, p.time.t(k), p.time.h, &mut log, d)
+            .expect("no cascade")
+    })
 }
 
 /// A start that `rk4-event` puts in stick (v0 = v*, |F| <= eps T0) begins its tangent along
@@ -339,10 +341,7 @@ fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> f64 {
     for k in 0..tg.n_steps {
         (a, b) = (step(a, k), step(b, k));
         let j = k + 1;
-        let due = j == tg.k_transient
-            || j == tg.n_steps
-            || (j > tg.k_transient && (j - tg.k_transient).is_multiple_of(stride));
-        if due {
+        if renormalises(tg, stride, j) {
             let (dx, dv) = (b.0 - a.0, b.1 - a.1);
             let dist = dx.hypot(dv);
             if j > tg.k_transient {
