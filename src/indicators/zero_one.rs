@@ -22,8 +22,24 @@ pub fn c_values(seed: u64, count: usize) -> Vec<f64> {
         .collect()
 }
 
-/// `K_c` for one `c`; 0 when the displacement does not vary (a constant observable).
+/// How flat a displacement must be to count as no growth (K = 0): its spread about its mean
+/// at most this fraction of the size of the terms it is the difference of. That bound
+/// scales with the observable, as its round-off does (about 2e-18 N of that size: 1e-14
+/// at N = 5000), while the spread of a regular observable's displacement is of order its
+/// size. A bound in absolute terms would call a constant observable of 10 growing.
+pub const FLAT: f64 = 1e-10;
+
+/// `K_c` for one `c`: the correlation of the displacement with the lag, 0 when the
+/// displacement is flat (a constant observable).
 pub fn k_c(phi: &[f64], c: f64) -> f64 {
+    let (d, size) = displacement(phi, c);
+    growth(&d, size)
+}
+
+/// The modified mean square displacement `D_c(s)` for the lags `s = 1..=n_cut`
+/// (`n_cut = N/10`), and the size of the terms it is the difference of: the largest
+/// `M_c(s) + V_osc(s)`, the scale of its round-off.
+pub fn displacement(phi: &[f64], c: f64) -> (Vec<f64>, f64) {
     let n = phi.len();
     let n_cut = (n / 10).max(2);
     let (mut p, mut q) = (vec![0.0; n + 1], vec![0.0; n + 1]);
@@ -33,30 +49,35 @@ pub fn k_c(phi: &[f64], c: f64) -> f64 {
         q[j + 1] = q[j] + f * jc.sin();
     }
     let mean = phi.iter().sum::<f64>() / n as f64;
-    let d: Vec<f64> = (1..=n_cut)
+    let mut size = 0.0f64;
+    let d = (1..=n_cut)
         .map(|s| {
             let terms = n - s;
             let m: f64 = (1..=terms)
                 .map(|j| (p[j + s] - p[j]).powi(2) + (q[j + s] - q[j]).powi(2))
                 .sum::<f64>()
                 / terms as f64;
-            m - mean * mean * (1.0 - (s as f64 * c).cos()) / (1.0 - c.cos())
+            let osc = mean * mean * (1.0 - (s as f64 * c).cos()) / (1.0 - c.cos());
+            size = size.max(m + osc);
+            m - osc
         })
         .collect();
-    correlation(&(1..=n_cut).map(|s| s as f64).collect::<Vec<_>>(), &d)
+    (d, size)
 }
 
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+/// The correlation of `d` with the lag `1..=d.len()`; 0 when `d` is flat: its root mean
+/// square spread about its mean at most [`FLAT`] times `size`.
+pub fn growth(d: &[f64], size: f64) -> f64 {
+    let lags: Vec<f64> = (1..=d.len()).map(|s| s as f64).collect();
+    let n = d.len() as f64;
+    let (ma, mb) = (lags.iter().sum::<f64>() / n, d.iter().sum::<f64>() / n);
     let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
+    for (x, y) in lags.iter().zip(d) {
         sab += (x - ma) * (y - mb);
         saa += (x - ma) * (x - ma);
         sbb += (y - mb) * (y - mb);
     }
-    // A displacement that does not vary (at round-off level) is no growth: K = 0.
-    if sbb <= 1e-24 * (1.0 + mb * mb) * n || saa == 0.0 {
+    if sbb <= (FLAT * size).powi(2) * n || saa == 0.0 {
         0.0
     } else {
         sab / (saa * sbb).sqrt()

@@ -116,3 +116,76 @@ fn c_is_drawn_over_the_whole_interval_pi_5_to_4_pi_5() {
         "the seed counts"
     );
 }
+
+#[test]
+fn a_constant_observable_has_k_0_at_any_size() {
+    // Before the flat bound scaled with the observable, a constant 10 had K_c = -0.10 at
+    // c = 0.7: its displacement's round-off passed an absolute bound.
+    let cs = zero_one::c_values(1, 9);
+    for n in [100, 1000] {
+        for level in [0.0, 1e-3, 1.0, -3.0, 10.0, 100.0, 1e6] {
+            let phi = vec![level; n];
+            for &c in &cs {
+                assert_eq!(zero_one::k_c(&phi, c), 0.0, "N = {n}, x = {level}, c = {c}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_displacement_is_flat_within_flat_times_its_size() {
+    // Mutants: the bound looser or tighter (its factors swapped for other operators).
+    let lags = 100;
+    let spread = |slope: f64| slope * ((lags * lags - 1) as f64 / 12.0).sqrt();
+    for size in [1e-3, 10.0, 1e6] {
+        for (rel, flat) in [(0.1, true), (10.0, false)] {
+            let slope = rel * zero_one::FLAT * size / spread(1.0);
+            let d: Vec<f64> = (1..=lags).map(|s| 0.5 * size + slope * s as f64).collect();
+            let k = zero_one::growth(&d, size);
+            assert_eq!(
+                k == 0.0,
+                flat,
+                "size {size}, spread {:e} of it: K_c = {k}",
+                spread(slope) / size
+            );
+            if !flat {
+                assert!(
+                    k > 0.99,
+                    "a growing displacement correlates with the lag: {k}"
+                );
+            }
+        }
+    }
+    // The size is that of the terms the displacement is the difference of.
+    let phi = vec![7.0; 200];
+    let (d, size) = zero_one::displacement(&phi, 1.1);
+    let osc = |s: usize| 49.0 * (1.0 - (s as f64 * 1.1).cos()) / (1.0 - 1.1f64.cos());
+    let largest = (1..=20).map(|s| 2.0 * osc(s)).fold(0.0, f64::max);
+    assert_eq!(d.len(), 20);
+    assert!(
+        (size - largest).abs() < 1e-9 * largest,
+        "{size} vs {largest}"
+    );
+}
+
+#[test]
+fn an_observation_keeps_every_period_when_the_transient_ends_just_after_a_strobe() {
+    // Mutant: the observation one forcing period long instead of periods + 1. The transient
+    // ends at 3142 h = 9.426, 0.0012 (under h/2) after the strobe at 3 pi, so the periods-th
+    // strobe after it falls within h/2 of the end of an observation of `periods` periods,
+    // past the last sample whenever the end rounds down.
+    use crate::common::fig3_problem;
+    use stickslip::integrate::Method;
+    use stickslip::model::Point;
+    let pt = Point {
+        v_star: 0.5,
+        gamma: 0.3,
+    };
+    let p = fig3_problem(20.0, 3142.0 * 3e-3, Method::Rk4);
+    assert_eq!(p.time.k_transient, 3142);
+    for periods in 10..=60 {
+        let long = zero_one::observation_problem(&p, periods);
+        let x = zero_one::observe(&long, &[pt], periods).remove(0);
+        assert_eq!(x.map(|x| x.len()), Some(periods), "periods = {periods}");
+    }
+}
