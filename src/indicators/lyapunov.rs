@@ -39,9 +39,13 @@ impl Average {
         j == self.k1 || j == self.n || (j > self.k1 && (j - self.k1).is_multiple_of(self.every))
     }
 
+    /// A growth f64 cannot measure inside the window (a tangent that overflowed to NaN
+    /// within one interval, a pair whose separation fell below an ulp) has a log that is not
+    /// finite, and so leaves no exponent: a floor would count a growth past `f64::MAX` as a
+    /// contraction of -708.
     fn add(&mut self, j: usize, growth: f64) {
         if self.last >= self.k1 {
-            self.sum += growth.max(f64::MIN_POSITIVE).ln();
+            self.sum += growth.ln();
         }
         self.last = j;
     }

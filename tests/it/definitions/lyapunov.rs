@@ -205,8 +205,9 @@ fn a_tangent_that_overflows_or_sinks_in_the_transient_starts_the_window_afresh()
 /// Benettin's estimate written out: the neighbour starts `d0` away in x, and at the window's
 /// first sample, every `every` time units after it and at its last sample it is put back at
 /// `d0` along the separation (or in x, when the two have merged in f64); the logarithms of
-/// the growth inside the window are averaged.
-fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> f64 {
+/// the growth inside the window are averaged. A pair merged inside the window has no growth
+/// to measure, so no estimate.
+fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> Option<f64> {
     let tg = &p.time;
     let stride = (every / tg.h).round() as usize;
     let step = |(x, v): (f64, f64), k: usize| {
@@ -230,8 +231,10 @@ fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> f64 {
             let (dx, dv) = (b.0 - a.0, b.1 - a.1);
             let dist = dx.hypot(dv);
             if j > tg.k_transient {
-                // A pair merged in f64 has no growth to measure; its log is floored.
-                sum += (dist / d0).max(f64::MIN_POSITIVE).ln();
+                if dist == 0.0 {
+                    return None;
+                }
+                sum += (dist / d0).ln();
             }
             b = if dist > 0.0 {
                 (a.0 + dx * (d0 / dist), a.1 + dv * (d0 / dist))
@@ -240,7 +243,7 @@ fn two_trajectory_plain(p: &Problem, pt: Point, d0: f64, every: f64) -> f64 {
             };
         }
     }
-    sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h)
+    Some(sum / ((tg.n_steps - tg.k_transient) as f64 * tg.h))
 }
 
 /// The two-trajectory estimate is Benettin's method as written out above: where the
@@ -279,28 +282,50 @@ fn the_two_trajectory_estimate_starts_d0_away_and_renormalises_every_interval() 
     ] {
         let p = fig3_problem(60.0, t_transient, Method::Rk4);
         let ours = lyapunov::two_trajectory(&p, pt, d0, every).expect("bounded");
-        let plain = two_trajectory_plain(&p, pt, d0, every);
+        let plain = two_trajectory_plain(&p, pt, d0, every).expect("never merged");
         assert!(
             (ours - plain).abs() < 1e-12,
             "{pt:?} from t {t_transient}, d0 {d0}, every {every}: {ours} against {plain}"
         );
     }
     // A strongly contracting point (exponent -0.7) over 40 time units: the pair merges in
-    // f64 (1e-8 e^-28 is far below an ulp of x) and is started again d0 away, so the short
-    // last interval (20 units) measures a growth again.
+    // f64 (1e-8 e^-28 is far below an ulp of x), so that interval's growth cannot be
+    // measured and there is no estimate. Over 20-unit intervals (1e-8 e^-14) it can.
     let pt = Point {
         v_star: 1.1,
         gamma: 1.5,
     };
     let p = fig3_problem(60.0, 0.0, Method::Rk4);
-    let ours = lyapunov::two_trajectory(&p, pt, 1e-8, 40.0).expect("bounded");
-    let plain = two_trajectory_plain(&p, pt, 1e-8, 40.0);
+    assert_eq!(two_trajectory_plain(&p, pt, 1e-8, 40.0), None);
+    assert_eq!(lyapunov::two_trajectory(&p, pt, 1e-8, 40.0), None);
+    let ours = lyapunov::two_trajectory(&p, pt, 1e-8, 20.0).expect("bounded");
+    let plain = two_trajectory_plain(&p, pt, 1e-8, 20.0).expect("never merged");
     assert!((ours - plain).abs() < 1e-12, "{ours} against {plain}");
-    let floor = f64::MIN_POSITIVE.ln() / 60.0;
-    assert!(
-        ours < floor + 1.0 && ours > 2.0 * floor,
-        "merged once: {ours}"
-    );
+    assert!(ours < -0.3 && ours > -1.0, "{ours}");
+    // Merged in the transient (to t = 40), where no growth counts, the pair is put back d0
+    // away in x, and the window's one interval (20 units) measures a growth.
+    let p = fig3_problem(60.0, 40.0, Method::Rk4);
+    let ours = lyapunov::two_trajectory(&p, pt, 1e-8, 40.0).expect("bounded");
+    let plain = two_trajectory_plain(&p, pt, 1e-8, 40.0).expect("not merged in the window");
+    assert!((ours - plain).abs() < 1e-12, "{ours} against {plain}");
+}
+
+/// A tangent that overflows within one renormalisation interval inside the window is NaN
+/// by its end: its growth cannot be measured in f64, so there is no exponent. At (0.11, 0.9)
+/// with one interval of 2000 time units (e^(0.45 t) passes f64::MAX near t = 1580) the floor
+/// this replaced gave ln(MIN_POSITIVE) / 2000 = -0.354.
+#[test]
+fn a_tangent_that_overflows_inside_the_window_leaves_no_exponent() {
+    let pt = Point {
+        v_star: 0.11,
+        gamma: 0.9,
+    };
+    let p = fig3_problem(2000.0, 0.0, Method::Rk4);
+    assert_eq!(lyapunov::variational(&p, pt, 2000.0), None);
+    assert_eq!(lyapunov::variational_batch(&p, &[pt], 2000.0), vec![None]);
+    // Renormalised every time unit it is measured.
+    let l = lyapunov::variational(&p, pt, 1.0).expect("bounded");
+    assert!(l > 0.1, "{l}");
 }
 
 /// A neighbour that leaves every bound while its reference stays bounded leaves no
