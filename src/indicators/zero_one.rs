@@ -23,11 +23,12 @@ pub fn c_values(seed: u64, count: usize) -> Vec<f64> {
 }
 
 /// How flat a displacement must be to count as no growth (K = 0): its spread about its mean
-/// at most this fraction of the size of the terms it is the difference of. That bound
-/// scales with the observable, as its round-off does (about 2e-18 N of that size: 1e-14
-/// at N = 5000), while the spread of a regular observable's displacement is of order its
-/// size. A bound in absolute terms would call a constant observable of 10 growing.
-pub const FLAT: f64 = 1e-10;
+/// at most `FLAT n_cut` times the size of the terms it is the difference of. That is about
+/// 50 times its round-off, which scales with the observable and grows with the observation
+/// (2e-18 N of that size: 2e-15 at N = 1000). A period-1 orbit still converging (a spread
+/// of 1e-12 of the size) is growth, however small; a bound in absolute terms would call a
+/// constant observable of 10 growing.
+pub const FLAT: f64 = 1e-15;
 
 /// `K_c` for one `c`: the correlation of the displacement with the lag, 0 when the
 /// displacement is flat (a constant observable).
@@ -66,7 +67,7 @@ pub fn displacement(phi: &[f64], c: f64) -> (Vec<f64>, f64) {
 }
 
 /// The correlation of `d` with the lag `1..=d.len()`; 0 when `d` is flat: its root mean
-/// square spread about its mean at most [`FLAT`] times `size`.
+/// square spread about its mean at most [`FLAT`] `d.len()` times `size`.
 pub fn growth(d: &[f64], size: f64) -> f64 {
     let lags: Vec<f64> = (1..=d.len()).map(|s| s as f64).collect();
     let n = d.len() as f64;
@@ -77,7 +78,7 @@ pub fn growth(d: &[f64], size: f64) -> f64 {
         saa += (x - ma) * (x - ma);
         sbb += (y - mb) * (y - mb);
     }
-    if sbb <= (FLAT * size).powi(2) * n || saa == 0.0 {
+    if sbb <= (FLAT * n * size).powi(2) * n || saa == 0.0 {
         0.0
     } else {
         sab / (saa * sbb).sqrt()

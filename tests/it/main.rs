@@ -14,6 +14,7 @@ mod event;
 mod fingerprint;
 mod indicators;
 mod kinds;
+mod melnikov;
 mod numerics;
 mod pipeline;
 mod shard;

@@ -1,6 +1,5 @@
-//! The numerics against references: RK4 order and energy, Melnikov closed form against
-//! quadrature, the classifier on Fig. 3 points, and the SIMD batch against a scalar
-//! reference model written here from the contract alone.
+//! The numerics against references: RK4 order and energy, the classifier on Fig. 3 points,
+//! and the SIMD batch against a scalar reference model written here from the contract alone.
 
 use crate::common::reference;
 
@@ -8,7 +7,6 @@ use reference::reference_verdict;
 use stickslip::classify::*;
 use stickslip::grid::{Axis, Grid};
 use stickslip::integrate::{rk4_step, BySign, Forcing, TimeGrid};
-use stickslip::melnikov;
 use stickslip::model::{Model, Point};
 use stickslip::replay::trace;
 
@@ -96,62 +94,6 @@ fn energy_is_conserved_to_fourth_order_without_perturbation() {
     );
     // At the step of the contract the drift is at round-off level.
     assert!(drift(0.003) < 1e-9);
-}
-
-#[test]
-fn melnikov_closed_form_matches_quadrature() {
-    for (a, b) in [(1.0, 1.0), (2.0, 0.5)] {
-        let m = Model {
-            a,
-            b,
-            ..Model::FIG3
-        };
-        let cusp = melnikov::cusp(&m);
-        for v_star in [0.05, 0.3, 0.6 * cusp, 0.95 * cusp, 1.2 * cusp, 2.0] {
-            let (f, j) = melnikov::quadrature(&m, v_star, 40.0, 2_000_000);
-            let fc = melnikov::forcing_integral(&m);
-            let jc = melnikov::friction_integral(&m, v_star);
-            assert!(
-                (f - fc).abs() < 1e-6 * fc,
-                "a={a} b={b} v*={v_star}: F {f} vs {fc}"
-            );
-            assert!(
-                (j - jc).abs() < 2e-5 * jc.abs().max(1.0),
-                "a={a} b={b} v*={v_star}: J {j} vs {jc}"
-            );
-        }
-    }
-}
-
-#[test]
-fn melnikov_threshold_has_the_contract_values_for_fig3() {
-    let m = Model::FIG3;
-    let g = |v: f64| melnikov::gamma_c(&m, v);
-    assert!((g(1e-12) - 0.764).abs() < 5e-4, "{}", g(1e-12));
-    assert!((g(0.5) - 0.648).abs() < 5e-4, "{}", g(0.5));
-    assert!(
-        (g(1.0 / 2f64.sqrt()) - 0.440).abs() < 5e-4,
-        "{}",
-        g(1.0 / 2f64.sqrt())
-    );
-    assert!((g(1.1) - 1.551).abs() < 5e-4, "{}", g(1.1));
-    // eq. (2) as printed, divided by sqrt(2/b), for a = 1.
-    let printed = |v: f64| {
-        let (a, b, al, be, t0, w) = (1.0f64, 1.0f64, 0.3, 0.3, 0.3, 2.0f64);
-        let s = (0.25 - b / (2.0 * a * a) * v * v).sqrt();
-        let rhs = 16.0 / 35.0 * be * a.powi(4) / (b * (2.0 * a * b).sqrt())
-            - 4.0 / 3.0 * (al - 3.0 * be * v * v) * a * a / (2.0 * a * b).sqrt()
-            + 2.0 * t0 * a * ((0.5 + s).sqrt() - (0.5 - s).sqrt());
-        rhs / (std::f64::consts::PI * w / (std::f64::consts::PI * w / 2.0).cosh())
-    };
-    for v in [0.1, 0.4, 0.7] {
-        assert!(
-            (g(v) - printed(v)).abs() < 1e-12,
-            "v*={v}: {} vs printed {}",
-            g(v),
-            printed(v)
-        );
-    }
 }
 
 #[test]

@@ -133,13 +133,13 @@ fn a_constant_observable_has_k_0_at_any_size() {
 }
 
 #[test]
-fn a_displacement_is_flat_within_flat_times_its_size() {
+fn a_displacement_is_flat_within_flat_n_cut_times_its_size() {
     // Mutants: the bound looser or tighter (its factors swapped for other operators).
     let lags = 100;
     let spread = |slope: f64| slope * ((lags * lags - 1) as f64 / 12.0).sqrt();
     for size in [1e-3, 10.0, 1e6] {
         for (rel, flat) in [(0.1, true), (10.0, false)] {
-            let slope = rel * zero_one::FLAT * size / spread(1.0);
+            let slope = rel * zero_one::FLAT * lags as f64 * size / spread(1.0);
             let d: Vec<f64> = (1..=lags).map(|s| 0.5 * size + slope * s as f64).collect();
             let k = zero_one::growth(&d, size);
             assert_eq!(
