@@ -79,6 +79,12 @@ pub fn quadrature(m: &Model, v_star: f64, span: f64, intervals: usize) -> (f64, 
     for i in 0..COARSE {
         let (mut lo, mut hi) = (at(i), at(i + 1));
         let (glo, ghi) = (v_h(lo) - v_star, v_h(hi) - v_star);
+        if ghi == 0.0 {
+            // The jump is on the search grid itself (a zero at `lo` was cut as the `hi`
+            // before it).
+            cuts.push(hi);
+            continue;
+        }
         if glo == 0.0 || (glo > 0.0) == (ghi > 0.0) {
             continue;
         }

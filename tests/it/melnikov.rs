@@ -159,3 +159,18 @@ fn the_reports_quadrature_agrees_with_the_closed_form_to_1e_11() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-11, "{worst:e}");
 }
+
+#[test]
+fn a_jump_on_a_point_of_the_coarse_search_grid_still_splits_the_quadrature() {
+    // When v_h equals v* exactly at a point of the 4096-point search grid, no interval of
+    // that grid shows a sign change, and the quadrature skipped the jump: a Simpson piece
+    // spanned it and gamma_c was 0.061 off. For Fig. 3 (a = 1) that grid is
+    // t = -40 + 80 i / 4096; i = 2000 is t = -0.9375, on the rising side of v_h.
+    let m = Model::FIG3;
+    let t: f64 = -40.0 + 80.0 * 2000.0 / 4096.0;
+    assert_eq!(t, -0.9375);
+    let v_star = -(2.0 * m.a / m.b).sqrt() * t.tanh() / t.cosh();
+    assert!(v_star > 0.3 && v_star < melnikov::cusp(&m), "{v_star}");
+    let d = melnikov::gamma_c_quadrature(&m, v_star) - melnikov::gamma_c(&m, v_star);
+    assert!(d.abs() < 1e-11, "{d:e}");
+}
