@@ -15,13 +15,7 @@ fn k_and_the_exponent_keep_their_bits() {
     // Golden values of this build: any change of formula or operation order (even one that
     // only moves round-off, such as `x + ma` for `x - ma` in the covariance, where the extra
     // term sums to zero) changes them, as it would change every committed report.
-    let mut x = 0.3;
-    let phi: Vec<f64> = (0..400)
-        .map(|_| {
-            x = 3.9 * x * (1.0 - x);
-            x
-        })
-        .collect();
+    let phi = zero_one::logistic(400);
     let k = indicators::zero_one::k_median(&phi, &indicators::zero_one::c_values(1, 11));
     let p = fig3_problem(60.0, 30.0, Method::Rk4);
     let l = indicators::lyapunov::variational(

@@ -41,6 +41,17 @@ fn k_c_plain(phi: &[f64], c: f64, n_cut: usize) -> f64 {
     cov / (va * vb).sqrt()
 }
 
+/// `n` iterates of the logistic map at r = 3.9 from 0.3: a chaotic observable.
+pub(super) fn logistic(n: usize) -> Vec<f64> {
+    let mut x = 0.3;
+    (0..n)
+        .map(|_| {
+            x = 3.9 * x * (1.0 - x);
+            x
+        })
+        .collect()
+}
+
 /// A periodic observable whose frequency lies inside the c interval: K_c is near 1 for c
 /// near the resonance and near 0 elsewhere, so K_c differ widely across c.
 fn resonant(n: usize) -> Vec<f64> {
@@ -70,13 +81,7 @@ fn k_is_the_median_of_k_c_not_their_mean() {
 #[test]
 fn k_c_takes_lags_up_to_a_tenth_of_the_observation() {
     // Mutants: another n_cut, another displacement or correlation.
-    let mut x = 0.3;
-    let phi: Vec<f64> = (0..400)
-        .map(|_| {
-            x = 3.9 * x * (1.0 - x);
-            x
-        })
-        .collect();
+    let phi = logistic(400);
     for c in [0.7, 1.3, 2.2] {
         let ours = zero_one::k_c(&phi, c);
         let plain = k_c_plain(&phi, c, 40);
