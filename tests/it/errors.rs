@@ -225,6 +225,33 @@ fn a_run_too_long_is_refused_with_its_estimate_unless_allowed() {
     assert!(d.run(&["key", "m.json"]).status.success());
 }
 
+/// The memory estimate counts the observed window `k_1..=N`, 32 lanes of 8 bytes a sample
+/// on each thread, beside 24 bytes a step for the forcing: with N = 1e8 steps on one
+/// thread a whole window needs 26.1 GiB, half of one 14.2 GiB, and a window of two samples
+/// is small enough that only the time limit refuses the run.
+#[test]
+fn a_run_too_big_is_refused_with_its_memory_counting_the_observed_window() {
+    let d = Dir::new();
+    for (t_transient, want) in [
+        (0.0, "about 26.1 GiB of memory"),
+        (5e5, "about 14.2 GiB of memory"),
+        (1e6 - 0.01, "estimated at 3721 s"),
+    ] {
+        let mut v = base();
+        set(&mut v, &["grid", "v_star", "n"], 61.into());
+        set(&mut v, &["grid", "gamma", "n"], 61.into());
+        set(&mut v, &["integration", "step"], 0.01.into());
+        set(&mut v, &["integration", "t_end"], 1e6.into());
+        set(&mut v, &["integration", "t_transient"], t_transient.into());
+        d.write("m.json", &v.to_string());
+        let o = d.run(&["run", "--threads", "1", "m.json"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(want), "t_transient {t_transient}: {e}");
+        assert_eq!(d.files(), vec!["m.json".to_string()]);
+    }
+}
+
 #[test]
 fn step_and_times() {
     refused_with(

@@ -41,6 +41,29 @@ fn solve(m: &Model, p: Point, x0: f64, v0: f64, h: f64, t_end: f64) -> (f64, f64
     (x, v)
 }
 
+/// The time grid of the contract (§3): N = round(t_end / h), k_1 = round(t_transient / h),
+/// and the observed window `k_1..=N` (whose length sizes the classifier's buffer and the
+/// memory estimate) is empty once the transient reaches past the end.
+#[test]
+fn the_observed_window_holds_the_samples_from_k1_to_n() {
+    let h = 0.003;
+    for (t_end, t_transient, n, k1) in [
+        (300.0, 150.0, 100_000, 50_000),
+        (3.0, 0.0, 1000, 0),
+        (3.0, 3.0 - 0.25 * h, 1000, 1000),
+        (3.0, 3.0 + h, 1000, 1001),
+        (3.0, 6.0, 1000, 2000),
+    ] {
+        let tg = TimeGrid::new(h, t_end, t_transient);
+        assert_eq!(
+            (tg.n_steps, tg.k_transient),
+            (n, k1),
+            "{t_end} {t_transient}"
+        );
+        assert_eq!(tg.window_len(), (k1..=n).count(), "{t_end} {t_transient}");
+    }
+}
+
 #[test]
 fn rk4_converges_at_fourth_order_on_a_smooth_forced_case() {
     // Smooth: no Coulomb term and the belt far from the velocities reached, so T is a
