@@ -18,6 +18,7 @@ mod melnikov;
 mod numerics;
 mod pipeline;
 mod shard;
+mod step;
 mod study;
 mod verify;
 mod viewer;

@@ -1,12 +1,12 @@
-//! The numerics against references: RK4 order and energy, the classifier on Fig. 3 points,
-//! and the SIMD batch against a scalar reference model written here from the contract alone.
+//! The classifier against references: Fig. 3 points, and the SIMD batch against a scalar
+//! reference model written from the contract alone (`common::reference`).
 
 use crate::common::reference;
 
 use reference::reference_verdict;
 use stickslip::classify::*;
 use stickslip::grid::{Axis, Grid};
-use stickslip::integrate::{rk4_step, BySign, Forcing, TimeGrid};
+use stickslip::integrate::TimeGrid;
 use stickslip::model::{Model, Point};
 use stickslip::replay::trace;
 
@@ -28,95 +28,6 @@ fn fig3_grid() -> Grid {
         v_star: Axis { max: 1.1, n: 100 },
         gamma: Axis { max: 1.5, n: 100 },
     }
-}
-
-/// Integrate from (x0, v0) to t_end with step h using the crate's step and forcing table.
-fn solve(m: &Model, p: Point, x0: f64, v0: f64, h: f64, t_end: f64) -> (f64, f64) {
-    let tg = TimeGrid::new(h, t_end, 0.0);
-    let f = Forcing::new(m.omega, &tg);
-    let (mut x, mut v) = (x0, v0);
-    for k in 0..tg.n_steps {
-        (x, v) = rk4_step(m, BySign, p.v_star, p.gamma, x, v, h, f.stage(k));
-    }
-    (x, v)
-}
-
-/// The time grid of the contract (§3): N = round(t_end / h), k_1 = round(t_transient / h),
-/// and the observed window `k_1..=N` (whose length sizes the classifier's buffer and the
-/// memory estimate) is empty once the transient reaches past the end.
-#[test]
-fn the_observed_window_holds_the_samples_from_k1_to_n() {
-    let h = 0.003;
-    for (t_end, t_transient, n, k1) in [
-        (300.0, 150.0, 100_000, 50_000),
-        (3.0, 0.0, 1000, 0),
-        (3.0, 3.0 - 0.25 * h, 1000, 1000),
-        (3.0, 3.0 + h, 1000, 1001),
-        (3.0, 6.0, 1000, 2000),
-    ] {
-        let tg = TimeGrid::new(h, t_end, t_transient);
-        assert_eq!(
-            (tg.n_steps, tg.k_transient),
-            (n, k1),
-            "{t_end} {t_transient}"
-        );
-        assert_eq!(tg.window_len(), (k1..=n).count(), "{t_end} {t_transient}");
-    }
-}
-
-#[test]
-fn rk4_converges_at_fourth_order_on_a_smooth_forced_case() {
-    // Smooth: no Coulomb term and the belt far from the velocities reached, so T is a
-    // polynomial; forcing on.
-    let m = Model {
-        t0: 0.0,
-        epsilon: 0.2,
-        ..Model::FIG3
-    };
-    let p = Point {
-        v_star: 0.0,
-        gamma: 0.5,
-    };
-    let (xr, vr) = solve(&m, p, 1.0, 0.4, 1e-4, 10.0);
-    let err = |h: f64| {
-        let (x, v) = solve(&m, p, 1.0, 0.4, h, 10.0);
-        ((x - xr).powi(2) + (v - vr).powi(2)).sqrt()
-    };
-    let (e1, e2, e3) = (err(0.02), err(0.01), err(0.005));
-    for ratio in [e1 / e2, e2 / e3] {
-        let order = ratio.log2();
-        assert!(
-            (3.7..4.3).contains(&order),
-            "observed order {order} (errors {e1:e} {e2:e} {e3:e})"
-        );
-    }
-}
-
-#[test]
-fn energy_is_conserved_to_fourth_order_without_perturbation() {
-    let m = Model {
-        epsilon: 0.0,
-        ..Model::FIG3
-    };
-    let p = Point {
-        v_star: 0.3,
-        gamma: 1.0,
-    };
-    let e0 = m.energy(1.0, 0.4);
-    let drift = |h: f64| {
-        let (x, v) = solve(&m, p, 1.0, 0.4, h, 50.0);
-        (m.energy(x, v) - e0).abs()
-    };
-    let (d1, d2) = (drift(0.02), drift(0.01));
-    assert!(d2 < 1e-7, "drift {d2:e} at h = 0.01");
-    let order = (d1 / d2).log2();
-    // Fourth order at least (the drift of this orbit falls slightly faster, about h^4.8).
-    assert!(
-        (3.7..5.5).contains(&order),
-        "energy drift order {order} ({d1:e}, {d2:e})"
-    );
-    // At the step of the contract the drift is at round-off level.
-    assert!(drift(0.003) < 1e-9);
 }
 
 #[test]

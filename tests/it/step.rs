@@ -1,0 +1,182 @@
+//! The RK4 step of paper mode: its order, its energy drift, the time grid it runs on, and
+//! the tangent step as the derivative of the step.
+
+use stickslip::integrate::{rk4_step, rk4_step_tangent, BySign, Coulomb, Fixed, Forcing, TimeGrid};
+use stickslip::model::{Model, Point};
+
+/// Integrate from (x0, v0) to t_end with step h using the crate's step and forcing table.
+fn solve(m: &Model, p: Point, x0: f64, v0: f64, h: f64, t_end: f64) -> (f64, f64) {
+    let tg = TimeGrid::new(h, t_end, 0.0);
+    let f = Forcing::new(m.omega, &tg);
+    let (mut x, mut v) = (x0, v0);
+    for k in 0..tg.n_steps {
+        (x, v) = rk4_step(m, BySign, p.v_star, p.gamma, x, v, h, f.stage(k));
+    }
+    (x, v)
+}
+
+/// The time grid of the contract (§3): N = round(t_end / h), k_1 = round(t_transient / h),
+/// and the observed window `k_1..=N` (whose length sizes the classifier's buffer and the
+/// memory estimate) is empty once the transient reaches past the end.
+#[test]
+fn the_observed_window_holds_the_samples_from_k1_to_n() {
+    let h = 0.003;
+    for (t_end, t_transient, n, k1) in [
+        (300.0, 150.0, 100_000, 50_000),
+        (3.0, 0.0, 1000, 0),
+        (3.0, 3.0 - 0.25 * h, 1000, 1000),
+        (3.0, 3.0 + h, 1000, 1001),
+        (3.0, 6.0, 1000, 2000),
+    ] {
+        let tg = TimeGrid::new(h, t_end, t_transient);
+        assert_eq!(
+            (tg.n_steps, tg.k_transient),
+            (n, k1),
+            "{t_end} {t_transient}"
+        );
+        assert_eq!(tg.window_len(), (k1..=n).count(), "{t_end} {t_transient}");
+    }
+}
+
+#[test]
+fn rk4_converges_at_fourth_order_on_a_smooth_forced_case() {
+    // Smooth: no Coulomb term and the belt far from the velocities reached, so T is a
+    // polynomial; forcing on.
+    let m = Model {
+        t0: 0.0,
+        epsilon: 0.2,
+        ..Model::FIG3
+    };
+    let p = Point {
+        v_star: 0.0,
+        gamma: 0.5,
+    };
+    let (xr, vr) = solve(&m, p, 1.0, 0.4, 1e-4, 10.0);
+    let err = |h: f64| {
+        let (x, v) = solve(&m, p, 1.0, 0.4, h, 10.0);
+        ((x - xr).powi(2) + (v - vr).powi(2)).sqrt()
+    };
+    let (e1, e2, e3) = (err(0.02), err(0.01), err(0.005));
+    for ratio in [e1 / e2, e2 / e3] {
+        let order = ratio.log2();
+        assert!(
+            (3.7..4.3).contains(&order),
+            "observed order {order} (errors {e1:e} {e2:e} {e3:e})"
+        );
+    }
+}
+
+#[test]
+fn energy_is_conserved_to_fourth_order_without_perturbation() {
+    let m = Model {
+        epsilon: 0.0,
+        ..Model::FIG3
+    };
+    let p = Point {
+        v_star: 0.3,
+        gamma: 1.0,
+    };
+    let e0 = m.energy(1.0, 0.4);
+    let drift = |h: f64| {
+        let (x, v) = solve(&m, p, 1.0, 0.4, h, 50.0);
+        (m.energy(x, v) - e0).abs()
+    };
+    let (d1, d2) = (drift(0.02), drift(0.01));
+    assert!(d2 < 1e-7, "drift {d2:e} at h = 0.01");
+    let order = (d1 / d2).log2();
+    // Fourth order at least (the drift of this orbit falls slightly faster, about h^4.8).
+    assert!(
+        (3.7..5.5).contains(&order),
+        "energy drift order {order} ({d1:e}, {d2:e})"
+    );
+    // At the step of the contract the drift is at round-off level.
+    assert!(drift(0.003) < 1e-9);
+}
+
+/// Central differences of `rk4_step` at `s` along `e`, with the step's Coulomb rule `c`.
+#[allow(clippy::too_many_arguments)]
+fn differences<C: Coulomb>(
+    m: &Model,
+    coulomb: C,
+    p: Point,
+    s: (f64, f64),
+    e: (f64, f64),
+    h: f64,
+    c: [f64; 3],
+) -> (f64, f64) {
+    let d = 1e-6;
+    let step = |k: f64| {
+        rk4_step(
+            m,
+            coulomb,
+            p.v_star,
+            p.gamma,
+            s.0 + k * e.0,
+            s.1 + k * e.1,
+            h,
+            c,
+        )
+    };
+    let (hi, lo) = (step(d), step(-d));
+    ((hi.0 - lo.0) / (2.0 * d), (hi.1 - lo.1) / (2.0 * d))
+}
+
+/// RK4 run on the variational equations beside the state is the derivative of the RK4 map
+/// itself, so the tangent step must agree with central differences of `rk4_step` (to their
+/// error, about 1e-9 here), and its state must be `rk4_step`'s bit for bit. The model has no
+/// coefficient equal to 1 and the velocities |y| != 1, so that no factor can be dropped
+/// unseen; `y` keeps its sign through the step, where `sgn(y)` is constant.
+#[test]
+fn the_tangent_step_is_the_derivative_of_the_step() {
+    let m = Model {
+        a: 1.3,
+        b: 0.7,
+        alpha: 0.4,
+        beta: 0.2,
+        t0: 0.3,
+        omega: 2.0,
+        epsilon: 0.6,
+    };
+    let c = [0.9, 0.7, 0.4];
+    let h = 0.05;
+    let cases = [
+        (0.3, 0.8, 0.2, 0.9),
+        (-1.2, -0.5, 0.4, 0.3),
+        (1.5, 2.1, 0.7, 1.2),
+    ];
+    for (x, v, v_star, gamma) in cases {
+        let p = Point { v_star, gamma };
+        let side = (v - v_star).signum() * m.t0;
+        for e in [(1.0, 0.0), (0.0, 1.0), (0.6, -0.8)] {
+            for (by_sign, (s, d)) in [
+                (
+                    true,
+                    rk4_step_tangent(&m, BySign, v_star, gamma, (x, v), e, h, c),
+                ),
+                (
+                    false,
+                    rk4_step_tangent(&m, Fixed(side), v_star, gamma, (x, v), e, h, c),
+                ),
+            ] {
+                let (state, fd) = if by_sign {
+                    (
+                        rk4_step(&m, BySign, v_star, gamma, x, v, h, c),
+                        differences(&m, BySign, p, (x, v), e, h, c),
+                    )
+                } else {
+                    (
+                        rk4_step(&m, Fixed(side), v_star, gamma, x, v, h, c),
+                        differences(&m, Fixed(side), p, (x, v), e, h, c),
+                    )
+                };
+                assert_eq!(s, state, "{p:?} ({x}, {v})");
+                for (ours, theirs) in [(d.0, fd.0), (d.1, fd.1)] {
+                    assert!(
+                        (ours - theirs).abs() < 1e-8,
+                        "{p:?} ({x}, {v}) along {e:?}: tangent {d:?}, differences {fd:?}"
+                    );
+                }
+            }
+        }
+    }
+}
