@@ -6,7 +6,7 @@ use crate::common::reference;
 use reference::reference_verdict;
 use stickslip::classify::*;
 use stickslip::grid::{Axis, Grid};
-use stickslip::integrate::TimeGrid;
+use stickslip::integrate::{rk4_step, BySign, Forcing, TimeGrid};
 use stickslip::model::{Model, Point};
 use stickslip::replay::trace;
 
@@ -385,4 +385,67 @@ fn a_strobe_on_a_grid_time_is_that_sample() {
         }
     }
     assert!(on_grid >= 3, "t = 0, 1 and 2 are grid times ({on_grid})");
+}
+
+/// Paper mode's stick proxy written out (docs/numerics.md §6): over the steps `k_1..N` of
+/// the observed window, the share of time of the steps over which `y = v - v*` changes sign
+/// or is zero, and the runs of such steps (one under way at `k_1` counts from there).
+fn stick_proxy(p: &Problem, pt: Point) -> (f64, u32) {
+    let tg = &p.time;
+    let f = Forcing::new(p.model.omega, tg);
+    let (mut x, mut v) = (p.x0, p.v0);
+    let (mut steps, mut runs, mut in_run) = (0usize, 0u32, false);
+    for k in 0..tg.n_steps {
+        let y = v - pt.v_star;
+        (x, v) = rk4_step(
+            &p.model,
+            BySign,
+            pt.v_star,
+            pt.gamma,
+            x,
+            v,
+            tg.h,
+            f.stage(k),
+        );
+        let flag = k >= tg.k_transient && y * (v - pt.v_star) <= 0.0;
+        steps += usize::from(flag);
+        runs += u32::from(flag && !in_run);
+        in_run = flag;
+    }
+    let window = tg.t(tg.n_steps) - tg.t(tg.k_transient);
+    (steps as f64 * tg.h / window, runs)
+}
+
+/// The batch's paper-mode stick share and episodes are the proxy written out, bit for bit,
+/// with and without a transient, on a row of Fig. 3 points where some stick and some not.
+#[test]
+fn paper_mode_counts_the_steps_across_y_0_in_the_window_as_its_stick_proxy() {
+    let g = fig3_grid();
+    let pts: Vec<Point> = (0..LANES)
+        .map(|n| g.point(g.id(3 * n, 90 - 2 * n)))
+        .collect();
+    for t_transient in [0.0, 30.0, 30.0 + 0.003] {
+        let p = Problem::new(
+            Model::FIG3,
+            TimeGrid::new(0.003, 60.0, t_transient),
+            fig3_problem().wandering,
+            1.0,
+            0.4,
+        );
+        let batch = classify_batch(&p, &pts, &mut Workspace::new(&p.time));
+        let mut sticking = 0;
+        for (v, pt) in batch.iter().zip(&pts) {
+            let want = stick_proxy(&p, *pt);
+            assert_eq!(
+                (v.stick_fraction, v.stick_episodes),
+                want,
+                "{pt:?} t_transient {t_transient}"
+            );
+            sticking += usize::from(want.1 > 1);
+        }
+        assert!(
+            sticking > 5,
+            "{sticking} of {LANES} points with 2 or more runs"
+        );
+    }
 }
