@@ -448,4 +448,26 @@ fn paper_mode_counts_the_steps_across_y_0_in_the_window_as_its_stick_proxy() {
             "{sticking} of {LANES} points with 2 or more runs"
         );
     }
+    // A step that ends exactly on the belt counts ("or is zero"). Without friction the
+    // trajectory does not depend on v*, so v* can be put on the velocity the first step
+    // ends with, below the start.
+    let m = Model {
+        epsilon: 0.0,
+        ..Model::FIG3
+    };
+    let p = Problem::new(
+        m,
+        TimeGrid::new(0.003, 3.0, 0.0),
+        fig3_problem().wandering,
+        1.0,
+        0.4,
+    );
+    let f = Forcing::new(m.omega, &p.time);
+    let v_star = rk4_step(&m, BySign, 0.0, 0.5, 1.0, 0.4, 0.003, f.stage(0)).1;
+    assert!(v_star < 0.4);
+    let pt = Point { v_star, gamma: 0.5 };
+    let (fraction, episodes) = stick_proxy(&p, pt);
+    assert!(fraction > 0.0 && episodes >= 1, "{fraction} {episodes}");
+    let v = classify_point(&p, pt);
+    assert_eq!((v.stick_fraction, v.stick_episodes), (fraction, episodes));
 }
