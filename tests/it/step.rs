@@ -125,7 +125,8 @@ fn differences<C: Coulomb>(
 /// itself, so the tangent step must agree with central differences of `rk4_step` (to their
 /// error, about 1e-9 here), and its state must be `rk4_step`'s bit for bit. The model has no
 /// coefficient equal to 1 and the velocities |y| != 1, so that no factor can be dropped
-/// unseen; `y` keeps its sign through the step, where `sgn(y)` is constant.
+/// unseen; `y` keeps its sign through the step, where `sgn(y)` is constant, and in the last case
+/// it has the sign opposite to `v + v*`'s.
 #[test]
 fn the_tangent_step_is_the_derivative_of_the_step() {
     let m = Model {
@@ -143,6 +144,7 @@ fn the_tangent_step_is_the_derivative_of_the_step() {
         (0.3, 0.8, 0.2, 0.9),
         (-1.2, -0.5, 0.4, 0.3),
         (1.5, 2.1, 0.7, 1.2),
+        (0.5, 0.1, 0.7, 0.4),
     ];
     for (x, v, v_star, gamma) in cases {
         let p = Point { v_star, gamma };
