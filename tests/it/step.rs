@@ -93,9 +93,10 @@ fn energy_is_conserved_to_fourth_order_without_perturbation() {
     assert!(drift(0.003) < 1e-9);
 }
 
-/// Central differences of `rk4_step` at `s` along `e`, with the step's Coulomb rule `c`.
+/// Under the Coulomb rule `coulomb`, the tangent step from `s` along `e` equals central
+/// differences of `rk4_step` (to their error), and its state is `rk4_step`'s bit for bit.
 #[allow(clippy::too_many_arguments)]
-fn differences<C: Coulomb>(
+fn assert_tangent_is_derivative<C: Coulomb>(
     m: &Model,
     coulomb: C,
     p: Point,
@@ -103,8 +104,7 @@ fn differences<C: Coulomb>(
     e: (f64, f64),
     h: f64,
     c: [f64; 3],
-) -> (f64, f64) {
-    let d = 1e-6;
+) {
     let step = |k: f64| {
         rk4_step(
             m,
@@ -117,16 +117,25 @@ fn differences<C: Coulomb>(
             c,
         )
     };
+    let d = 1e-6;
     let (hi, lo) = (step(d), step(-d));
-    ((hi.0 - lo.0) / (2.0 * d), (hi.1 - lo.1) / (2.0 * d))
+    let fd = ((hi.0 - lo.0) / (2.0 * d), (hi.1 - lo.1) / (2.0 * d));
+    let (state, t) = rk4_step_tangent(m, coulomb, p.v_star, p.gamma, s, e, h, c);
+    assert_eq!(state, step(0.0), "{p:?} {s:?}");
+    for (ours, theirs) in [(t.0, fd.0), (t.1, fd.1)] {
+        assert!(
+            (ours - theirs).abs() < 1e-8,
+            "{p:?} {s:?} along {e:?}: tangent {t:?}, differences {fd:?}"
+        );
+    }
 }
 
 /// RK4 run on the variational equations beside the state is the derivative of the RK4 map
 /// itself, so the tangent step must agree with central differences of `rk4_step` (to their
-/// error, about 1e-9 here), and its state must be `rk4_step`'s bit for bit. The model has no
-/// coefficient equal to 1 and the velocities |y| != 1, so that no factor can be dropped
-/// unseen; `y` keeps its sign through the step, where `sgn(y)` is constant, and in the last case
-/// it has the sign opposite to `v + v*`'s.
+/// error, 1.4e-10 at worst here), and its state must be `rk4_step`'s bit for bit. The model
+/// has no coefficient equal to 1 and the velocities |y| != 1, so that no factor can be dropped
+/// unseen; `y` keeps its sign through the step, where `sgn(y)` is constant, and in the last
+/// case it has the sign opposite to `v + v*`'s.
 #[test]
 fn the_tangent_step_is_the_derivative_of_the_step() {
     let m = Model {
@@ -150,35 +159,8 @@ fn the_tangent_step_is_the_derivative_of_the_step() {
         let p = Point { v_star, gamma };
         let side = (v - v_star).signum() * m.t0;
         for e in [(1.0, 0.0), (0.0, 1.0), (0.6, -0.8)] {
-            for (by_sign, (s, d)) in [
-                (
-                    true,
-                    rk4_step_tangent(&m, BySign, v_star, gamma, (x, v), e, h, c),
-                ),
-                (
-                    false,
-                    rk4_step_tangent(&m, Fixed(side), v_star, gamma, (x, v), e, h, c),
-                ),
-            ] {
-                let (state, fd) = if by_sign {
-                    (
-                        rk4_step(&m, BySign, v_star, gamma, x, v, h, c),
-                        differences(&m, BySign, p, (x, v), e, h, c),
-                    )
-                } else {
-                    (
-                        rk4_step(&m, Fixed(side), v_star, gamma, x, v, h, c),
-                        differences(&m, Fixed(side), p, (x, v), e, h, c),
-                    )
-                };
-                assert_eq!(s, state, "{p:?} ({x}, {v})");
-                for (ours, theirs) in [(d.0, fd.0), (d.1, fd.1)] {
-                    assert!(
-                        (ours - theirs).abs() < 1e-8,
-                        "{p:?} ({x}, {v}) along {e:?}: tangent {d:?}, differences {fd:?}"
-                    );
-                }
-            }
+            assert_tangent_is_derivative(&m, BySign, p, (x, v), e, h, c);
+            assert_tangent_is_derivative(&m, Fixed(side), p, (x, v), e, h, c);
         }
     }
 }
