@@ -88,12 +88,15 @@ basins: build
 # takes hours on 2 cores, so it can be taken in sittings: MUTATED=src/classify.rs for one
 # file, MUTANT_TESTS="kinds attractor" to run only the tests whose names hold those words
 # (a mutant they miss must then be retried with every test), ITERATE=1 to skip the mutants
-# an earlier sitting caught (cargo-mutants --iterate, from mutants.out/).
+# an earlier sitting caught (cargo-mutants --iterate, from mutants.out/). NEXTEST=1 runs the
+# tests with cargo-nextest (cargo install cargo-nextest --locked) and stops them at the first
+# failure, so that a caught mutant costs its build and a second or two of tests.
 MUTATED ?= src/indicators/*.rs src/classify.rs src/melnikov.rs src/integrate/*.rs src/integrate/event/*.rs
 MUTANT_TESTS ?=
 mutants:
 	cargo mutants --profile mutants $(foreach f,$(wildcard $(MUTATED)),--file '$(f)') \
-	  $(if $(ITERATE),--iterate) -- --locked $(if $(MUTANT_TESTS),-- $(MUTANT_TESTS))
+	  $(if $(ITERATE),--iterate) \
+	  $(if $(NEXTEST),--test-tool nextest -- --locked --max-fail=1:immediate $(MUTANT_TESTS),-- --locked $(if $(MUTANT_TESTS),-- $(MUTANT_TESTS)))
 
 lint:
 	$(CARGO) fmt --all -- --check
