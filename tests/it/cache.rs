@@ -289,7 +289,16 @@ fn a_second_damaged_file_does_not_overwrite_the_first() {
 #[test]
 fn every_simd_path_gives_the_same_bytes() {
     // Shards may run on nodes with different CPUs: the record must not depend on the
-    // instruction set. Paths this CPU lacks are refused (exit 2), never run.
+    // instruction set. Paths this CPU lacks are refused (exit 2), never run. The provenance
+    // names the path that ran: the forced one, or else the first of NAMES the CPU has.
+    use stickslip::integrate::simd::SimdPath;
+    let simd_of = |d: &Dir, dir: &str, key: &str| -> String {
+        let doc: serde_json::Value =
+            serde_json::from_slice(&d.read(&format!("{dir}/{key}.provenance.json"))).unwrap();
+        let props = doc["additionalProperty"].as_array().unwrap();
+        let p = props.iter().find(|p| p["name"] == "simd").unwrap();
+        p["value"].as_str().unwrap().to_string()
+    };
     let d = Dir::new();
     d.write("m.json", &small_manifest(8, 8, 60.0));
     d.write(
@@ -311,8 +320,20 @@ fn every_simd_path_gives_the_same_bytes() {
                 continue;
             }
             assert!(o.status.success(), "{path}: {}", stderr(&o));
+            assert_eq!(simd_of(&d, &dir, &key), path);
             files.push((path, d.read(&format!("{dir}/{key}.mcap"))));
         }
+        let o = d
+            .cmd(&["run", m, "--results", "r-best"])
+            .env_remove("STICKSLIP_SIMD")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let best = SimdPath::NAMES
+            .into_iter()
+            .find(|n| SimdPath::parse(n).unwrap().supported())
+            .unwrap();
+        assert_eq!(simd_of(&d, "r-best", &key), best);
         assert!(files.iter().any(|(p, _)| *p == "baseline"));
         for (p, f) in &files[1..] {
             assert!(f == &files[0].1, "{m}: {p} differs from {}", files[0].0);

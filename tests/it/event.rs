@@ -7,7 +7,9 @@ use crate::common::{event_reference, fig3_problem};
 use rayon::prelude::*;
 
 use stickslip::classify::{classify_point, Class};
-use stickslip::integrate::event::{advance, Mode, Params, StepLog, EVENT_TOL};
+use stickslip::integrate::event::{
+    advance, advance_tangent, locate, Mode, Params, StepLog, EVENT_TOL,
+};
 use stickslip::integrate::{rk4_step, BySign, Method, TimeGrid};
 use stickslip::model::{Model, Point};
 use stickslip::replay::trace;
@@ -508,6 +510,29 @@ fn a_stick_ending_just_before_the_step_ends_is_no_cascade() {
     assert!(v < pt.v_star, "left y = 0 towards side -1: v {v}");
 }
 
+/// The tangent over that step: carried through the stick (dv = 0), kept by the leave (the
+/// acceleration is continuous there, so the saltation matrix is I) and moved only by the
+/// 1.9e-9 of slip left in the step, so it is (1, 0) to within 1e-7.
+#[test]
+fn the_tangent_over_a_stick_ending_just_before_the_step_ends_moves_only_over_the_rest() {
+    let pt = Point {
+        v_star: 0.33,
+        gamma: 0.45,
+    };
+    let p = Params::new(Model::FIG3, pt);
+    let mut mode = Mode::stick(1.070348046250996, 641.628580570818);
+    let (x, t) = (1.1038164578810519, 213910.0 * H);
+    let mut log = StepLog::default();
+    let mut d = (1.0, 0.0);
+    advance_tangent(&p, &mut mode, x, pt.v_star, t, H, &mut log, &mut d).expect("no cascade");
+    assert_eq!((mode.side, log.events), (-1.0, 1), "{mode:?}");
+    assert!(
+        (d.0 - 1.0).abs() < 1e-7 && d.1.abs() < 1e-7,
+        "tangent {d:?} after a slip of {:e}",
+        t + H - log.last_event
+    );
+}
+
 /// The same point classified to t = 700: regular, with what the independent implementation
 /// of numerics.md §6 measures, whether alpha leaves the neighbour undecided or (below
 /// delta_rel) has it diverge at the first observed sample.
@@ -568,4 +593,118 @@ fn static_friction_below_kinetic_chatters_into_the_guard() {
     let r = advance(&p, &mut mode, x0, pt.v_star, 0.0, H, &mut log);
     assert_eq!(r, Err(stickslip::integrate::event::Zeno));
     assert!(log.events > stickslip::integrate::event::MAX_EVENTS_PER_STEP);
+}
+
+/// Where the regula falsi point of `locate` rounds onto an end of its bracket, because `g`
+/// there is tiny against `g` at the other end, the step bisects instead; otherwise the
+/// bracket stops shrinking (the Illinois halving needs about 940 steps to move it) and the
+/// search returns the far end. A step function puts its root at 0.3 either way round.
+#[test]
+fn locate_bisects_where_the_secant_point_rounds_onto_an_end_of_the_bracket() {
+    let root = 0.3;
+    for (above, below) in [(1.0, -1e-300), (1e-300, -1.0)] {
+        let g = |tau: f64| if tau < root { above } else { below };
+        let e = locate(0.0, above, 1.0, below, g);
+        assert!(
+            (root..=root + EVENT_TOL).contains(&e),
+            "g = {above} then {below}: root at {e}, not 0.3"
+        );
+    }
+}
+
+/// The stick rule at its edge (numerics §6: stick while `|F| <= eps T0`). With no spring, F is
+/// the forcing `gamma cos t`, so `|F|` touches the limit 0.5 exactly at t = 0 when gamma = 0.5:
+/// a stick whose step has that instant at its middle or at its end goes on. With gamma = 1 the
+/// stick that began at t = pi/2 - 0.3 ends where F = -0.5 (t = 2 pi / 3), towards F: slip on
+/// side -1, one event in the step. (At the step's start reflected, t - e, F is +0.90.)
+#[test]
+fn a_stick_holds_while_the_force_touches_the_limit_and_leaves_towards_the_force() {
+    let model = Model {
+        a: 0.0,
+        b: 0.0,
+        alpha: 0.0,
+        beta: 0.0,
+        t0: 0.5,
+        omega: 1.0,
+        epsilon: 1.0,
+    };
+    let touching = Params::new(
+        model,
+        Point {
+            v_star: 0.25,
+            gamma: 0.5,
+        },
+    );
+    for (t, at) in [(-0.5, "middle"), (-1.0, "end")] {
+        let mut mode = Mode::stick(0.0, t);
+        let mut log = StepLog::default();
+        let (x, v) = advance(&touching, &mut mode, 0.0, 0.25, t, 1.0, &mut log).unwrap();
+        assert!(
+            mode.sticking() && log.events == 0,
+            "|F| = eps T0 at the step's {at}: left the stick ({mode:?}, {log:?})"
+        );
+        assert_eq!((x, v, log.stick_time), (0.25, 0.25, 1.0), "at the {at}");
+    }
+    let leaving = Params::new(
+        model,
+        Point {
+            v_star: 0.25,
+            gamma: 1.0,
+        },
+    );
+    let t = std::f64::consts::FRAC_PI_2 - 0.3;
+    let mut mode = Mode::stick(0.0, t);
+    let mut log = StepLog::default();
+    advance(&leaving, &mut mode, 0.0, 0.25, t, 1.0, &mut log).unwrap();
+    let want = 2.0 * std::f64::consts::FRAC_PI_3;
+    assert_eq!((mode.side, log.events), (-1.0, 1), "{mode:?}, {log:?}");
+    assert!(
+        (log.last_event - want).abs() < 1e-9,
+        "left at {}, not {want}",
+        log.last_event
+    );
+}
+
+/// A slip step that ends with `v` exactly `v*` has reached `y = 0` at its end: one event
+/// there, and the rule at zero picks the next mode. Friction is off (eps = 0), so the belt
+/// speed can be put on the velocity the step ends with without changing the step; each
+/// start then slips against its spring's pull, on side +1 and on side -1.
+#[test]
+fn a_slip_step_ending_exactly_on_the_belt_speed_is_an_event_at_its_end() {
+    let m = Model {
+        epsilon: 0.0,
+        ..Model::FIG3
+    };
+    for x0 in [-0.5, 0.5] {
+        let c = [1.0, libm::cos(m.omega * 0.5 * H), libm::cos(m.omega * H)];
+        let v_end = rk4_step(
+            &m,
+            stickslip::integrate::Fixed(0.0),
+            0.0,
+            0.0,
+            x0,
+            1.0,
+            H,
+            c,
+        )
+        .1;
+        let p = Params::new(
+            m,
+            Point {
+                v_star: v_end,
+                gamma: 0.0,
+            },
+        );
+        let mut mode = p.start(x0, 1.0);
+        let side = mode.side;
+        assert_eq!(side, if x0 < 0.0 { 1.0 } else { -1.0 });
+        let mut log = StepLog::default();
+        let (_, v) = advance(&p, &mut mode, x0, 1.0, 0.0, H, &mut log).unwrap();
+        assert_eq!(v, v_end);
+        assert_eq!(
+            (log.events, log.last_event, mode.side),
+            (1, H, -side),
+            "x0 = {x0}: {log:?}, {mode:?}"
+        );
+    }
 }

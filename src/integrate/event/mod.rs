@@ -167,8 +167,10 @@ fn slip_step(p: &Params, s: f64, x: f64, v: f64, t: f64, tau: f64) -> (f64, f64)
 }
 
 /// The first root of `g` in `(lo, hi]`, given `g(lo) > 0 >= g(hi)`, to [`EVENT_TOL`]:
-/// the end of the final bracket at which `g <= 0`.
-fn locate(
+/// the end of the final bracket at which `g <= 0`. Where the regula falsi point rounds onto
+/// an end of the bracket (one end's `g` tiny against the other's), the step bisects, so the
+/// bracket always shrinks. Public so that tests can give it such a `g`.
+pub fn locate(
     mut lo: f64,
     mut g_lo: f64,
     mut hi: f64,
