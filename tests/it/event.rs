@@ -483,22 +483,29 @@ fn the_kernel_agrees_with_an_independent_implementation_of_the_contract() {
     );
 }
 
+/// Node (30, 30) of Fig. 3 (v* = 0.33, gamma = 0.45) at the start of step 213910, in stick:
+/// its parameters, mode, x and time. From x0 = 1, v0 = 0.4; every start tried from x0 = 0.98
+/// to 1.05 had met the same bits here (the stick phases had merged them).
+fn node_30_30_at_step_213910() -> (Params, Mode, f64, f64) {
+    let p = Params::new(
+        Model::FIG3,
+        Point {
+            v_star: 0.33,
+            gamma: 0.45,
+        },
+    );
+    let mode = Mode::stick(1.070348046250996, 641.628580570818);
+    (p, mode, 1.1038164578810519, 213910.0 * H)
+}
+
 /// Node (30, 30) of Fig. 3 leaves a stick 1.9e-9 before the end of step 213910 (t = 641.73),
 /// where a partial step that short cannot move `v` off `v_star` in f64. The lane must end
 /// that step in slip on the side of the force, and leave `y = 0` in the next: taking the
 /// unmoved end as a return to `y = 0` repeated the event 65 times and called the point Zeno.
 #[test]
 fn a_stick_ending_just_before_the_step_ends_is_no_cascade() {
-    let pt = Point {
-        v_star: 0.33,
-        gamma: 0.45,
-    };
-    let p = Params::new(Model::FIG3, pt);
-    // The state at the start of step 213910, from x0 = 1, v0 = 0.4 (every start tried from
-    // x0 = 0.98 to 1.05 had met the same bits here: the stick phases had merged them).
-    let mut mode = Mode::stick(1.070348046250996, 641.628580570818);
-    let (x, v) = (1.1038164578810519, pt.v_star);
-    let t = 213910.0 * H;
+    let (p, mut mode, x, t) = node_30_30_at_step_213910();
+    let (pt, v) = (p.point, p.point.v_star);
     let mut log = StepLog::default();
     let (x, v) = advance(&p, &mut mode, x, v, t, H, &mut log).expect("no cascade");
     assert_eq!((mode.side, v, log.events), (-1.0, pt.v_star, 1), "{mode:?}");
@@ -515,16 +522,10 @@ fn a_stick_ending_just_before_the_step_ends_is_no_cascade() {
 /// 1.9e-9 of slip left in the step, so it is (1, 0) to within 1e-7.
 #[test]
 fn the_tangent_over_a_stick_ending_just_before_the_step_ends_moves_only_over_the_rest() {
-    let pt = Point {
-        v_star: 0.33,
-        gamma: 0.45,
-    };
-    let p = Params::new(Model::FIG3, pt);
-    let mut mode = Mode::stick(1.070348046250996, 641.628580570818);
-    let (x, t) = (1.1038164578810519, 213910.0 * H);
+    let (p, mut mode, x, t) = node_30_30_at_step_213910();
     let mut log = StepLog::default();
     let mut d = (1.0, 0.0);
-    advance_tangent(&p, &mut mode, x, pt.v_star, t, H, &mut log, &mut d).expect("no cascade");
+    advance_tangent(&p, &mut mode, x, p.point.v_star, t, H, &mut log, &mut d).expect("no cascade");
     assert_eq!((mode.side, log.events), (-1.0, 1), "{mode:?}");
     assert!(
         (d.0 - 1.0).abs() < 1e-7 && d.1.abs() < 1e-7,
