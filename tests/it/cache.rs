@@ -295,9 +295,11 @@ fn every_simd_path_gives_the_same_bytes() {
     let simd_of = |d: &Dir, dir: &str, key: &str| -> String {
         let doc: serde_json::Value =
             serde_json::from_slice(&d.read(&format!("{dir}/{key}.provenance.json"))).unwrap();
-        let props = doc["additionalProperty"].as_array().unwrap();
-        let p = props.iter().find(|p| p["name"] == "simd").unwrap();
-        p["value"].as_str().unwrap().to_string()
+        provenance_prop(&doc, "simd")
+            .unwrap()
+            .as_str()
+            .unwrap()
+            .to_string()
     };
     let d = Dir::new();
     d.write("m.json", &small_manifest(8, 8, 60.0));

@@ -225,13 +225,7 @@ fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
-fn prop<'a>(doc: &'a serde_json::Value, name: &str) -> Option<&'a serde_json::Value> {
-    doc["additionalProperty"]
-        .as_array()?
-        .iter()
-        .find(|p| p["name"] == name)
-        .map(|p| &p["value"])
-}
+use crate::common::provenance_prop as prop;
 
 #[test]
 fn every_run_writes_provenance_beside_its_file_with_the_hashes_of_inputs_and_outputs() {

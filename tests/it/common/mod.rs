@@ -127,6 +127,18 @@ fn walk(root: &Path, dir: &Path, out: &mut Vec<String>) {
     }
 }
 
+/// A named `additionalProperty` of a provenance document.
+pub fn provenance_prop<'a>(
+    doc: &'a serde_json::Value,
+    name: &str,
+) -> Option<&'a serde_json::Value> {
+    doc["additionalProperty"]
+        .as_array()?
+        .iter()
+        .find(|p| p["name"] == name)
+        .map(|p| &p["value"])
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
