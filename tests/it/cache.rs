@@ -286,6 +286,31 @@ fn a_second_damaged_file_does_not_overwrite_the_first() {
     assert_eq!(d.read(&format!("{file}.damaged.1")), [b'x', 1]);
 }
 
+/// The paths the CPU can run, as `SimdPath::supported` finds them, against a second source:
+/// the flags Linux reports in /proc/cpuinfo (elsewhere there is none to compare with). A
+/// path wrongly refused is one `STICKSLIP_SIMD` cannot force and `best` never picks, which
+/// the test above cannot see: it asks `supported` itself which paths to expect.
+#[test]
+fn the_simd_paths_supported_are_the_ones_the_cpu_reports() {
+    use stickslip::integrate::simd::SimdPath;
+    let Ok(info) = std::fs::read_to_string("/proc/cpuinfo") else {
+        return;
+    };
+    let flags: Vec<&str> = info
+        .lines()
+        .find(|l| l.starts_with("flags"))
+        .map(|l| l.split_whitespace().collect())
+        .unwrap_or_default();
+    let has = |f: &str| cfg!(target_arch = "x86_64") && flags.contains(&f);
+    assert_eq!(SimdPath::Avx2.supported(), has("avx2"), "avx2");
+    assert_eq!(
+        SimdPath::Avx512.supported(),
+        has("avx512f") && has("avx512dq"),
+        "avx512"
+    );
+    assert!(SimdPath::Baseline.supported());
+}
+
 #[test]
 fn every_simd_path_gives_the_same_bytes() {
     // Shards may run on nodes with different CPUs: the record must not depend on the

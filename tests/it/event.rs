@@ -8,7 +8,8 @@ use rayon::prelude::*;
 
 use stickslip::classify::{classify_point, Class};
 use stickslip::integrate::event::{
-    advance, advance_tangent, locate, Mode, Params, StepLog, EVENT_TOL,
+    advance, advance_tangent, locate, locate_up, Mode, Params, StepLog, Zeno, EVENT_TOL,
+    MAX_EVENTS_PER_STEP,
 };
 use stickslip::integrate::{rk4_step, BySign, Method, TimeGrid};
 use stickslip::model::{Model, Point};
@@ -215,6 +216,131 @@ fn the_lane_kernel_gives_the_scalar_integrator_bit_for_bit() {
             assert_eq!((s.x, s.v), (x, v), "point {pt:?}, sample {k}");
         });
     }
+}
+
+/// A stick whose force passes the limit only around the middle of one step. F = 3x - x^3
+/// peaks at x = 1, which the stuck mass reaches at step 10's middle; the limit lies just
+/// under the peak, above F at every step's ends. Only the lane shortcut's test at the middle
+/// of a step sees this leave, and the lane must take it as `advance` does.
+#[test]
+fn the_lane_kernel_sees_a_force_that_passes_the_limit_only_at_a_steps_middle() {
+    use stickslip::classify::{Problem, Wandering};
+    let (h, v_star): (f64, f64) = (0.01, 0.5);
+    // F at the peak is 2, and 2 - 3 dx^2 at dx = v* h / 2 from it: the limit is between.
+    let limit = 2.0 - 1.5 * (0.5 * v_star * h).powi(2);
+    let model = Model {
+        a: 3.0,
+        b: 1.0,
+        alpha: 0.0,
+        beta: 0.0,
+        t0: limit,
+        omega: 1.0,
+        epsilon: 1.0,
+    };
+    let pt = Point { v_star, gamma: 0.0 };
+    let x0 = 1.0 - v_star * 10.5 * h;
+    let p = Problem::new(
+        model,
+        TimeGrid::new(h, 0.3, 0.1),
+        Wandering {
+            alpha: 1.0 / 3.0,
+            delta_rel: 0.005,
+        },
+        x0,
+        v_star,
+    )
+    .with_method(Method::Rk4Event);
+    let params = Params::new(model, pt);
+    let f = |x: f64| 3.0 * x - x * x * x;
+    let tr = trace(&p, pt, 0.5, 1);
+    let mut k = 0;
+    let mut first_event = None;
+    run_lane(&params, x0, v_star, h, p.time.n_steps, |t, x, v, _, log| {
+        k += 1;
+        if log.events > 0 && first_event.is_none() {
+            first_event = Some((k, log.stick_time));
+        }
+        let s = &tr.samples[k];
+        assert_eq!((s.x, s.v), (x, v), "sample {k} (t = {t})");
+    });
+    let ends = [x0 + v_star * 10.0 * h, x0 + v_star * 11.0 * h];
+    assert!(
+        ends.iter().all(|&x| f(x) < limit),
+        "F at the ends of step 10"
+    );
+    // Step 10 is the 11th; it sticks until the leave, before its middle.
+    let (k, stuck) = first_event.expect("the stick ends");
+    assert!(
+        k == 11 && stuck > 0.0 && stuck < 0.5 * h,
+        "left in step {k} after {stuck}"
+    );
+}
+
+/// The lane shortcut's side of the same edge: a slip step that ends with `v` exactly `v*`
+/// (`y = +0`) is an event of that step. Without friction's smooth part (alpha = beta = 0)
+/// the slip's right-hand side does not hold `v*`, so `v*` can be put on the velocity the
+/// step ends with. The mass sticks there, and in the next step the spring's pull passes
+/// eps T0 at about 0.3 h, so it leaves: one step on the belt's speed in the wrong mode
+/// (still slipping) would have slipped through all of it instead.
+#[test]
+fn the_lane_kernel_takes_a_slip_step_ending_exactly_on_the_belt_speed_as_an_event() {
+    use stickslip::classify::{Problem, Wandering};
+    let h = 0.01;
+    let m = Model {
+        a: 1.0,
+        b: 0.0,
+        alpha: 0.0,
+        beta: 0.0,
+        t0: 0.3,
+        omega: 1.0,
+        epsilon: 1.0,
+    };
+    let (x0, v0) = (0.3 - 0.3 * h - h, 1.0);
+    let coulomb = stickslip::integrate::Fixed(m.t0);
+    let (_, v_end) = rk4_step(&m, coulomb, 0.0, 0.0, x0, v0, h, [1.0; 3]);
+    let pt = Point {
+        v_star: v_end,
+        gamma: 0.0,
+    };
+    let p = Problem::new(
+        m,
+        TimeGrid::new(h, 0.05, 0.02),
+        Wandering {
+            alpha: 1.0 / 3.0,
+            delta_rel: 0.005,
+        },
+        x0,
+        v0,
+    )
+    .with_method(Method::Rk4Event);
+    let tr = trace(&p, pt, 0.5, 1);
+    let mut logs = Vec::new();
+    let mut k = 0;
+    run_lane(
+        &Params::new(m, pt),
+        x0,
+        v0,
+        h,
+        p.time.n_steps,
+        |t, x, v, _, log| {
+            k += 1;
+            logs.push(*log);
+            let s = &tr.samples[k];
+            assert_eq!((s.x, s.v), (x, v), "sample {k} (t = {t})");
+        },
+    );
+    assert_eq!(
+        (logs[0].events, logs[0].last_event),
+        (1, h),
+        "{:?}",
+        logs[0]
+    );
+    let stuck = logs[1].stick_time;
+    assert!(
+        logs[1].events == 1 && stuck > 0.2 * h && stuck < 0.4 * h,
+        "{:?}",
+        logs[1]
+    );
 }
 
 #[test]
@@ -592,8 +718,8 @@ fn static_friction_below_kinetic_chatters_into_the_guard() {
     assert_eq!(mode.side, 1.0);
     let mut log = StepLog::default();
     let r = advance(&p, &mut mode, x0, pt.v_star, 0.0, H, &mut log);
-    assert_eq!(r, Err(stickslip::integrate::event::Zeno));
-    assert!(log.events > stickslip::integrate::event::MAX_EVENTS_PER_STEP);
+    assert_eq!(r, Err(Zeno));
+    assert!(log.events > MAX_EVENTS_PER_STEP);
 }
 
 /// Where the regula falsi point of `locate` rounds onto an end of its bracket, because `g`
@@ -611,6 +737,150 @@ fn locate_bisects_where_the_secant_point_rounds_onto_an_end_of_the_bracket() {
             "g = {above} then {below}: root at {e}, not 0.3"
         );
     }
+}
+
+/// The guard counts "more than 64 events in one step" (numerics §6). With no friction and
+/// a spring `x'' = -x`, each partial RK4 step from a turning point `(X, 0)` has
+/// `v = -X (tau - tau^3 / 6)`, so `v = v* = 0` again at `tau = sqrt 6` exactly, where
+/// `x = -X / 2`: one slip-slip crossing every `sqrt 6`. A step of 64.5 of them holds 64
+/// events and is integrated; one of 65.5 is a cascade.
+#[test]
+fn a_step_of_64_events_is_integrated_and_one_of_65_is_a_cascade() {
+    let model = Model {
+        a: -1.0,
+        b: 0.0,
+        alpha: 0.0,
+        beta: 0.0,
+        t0: 0.0,
+        omega: 1.0,
+        epsilon: 1.0,
+    };
+    let p = Params::new(
+        model,
+        Point {
+            v_star: 0.0,
+            gamma: 0.0,
+        },
+    );
+    let apart = 6f64.sqrt();
+    let run = |events: f64| {
+        let mut mode = p.start(1.0, 0.0);
+        let mut log = StepLog::default();
+        let r = advance(
+            &p,
+            &mut mode,
+            1.0,
+            0.0,
+            0.0,
+            (events + 0.5) * apart,
+            &mut log,
+        );
+        (r, log)
+    };
+    let (r, log) = run(64.0);
+    let (x, v) = r.expect("64 events are not a cascade");
+    assert_eq!(log.events, MAX_EVENTS_PER_STEP);
+    assert!((log.last_event - 64.0 * apart).abs() < 1e-9, "{log:?}");
+    // 2^-64 after the 64 halvings, then the half interval: 1 - 1.5 / 2 + 1.5^2 / 24.
+    let want = 0.34375 * 0.5f64.powi(64);
+    assert!((x - want).abs() < 1e-9 * want && v < 0.0, "({x:e}, {v:e})");
+    let (r, log) = run(65.0);
+    assert_eq!((r, log.events), (Err(Zeno), MAX_EVENTS_PER_STEP + 1));
+}
+
+/// The same cascade under the lane kernel and the classifier: with a step of 65.5 crossings
+/// the point is `zeno`, and one of 64.5 is not.
+#[test]
+fn a_point_whose_step_holds_65_events_is_classified_zeno() {
+    use stickslip::classify::{Problem, Wandering};
+    let model = Model {
+        a: -1.0,
+        b: 0.0,
+        alpha: 0.0,
+        beta: 0.0,
+        t0: 0.0,
+        omega: 1.0,
+        epsilon: 1.0,
+    };
+    let pt = Point {
+        v_star: 0.0,
+        gamma: 0.0,
+    };
+    let class = |events: f64| {
+        let h = (events + 0.5) * 6f64.sqrt();
+        let p = Problem::new(
+            model,
+            TimeGrid::new(h, 4.0 * h, 2.0 * h),
+            Wandering {
+                alpha: 1.0 / 3.0,
+                delta_rel: 0.005,
+            },
+            1.0,
+            0.0,
+        )
+        .with_method(Method::Rk4Event);
+        classify_point(&p, pt).class
+    };
+    assert_eq!(class(65.0), Class::Zeno);
+    assert_ne!(class(64.0), Class::Zeno);
+}
+
+/// A stick ends at the first point past its start with `|F|` above the limit (numerics §6),
+/// not at a point where `|F|` only equals it. Two sticks that begin where `F` is at the limit,
+/// on a spring that then pushes `F` up (`F = x + gamma cos t`, `x = v* t`): they leave within
+/// [`EVENT_TOL`] after the start, not at it, towards `F`. With limit 0 (T0 = 0) the force at
+/// the start is 0 and gives no side; only a point past it does.
+#[test]
+fn a_stick_begun_at_the_limit_leaves_after_its_start_towards_the_force_that_follows() {
+    for (t0, gamma) in [(0.5, 0.5), (0.0, 0.0)] {
+        let model = Model {
+            a: 1.0,
+            b: 0.0,
+            alpha: 0.0,
+            beta: 0.0,
+            t0,
+            omega: 1.0,
+            epsilon: 1.0,
+        };
+        let p = Params::new(
+            model,
+            Point {
+                v_star: 0.25,
+                gamma,
+            },
+        );
+        let mut mode = Mode::stick(0.0, 0.0);
+        let mut log = StepLog::default();
+        advance(&p, &mut mode, 0.0, 0.25, 0.0, 1.0, &mut log).unwrap();
+        assert_eq!((mode.side, log.events), (1.0, 1), "limit {t0}: {mode:?}");
+        assert!(
+            log.last_event > 0.0 && log.last_event <= EVENT_TOL,
+            "limit {t0}: left at {:e}",
+            log.last_event
+        );
+        assert_eq!(log.stick_time, log.last_event, "limit {t0}");
+    }
+}
+
+/// Where `|F|` stays exactly at the limit for a while (`g = |F| - limit = 0`), the lane is
+/// still stuck: `locate_up` returns the first point where `g > 0`, and `locate` alone would
+/// stop at the first point of the search with `g = 0`.
+#[test]
+fn a_force_resting_on_the_limit_does_not_end_the_stick() {
+    let edge = 0.3;
+    let g = |tau: f64| if tau < edge { 0.0 } else { 1.0 };
+    for (lo, hi) in [(0.0, 1.0), (0.1, 0.35)] {
+        let e = locate_up(lo, g(lo), hi, g(hi), g);
+        assert!(
+            (edge..=edge + EVENT_TOL).contains(&e) && g(e) > 0.0,
+            "[{lo}, {hi}]: left at {e}, not at 0.3"
+        );
+    }
+    assert_eq!(
+        locate_up(0.5, g(0.5), 1.0, g(1.0), g),
+        0.5,
+        "g > 0 at the start"
+    );
 }
 
 /// The stick rule at its edge (numerics §6: stick while `|F| <= eps T0`). With no spring, F is

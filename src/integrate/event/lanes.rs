@@ -97,8 +97,8 @@ impl<const L: usize> EventLanes<L> {
             let md = &self.mode[l];
             let stick = md.side == 0.0;
             let vs = b.v_star[l];
-            let x_mid = md.x_e + vs * ((t + 0.5 * h) - md.t_e);
-            let x_end = md.x_e + vs * ((t + h) - md.t_e);
+            let x_mid = md.stuck_x(vs, t + 0.5 * h);
+            let x_end = md.stuck_x(vs, t + h);
             let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
             let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
             let e = if stick {

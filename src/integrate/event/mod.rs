@@ -61,6 +61,13 @@ impl Mode {
     pub fn sticking(&self) -> bool {
         self.side == 0.0
     }
+
+    /// Position at `t` during the stick that began at `(x_e, t_e)`, on a belt at `v_star`:
+    /// the one formula of both the exact step and the lane shortcut.
+    #[inline(always)]
+    fn stuck_x(&self, v_star: f64, t: f64) -> f64 {
+        self.x_e + v_star * (t - self.t_e)
+    }
 }
 
 /// One grid point under the event integrator. `limit` is the largest static friction
@@ -112,12 +119,6 @@ impl Params {
                 s => Mode::slip(s),
             }
         }
-    }
-
-    /// Position during the stick that began at `(m.x_e, m.t_e)`.
-    #[inline(always)]
-    fn stuck_x(&self, m: &Mode, t: f64) -> f64 {
-        m.x_e + self.point.v_star * (t - m.t_e)
     }
 }
 
@@ -297,7 +298,7 @@ fn step(
         if mode.sticking() {
             let g = |tau: f64| {
                 let tt = t + tau;
-                p.force(p.stuck_x(mode, tt), cos(m, tt)).abs() - p.limit
+                p.force(mode.stuck_x(v_star, tt), cos(m, tt)).abs() - p.limit
             };
             let mid = a + 0.5 * (len - a);
             let (g_mid, g_end) = (g(mid), g(len));
@@ -310,28 +311,30 @@ fn step(
             };
             let e = leave.unwrap_or(len);
             log.stick_time += e - a;
-            x = p.stuck_x(mode, t + e);
+            x = mode.stuck_x(v_star, t + e);
             v = v_star;
             if leave.is_some() {
                 log.events += 1;
                 log.last_event = t + e;
+                // `|F| > limit >= 0` there (`locate_up`), so F is not 0.
                 let f = p.force(x, cos(m, t + e));
                 *mode = Mode::slip(if f > 0.0 { 1.0 } else { -1.0 });
             }
             a = e;
         } else {
             let s = mode.side;
-            let (x_a, v_a) = (x, v);
-            let (xe, ve) = slip_step(p, s, x_a, v_a, t + a, len - a);
+            // The segment's start: every partial step of it, and its tangent, run from here.
+            let (t_a, x_a, v_a) = (t + a, x, v);
+            let (xe, ve) = slip_step(p, s, x_a, v_a, t_a, len - a);
             if s * (ve - v_star) > 0.0 {
                 if let Some(d) = tangent.as_deref_mut() {
-                    *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, len - a);
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, len - a);
                 }
                 (x, v) = (xe, ve);
                 break;
             }
             // y reaches 0 in (a, len]: bracket it from a point still on side s.
-            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, t + a, tau - a).1 - v_star);
+            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, t_a, tau - a).1 - v_star);
             let mut lo = None;
             if s * (v_a - v_star) > 0.0 {
                 lo = Some((a, s * (v_a - v_star)));
@@ -356,7 +359,7 @@ fn step(
                 // regular point Zeno: docs/numerics.md §6.)
                 None if ve == v_star => {
                     if let Some(d) = tangent.as_deref_mut() {
-                        *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, len - a);
+                        *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, len - a);
                     }
                     (x, v) = (xe, ve);
                     break;
@@ -366,7 +369,7 @@ fn step(
             x = if e == len {
                 xe
             } else {
-                slip_step(p, s, x_a, v_a, t + a, e - a).0
+                slip_step(p, s, x_a, v_a, t_a, e - a).0
             };
             v = v_star;
             log.events += 1;
@@ -374,7 +377,7 @@ fn step(
             let side = p.rule_at_zero(x, t + e);
             if let Some(d) = tangent.as_deref_mut() {
                 if e > a {
-                    *d = slip_tangent(p, s, (x_a, v_a), *d, t + a, e - a);
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, e - a);
                 }
                 let c = cos(m, t + e);
                 let before = m.accel_with(s * m.t0, x, v_star, v_star, p.point.gamma, c);
@@ -403,11 +406,17 @@ fn step(
     Ok((x, v))
 }
 
-/// The first root of `g` in `(lo, hi]` given `g(lo) <= 0 < g(hi)`.
-fn locate_up(lo: f64, g_lo: f64, hi: f64, g_hi: f64, g: impl Fn(f64) -> f64) -> f64 {
+/// Where a stick ends: the first point of `(lo, hi]` at which `g = |F| - limit` is above 0,
+/// given `g(lo) <= 0 < g(hi)` (or `lo` itself if `g(lo) > 0`), to [`EVENT_TOL`]. A stick
+/// holds while `|F| <= limit`, so `g = 0` counts as stuck: the point returned always has
+/// `g > 0`, which puts `|F|` strictly past the limit and so gives the side, the sign of
+/// `F`, even when the limit is 0. Public so that tests can give it such a `g`.
+pub fn locate_up(lo: f64, g_lo: f64, hi: f64, g_hi: f64, g: impl Fn(f64) -> f64) -> f64 {
     if g_lo > 0.0 {
         return lo;
     }
-    // `locate` wants the positive end first; flip the sign of g.
-    locate(lo, -g_lo + f64::MIN_POSITIVE, hi, -g_hi, |tau| -g(tau))
+    // `locate` wants the positive end first: it searches `stuck`, which is above 0 where
+    // the lane still sticks and is `-g` where it has left.
+    let stuck = |g: f64| if g > 0.0 { -g } else { f64::MIN_POSITIVE - g };
+    locate(lo, stuck(g_lo), hi, stuck(g_hi), |tau| stuck(g(tau)))
 }
