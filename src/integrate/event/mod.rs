@@ -415,8 +415,8 @@ pub fn locate_up(lo: f64, g_lo: f64, hi: f64, g_hi: f64, g: impl Fn(f64) -> f64)
     if g_lo > 0.0 {
         return lo;
     }
-    // `locate` wants the positive end first: it searches `stuck`, which is above 0 where
-    // the lane still sticks and is `-g` where it has left.
-    let stuck = |g: f64| if g > 0.0 { -g } else { f64::MIN_POSITIVE - g };
+    // `locate` wants the positive end first: it searches `stuck`, above 0 where the lane
+    // still sticks (`g <= 0`), and `-g` itself, bit for bit, for any `g` above 2^-968.
+    let stuck = |g: f64| f64::MIN_POSITIVE - g;
     locate(lo, stuck(g_lo), hi, stuck(g_hi), |tau| stuck(g(tau)))
 }
