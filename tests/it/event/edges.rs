@@ -142,13 +142,8 @@ fn locate_bisects_where_the_secant_point_rounds_onto_an_end_of_the_bracket() {
     }
 }
 
-/// The guard counts "more than 64 events in one step" (numerics §6). With no friction and
-/// a spring `x'' = -x`, each partial RK4 step from a turning point `(X, 0)` has
-/// `v = -X (tau - tau^3 / 6)`, so `v = v* = 0` again at `tau = sqrt 6` exactly, where
-/// `x = -X / 2`: one slip-slip crossing every `sqrt 6`. A step of 64.5 of them holds 64
-/// events and is integrated; one of 65.5 is a cascade.
-#[test]
-fn a_step_of_64_events_is_integrated_and_one_of_65_is_a_cascade() {
+/// `x'' = -x`: no friction, no forcing, the belt at rest.
+fn crossing_every_sqrt_6() -> (Model, Point) {
     let model = Model {
         a: -1.0,
         b: 0.0,
@@ -158,13 +153,22 @@ fn a_step_of_64_events_is_integrated_and_one_of_65_is_a_cascade() {
         omega: 1.0,
         epsilon: 1.0,
     };
-    let p = Params::new(
-        model,
-        Point {
-            v_star: 0.0,
-            gamma: 0.0,
-        },
-    );
+    let pt = Point {
+        v_star: 0.0,
+        gamma: 0.0,
+    };
+    (model, pt)
+}
+
+/// The guard counts "more than 64 events in one step" (numerics §6). With no friction and
+/// a spring `x'' = -x`, each partial RK4 step from a turning point `(X, 0)` has
+/// `v = -X (tau - tau^3 / 6)`, so `v = v* = 0` again at `tau = sqrt 6` exactly, where
+/// `x = -X / 2`: one slip-slip crossing every `sqrt 6`. A step of 64.5 of them holds 64
+/// events and is integrated; one of 65.5 is a cascade.
+#[test]
+fn a_step_of_64_events_is_integrated_and_one_of_65_is_a_cascade() {
+    let (model, pt) = crossing_every_sqrt_6();
+    let p = Params::new(model, pt);
     let apart = 6f64.sqrt();
     let run = |events: f64| {
         let mut mode = p.start(1.0, 0.0);
@@ -196,19 +200,7 @@ fn a_step_of_64_events_is_integrated_and_one_of_65_is_a_cascade() {
 #[test]
 fn a_point_whose_step_holds_65_events_is_classified_zeno() {
     use stickslip::classify::{Problem, Wandering};
-    let model = Model {
-        a: -1.0,
-        b: 0.0,
-        alpha: 0.0,
-        beta: 0.0,
-        t0: 0.0,
-        omega: 1.0,
-        epsilon: 1.0,
-    };
-    let pt = Point {
-        v_star: 0.0,
-        gamma: 0.0,
-    };
+    let (model, pt) = crossing_every_sqrt_6();
     let class = |events: f64| {
         let h = (events + 0.5) * 6f64.sqrt();
         let p = Problem::new(
