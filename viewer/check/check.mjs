@@ -30,7 +30,9 @@ if (
   process.exit(2);
 }
 const chromium = process.env.CHROMIUM ?? "/usr/bin/chromium";
-const timeoutMs = Number(process.env.VIEWER_CHECK_TIMEOUT ?? 60000);
+// Generous: the two viewers run side by side on two cores, and the Fig. 3 record's 600,000
+// trajectory messages take each about 80 s to preload there. A passing check never waits for it.
+const timeoutMs = Number(process.env.VIEWER_CHECK_TIMEOUT ?? 180000);
 /** The regular point of the issue, (i, j) = (80, 20). */
 const REGULAR = { i: 80, j: 20 };
 /** RGB distance within which a pixel counts as a series' colour (anti-aliased edges are lighter). */

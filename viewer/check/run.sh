@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what the viewer check needs, through the package registries only, then runs it
-# for each record with its layout, in both viewers:
+# for each record with its layout, in both viewers at once:
 #   bash viewer/check/run.sh RECORD.mcap LAYOUT.json SCREENSHOT.png [RECORD LAYOUT SCREENSHOT ...]
 # Foxglove Studio 1.48.0 writes SCREENSHOT.png, Lichtblick 1.28.1 SCREENSHOT-lichtblick.png.
 # Chromium comes from Debian; Foxglove Studio 1.48.0, React 17, puppeteer-core and the
@@ -30,14 +30,30 @@ fi
 lichtblick="${LICHTBLICK:-}"
 [ -n "$lichtblick" ] && [ -f "$lichtblick/index.html" ] ||
   echo "viewer-check: no Lichtblick web build at $lichtblick (set LICHTBLICK=DIR); the Lichtblick half is skipped"
-status=0
-for ((i = 0; i < $#; i += 3)); do
-  record="${args[i]}" layout="${args[i+1]}" shot="${args[i+2]}"
-  mkdir -p "$(dirname "$shot")"
-  echo "viewer-check: $layout on $record"
-  node "$here/check.mjs" foxglove "$record" "$layout" "$shot" || status=1
-  if [ -f "$lichtblick/index.html" ]; then
-    LICHTBLICK="$lichtblick" node "$here/check.mjs" lichtblick "$record" "$layout" "${shot%.png}-lichtblick.png" || status=1
-  fi
-done
-exit $status
+# The two viewers run side by side, each over the records in turn: most of a check is the
+# viewer parsing the record in its own browser, one core each. Each viewer's lines are
+# printed together once both are done, with its time.
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+check_all() {
+  local viewer="$1" suffix="$2" start=$SECONDS status=0
+  for ((i = 0; i < ${#args[@]}; i += 3)); do
+    local record="${args[i]}" layout="${args[i+1]}" shot="${args[i+2]}"
+    mkdir -p "$(dirname "$shot")"
+    echo "viewer-check: $viewer: $layout on $record"
+    node "$here/check.mjs" "$viewer" "$record" "$layout" "${shot%.png}$suffix.png" || status=1
+  done
+  echo "viewer-check: $viewer took $((SECONDS - start)) s"
+  return $status
+}
+check_all foxglove "" > "$tmp/foxglove.log" 2>&1 &
+foxglove=$!
+lichtblick_status=0
+if [ -f "$lichtblick/index.html" ]; then
+  LICHTBLICK="$lichtblick" check_all lichtblick -lichtblick > "$tmp/lichtblick.log" 2>&1 || lichtblick_status=1
+fi
+foxglove_status=0
+wait $foxglove || foxglove_status=1
+cat "$tmp/foxglove.log"
+[ -f "$tmp/lichtblick.log" ] && cat "$tmp/lichtblick.log"
+[ $foxglove_status -eq 0 ] && [ $lichtblick_status -eq 0 ]
