@@ -164,7 +164,7 @@ fn end_to_end() {
         tb / times[2]
     );
     let mut paper = basin;
-    paper.dynamics.integration.method = "rk4".into();
+    paper.dynamics.integration.method = stickslip::integrate::Method::Rk4;
     let config = stickslip::manifest::FigureConfig::Basin(paper);
     let tp = median_seconds(3, || {
         black_box(stickslip::experiment::compute(&config, "value-1", &|_| {}));

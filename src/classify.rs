@@ -32,8 +32,10 @@ pub struct Wandering {
     pub delta_rel: f64,
 }
 
-/// What a point was found to be.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// What a point was found to be. Records spell it in lower case; a record with any other
+/// spelling is refused when read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Class {
     Regular,
     Chaotic,
@@ -41,6 +43,12 @@ pub enum Class {
     Unbounded,
     /// The event integrator met more than 64 events in one step (docs/numerics.md §6, guard).
     Zeno,
+}
+
+impl std::fmt::Display for Class {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 impl Class {

@@ -33,7 +33,7 @@ pub const TOPIC_UNCERTAINTY_X: &str = "/stickslip/uncertainty_x";
 /// viewer's time axis starts; the orbit messages lie at the log time of their value).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OrbitMelnikovMsg {
-    pub parameter: String,
+    pub parameter: crate::manifest::kinds::Parameter,
     /// The point the sweep holds fixed, e.g. `v_star = 0.11`.
     pub at: String,
     /// Whether the sweep has a threshold to mark (a sweep of gamma): then `gamma_c`.

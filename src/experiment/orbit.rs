@@ -57,8 +57,9 @@ pub struct OrbitMsg {
     pub m: Vec<u64>,
     pub x: Vec<f64>,
     pub v: Vec<f64>,
-    /// The wandering verdict (sweep `initial` only, else empty).
-    pub class: String,
+    /// The wandering verdict (sweep `initial` only; written as "" for the others).
+    #[serde(with = "class_or_empty")]
+    pub class: Option<crate::classify::Class>,
     pub amplitude: f64,
     pub stick_fraction: f64,
     /// The period of the attractor the section settles on (0: aperiodic or longer than
@@ -107,7 +108,7 @@ fn msg(sweep: Sweep, k: usize, value: f64, start: (f64, f64), tr: &Trace) -> Orb
         m: tr.strobes.iter().map(|s| s.m as u64).collect(),
         x: tr.strobes.iter().map(|s| s.x).collect(),
         v: tr.strobes.iter().map(|s| s.v).collect(),
-        class: String::new(),
+        class: None,
         amplitude: 0.0,
         stick_fraction: 0.0,
         period: 0,
@@ -141,7 +142,7 @@ fn from_initial(c: &OrbitConfig, base: &Problem, tick: &(dyn Fn(u64) + Sync)) ->
                 .zip(verdicts)
                 .zip(traces)
                 .map(|((&k, v), tr)| OrbitMsg {
-                    class: v.class.as_str().into(),
+                    class: Some(v.class),
                     amplitude: v.amplitude,
                     stick_fraction: v.stick_fraction,
                     period: v.period as u64,
@@ -217,4 +218,26 @@ fn continuation(
         tick(1);
     }
     out
+}
+
+/// An orbit message's class as the record writes it: the class's name, or "" for a value
+/// that was not classified (the continuations).
+mod class_or_empty {
+    use crate::classify::Class;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(c: &Option<Class>, s: S) -> Result<S::Ok, S::Error> {
+        match c {
+            Some(c) => c.serialize(s),
+            None => s.serialize_str(""),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Class>, D::Error> {
+        let text = String::deserialize(d)?;
+        if text.is_empty() {
+            return Ok(None);
+        }
+        Class::deserialize(serde::de::value::StrDeserializer::<D::Error>::new(&text)).map(Some)
+    }
 }

@@ -19,7 +19,7 @@ pub struct PortraitMsg {
     /// The base map's 1-based node, or 0 when named by value.
     pub i: u64,
     pub j: u64,
-    pub class: String,
+    pub class: crate::classify::Class,
     pub amplitude: f64,
     pub threshold: f64,
     /// Divergence time, or -1 when the trajectories did not part.
@@ -63,7 +63,7 @@ pub fn compute(c: &PortraitConfig, k: usize) -> Portrait {
             gamma: pp.gamma,
             i,
             j,
-            class: v.class.as_str().into(),
+            class: v.class,
             amplitude: v.amplitude,
             threshold,
             t_star: v.t_star(&p.time).unwrap_or(-1.0),

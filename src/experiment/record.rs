@@ -188,7 +188,7 @@ const LINE_MARKS: usize = 60;
 fn orbit_marks(c: &OrbitConfig, orbit: &[&OrbitMsg]) -> Result<Messages> {
     let gamma_c = c.gamma_c();
     let head = OrbitMelnikovMsg {
-        parameter: c.sweep.parameter.clone(),
+        parameter: c.sweep.parameter,
         at: [("v_star", c.at.v_star), ("gamma", c.at.gamma)]
             .iter()
             .filter_map(|(name, v)| v.map(|v| format!("{name} = {v}")))
@@ -254,8 +254,8 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
             wanted: FIGURE_FORMAT_VERSION,
         });
     }
-    let config: FigureConfig = meta.json("config")?;
-    crate::manifest::kinds::check_recorded(&config).map_err(RecordError::InvalidConfig)?;
+    let config = crate::manifest::kinds::recorded_config(&meta.get("config")?)
+        .map_err(RecordError::InvalidConfig)?;
     let mut counts = BTreeMap::new();
     let mut friction = None;
     let mut orbit = Vec::new();

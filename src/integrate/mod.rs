@@ -26,26 +26,27 @@ pub use rk4::{
 use crate::model::Model;
 
 /// Which integrator a problem uses (`integration.method`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// The default is paper mode, the method of the paper's figures.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 pub enum Method {
     /// `"rk4"`: paper mode, `sgn(y)` inside a fixed step (docs/numerics.md §1-5).
+    #[serde(rename = "rk4")]
+    #[default]
     Rk4,
     /// `"rk4-event"`: slip modes, located events and an exact stick phase (docs/numerics.md §6).
+    #[serde(rename = "rk4-event")]
     Rk4Event,
 }
 
-impl Method {
-    /// The manifest spellings, in the order the README lists them.
-    pub const NAMES: [&'static str; 2] = ["rk4", "rk4-event"];
-
-    pub fn parse(name: &str) -> Option<Method> {
-        match name {
-            "rk4" => Some(Method::Rk4),
-            "rk4-event" => Some(Method::Rk4Event),
-            _ => None,
-        }
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
+}
 
+impl Method {
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Rk4 => "rk4",

@@ -3,7 +3,7 @@
 //! optional uncertainty exponent at each value.
 
 use super::dynamics::{
-    check_sweep, dynamics, finite, invalid, missing, At, Dynamics, RawDynamics, Sweep,
+    check_sweep, dynamics, finite, invalid, missing, At, Dynamics, Parameter, RawDynamics, Sweep,
 };
 use super::{de_count, ManifestError, Result};
 use crate::model::Point;
@@ -157,10 +157,9 @@ impl BasinConfig {
         };
         if let Some(s) = &self.sweep {
             let x = s.value(k);
-            match s.parameter.as_str() {
-                "v_star" => pt.v_star = x,
-                _ => pt.gamma = x,
-            }
+            // A basin sweeps v* or gamma (checked when parsed), so the model is unchanged.
+            s.parameter
+                .set(&mut self.dynamics.model.clone(), &mut pt, x);
         }
         pt
     }
@@ -346,13 +345,7 @@ pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<
         gamma: None,
     });
     if let Some(s) = &raw.sweep {
-        check_sweep(
-            path,
-            s,
-            &["v_star", "gamma"],
-            "\"v_star\" or \"gamma\"",
-            1000,
-        )?;
+        check_sweep(path, s, &[Parameter::VStar, Parameter::Gamma], 1000)?;
     }
     let swept = raw.sweep.as_ref().map(|s| s.parameter.as_str());
     for (name, value) in [("v_star", at.v_star), ("gamma", at.gamma)] {

@@ -73,7 +73,7 @@ pub(super) fn parse_as<T: serde::de::DeserializeOwned>(path: &Path, text: &str) 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sweep {
-    pub parameter: String,
+    pub parameter: Parameter,
     #[serde(default)]
     pub min: f64,
     pub max: f64,
@@ -85,6 +85,78 @@ impl Sweep {
     /// Value `k` of `1..=n`.
     pub fn value(&self, k: usize) -> f64 {
         self.min + (self.max - self.min) * k as f64 / self.n as f64
+    }
+}
+
+/// What a sweep varies: the belt speed or forcing amplitude of the point, or one field of
+/// the model. Spelled as the field it sets; serde refuses any other text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parameter {
+    VStar,
+    Gamma,
+    A,
+    B,
+    Alpha,
+    Beta,
+    T0,
+    Omega,
+    Epsilon,
+}
+
+impl Parameter {
+    /// Every parameter, in the order the manifest documentation lists them.
+    pub const ALL: [Parameter; 9] = [
+        Parameter::VStar,
+        Parameter::Gamma,
+        Parameter::A,
+        Parameter::B,
+        Parameter::Alpha,
+        Parameter::Beta,
+        Parameter::T0,
+        Parameter::Omega,
+        Parameter::Epsilon,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Parameter::VStar => "v_star",
+            Parameter::Gamma => "gamma",
+            Parameter::A => "a",
+            Parameter::B => "b",
+            Parameter::Alpha => "alpha",
+            Parameter::Beta => "beta",
+            Parameter::T0 => "t0",
+            Parameter::Omega => "omega",
+            Parameter::Epsilon => "epsilon",
+        }
+    }
+
+    /// Whether the parameter is a coordinate of the (v*, gamma) plane, so that every value
+    /// shares one model.
+    pub fn of_point(self) -> bool {
+        matches!(self, Parameter::VStar | Parameter::Gamma)
+    }
+
+    /// Sets this parameter to `x` in the model or the point.
+    pub fn set(self, model: &mut Model, point: &mut crate::model::Point, x: f64) {
+        match self {
+            Parameter::VStar => point.v_star = x,
+            Parameter::Gamma => point.gamma = x,
+            Parameter::A => model.a = x,
+            Parameter::B => model.b = x,
+            Parameter::Alpha => model.alpha = x,
+            Parameter::Beta => model.beta = x,
+            Parameter::T0 => model.t0 = x,
+            Parameter::Omega => model.omega = x,
+            Parameter::Epsilon => model.epsilon = x,
+        }
+    }
+}
+
+impl std::fmt::Display for Parameter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -123,9 +195,7 @@ impl Dynamics {
             self.initial.x,
             self.initial.v,
         )
-        .with_method(
-            crate::integrate::Method::parse(&it.method).expect("a validated method is known"),
-        )
+        .with_method(it.method)
         .with_period(self.period)
     }
 }
@@ -253,16 +323,16 @@ pub(super) fn dynamics(path: &Path, raw: RawDynamics) -> Result<(Dynamics, Optio
 pub(super) fn check_sweep(
     path: &Path,
     s: &Sweep,
-    parameters: &[&str],
-    allowed: &str,
+    parameters: &[Parameter],
     max_n: usize,
 ) -> Result<()> {
-    if !parameters.contains(&s.parameter.as_str()) {
+    if !parameters.contains(&s.parameter) {
+        let names: Vec<&str> = parameters.iter().map(|p| p.as_str()).collect();
         return Err(invalid(
             path,
             "sweep.parameter",
-            format!("{:?}", s.parameter),
-            allowed,
+            format!("{:?}", s.parameter.as_str()),
+            &format!("one of {}", quoted(&names)),
         ));
     }
     finite(

@@ -13,7 +13,7 @@ pub(crate) use super::dynamics::kind_of;
 use super::dynamics::{
     check_sweep, dynamics, finite, invalid, missing, parse_as, quoted, RawDynamics,
 };
-pub use super::dynamics::{At, Dynamics, Sweep};
+pub use super::dynamics::{At, Dynamics, Parameter, Sweep};
 use super::{
     de_count, de_opt_count, validate::check_dynamics, Initial, Integration, ManifestError, Node,
     Result, WanderingSpec,
@@ -34,11 +34,6 @@ pub const FIGURE_ENGINE: &str = concat!(
 
 /// Every kind a manifest may name.
 pub const KINDS: [&str; 5] = ["map", "friction", "orbit", "portrait", "basin"];
-
-/// Parameters an orbit diagram may sweep.
-pub const SWEEPABLE: [&str; 9] = [
-    "v_star", "gamma", "a", "b", "alpha", "beta", "t0", "omega", "epsilon",
-];
 
 /// Largest number of values of a friction curve or a sweep.
 pub const MAX_VALUES: usize = 100_000;
@@ -91,7 +86,7 @@ pub struct OrbitConfig {
 impl OrbitConfig {
     /// The Melnikov threshold at the sweep's belt speed, for a sweep of gamma.
     pub fn gamma_c(&self) -> Option<f64> {
-        (self.sweep.parameter == "gamma")
+        (self.sweep.parameter == Parameter::Gamma)
             .then(|| crate::melnikov::gamma_c(&self.dynamics.model, self.at.v_star.unwrap_or(0.0)))
     }
 
@@ -108,25 +103,14 @@ impl OrbitConfig {
             v_star: self.at.v_star.unwrap_or(0.0),
             gamma: self.at.gamma.unwrap_or(0.0),
         };
-        match self.sweep.parameter.as_str() {
-            "v_star" => pt.v_star = x,
-            "gamma" => pt.gamma = x,
-            "a" => m.a = x,
-            "b" => m.b = x,
-            "alpha" => m.alpha = x,
-            "beta" => m.beta = x,
-            "t0" => m.t0 = x,
-            "omega" => m.omega = x,
-            "epsilon" => m.epsilon = x,
-            other => unreachable!("a validated sweep names a parameter, not {other:?}"),
-        }
+        self.sweep.parameter.set(&mut m, &mut pt, x);
         (m, pt)
     }
 
     /// Whether every value shares one model (the sweep is along v_star or gamma), so
     /// values can share a SIMD batch.
     pub fn shares_model(&self) -> bool {
-        matches!(self.sweep.parameter.as_str(), "v_star" | "gamma")
+        self.sweep.parameter.of_point()
     }
 }
 
@@ -241,25 +225,28 @@ struct RawPoint {
     gamma: Option<f64>,
 }
 
-/// Check a kind's config read back from a record with the manifest's own checks: its JSON
-/// is parsed as a manifest of its kind would be (the config's fields are the manifest's,
-/// resolved), so a file from elsewhere passes the same ranges. The error names the field
-/// and its range, without a path.
-pub fn check_recorded(config: &FigureConfig) -> std::result::Result<(), String> {
-    let mut v = serde_json::to_value(config).map_err(|e| e.to_string())?;
-    if let Some(o) = v.as_object_mut() {
-        o.insert("name".into(), "record".into());
-        // A portrait's points are resolved to (v_star, gamma); the node they were named by
-        // is kept beside them, where a manifest gives one or the other.
-        if let Some(points) = o.get_mut("points").and_then(|p| p.as_array_mut()) {
-            for p in points.iter_mut().filter_map(|p| p.as_object_mut()) {
-                p.remove("node");
-            }
+/// A kind's config read back from a record (its JSON text), checked with the manifest's
+/// own checks: the text is parsed as a manifest of its kind would be (the config's fields
+/// are the manifest's, resolved), so a file from elsewhere passes the same ranges. The error
+/// names the field and its range, without a path.
+pub fn recorded_config(text: &str) -> std::result::Result<FigureConfig, String> {
+    let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    let o = v
+        .as_object_mut()
+        .ok_or_else(|| "the config is not a JSON object".to_string())?;
+    let kind = kind_of(text)
+        .filter(|k| KINDS.contains(&k.as_str()) && k != "map")
+        .ok_or_else(|| format!("`kind` is not one of {}", quoted(&KINDS[1..])))?;
+    o.insert("name".into(), "record".into());
+    // A portrait's points are resolved to (v_star, gamma); the node they were named by is
+    // kept beside them, where a manifest gives one or the other.
+    if let Some(points) = o.get_mut("points").and_then(|p| p.as_array_mut()) {
+        for p in points.iter_mut().filter_map(|p| p.as_object_mut()) {
+            p.remove("node");
         }
     }
-    Figure::parse(Path::new(""), &v.to_string(), config.kind())
-        .map(|_| ())
-        .map_err(super::validate::without_path)
+    Figure::parse(Path::new(""), &v.to_string(), &kind).map_err(super::validate::without_path)?;
+    serde_json::from_str(text).map_err(|e| e.to_string())
 }
 
 impl Figure {
@@ -363,13 +350,7 @@ fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig>
 fn orbit(path: &Path, raw: RawDynamics, sweep: Sweep, at: Option<At>) -> Result<OrbitConfig> {
     let (dynamics, _) = dynamics(path, raw)?;
     let s = &sweep;
-    check_sweep(
-        path,
-        s,
-        &SWEEPABLE,
-        &format!("one of {}", quoted(&SWEEPABLE)),
-        MAX_VALUES,
-    )?;
+    check_sweep(path, s, &Parameter::ALL, MAX_VALUES)?;
     let at = at.unwrap_or(At {
         v_star: None,
         gamma: None,
@@ -377,7 +358,7 @@ fn orbit(path: &Path, raw: RawDynamics, sweep: Sweep, at: Option<At>) -> Result<
     for (name, value) in [("v_star", at.v_star), ("gamma", at.gamma)] {
         let field = format!("at.{name}");
         match value {
-            None if s.parameter != name => {
+            None if s.parameter.as_str() != name => {
                 return Err(missing(
                     path,
                     &field,

@@ -20,7 +20,7 @@ pub mod kinds;
 pub mod study;
 mod validate;
 
-pub use validate::check_recorded;
+pub use validate::recorded_config;
 
 use error::{field_error, line_col, strip_position};
 pub use error::{ManifestError, Result};
@@ -43,9 +43,6 @@ pub const ENGINE: &str = concat!(
     env!("STICKSLIP_ENGINE_FINGERPRINT")
 );
 
-fn default_method() -> String {
-    "rk4".to_string()
-}
 fn default_alpha() -> f64 {
     1.0 / 3.0
 }
@@ -109,8 +106,9 @@ pub struct GridSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Integration {
-    #[serde(default = "default_method")]
-    pub method: String,
+    /// Spelled "rk4" or "rk4-event"; serde refuses any other text, naming both.
+    #[serde(default)]
+    pub method: crate::integrate::Method,
     pub step: f64,
     pub t_end: f64,
     pub t_transient: f64,
@@ -381,10 +379,8 @@ impl Config {
         }
     }
 
-    /// The integrator named by `integration.method` (checked by [`Manifest::validate`]).
     pub fn method(&self) -> crate::integrate::Method {
-        crate::integrate::Method::parse(&self.integration.method)
-            .expect("a validated config names a known method")
+        self.integration.method
     }
 
     /// The numerical problem this config describes.

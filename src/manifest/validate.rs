@@ -17,9 +17,18 @@ pub(super) fn without_path(e: super::ManifestError) -> String {
     }
 }
 
-/// Check a map's config read back from a record with the same ranges as a manifest's, so
-/// that a file from elsewhere is refused before anything acts on what it says.
-pub fn check_recorded(config: &super::Config) -> std::result::Result<(), String> {
+/// A map's config read back from a record (its JSON text), parsed and checked as a
+/// manifest's is, so that a file from elsewhere is refused before anything acts on what it
+/// says. The error names the field and its range, without a path.
+pub fn recorded_config(text: &str) -> std::result::Result<super::Config, String> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let config: super::Config = serde_path_to_error::deserialize(&mut de)
+        .map_err(|e| without_path(super::field_error(std::path::Path::new(""), e)))?;
+    check_recorded(&config)?;
+    Ok(config)
+}
+
+fn check_recorded(config: &super::Config) -> std::result::Result<(), String> {
     Manifest {
         path: std::path::PathBuf::new(),
         name: "record".into(),
@@ -226,13 +235,6 @@ pub(crate) fn check_dynamics(
         BIG,
         "a finite number with |v| <= 1e6",
     )?;
-    if crate::integrate::Method::parse(&it.method).is_none() {
-        return Err(invalid(
-            "integration.method",
-            &format!("{:?}", it.method),
-            "\"rk4\" (paper mode: sgn() in a fixed step) or \"rk4-event\" (exact stick phase)",
-        ));
-    }
     finite(
         "integration.t_end",
         it.t_end,

@@ -45,6 +45,9 @@ pub enum RecordError {
     /// A config that no manifest may have: refused before anything acts on it.
     #[error("the record's config is invalid: {0}")]
     InvalidConfig(String),
+    /// A point message whose fields contradict each other (a writer would never make it).
+    #[error("point {point}: {what}")]
+    Point { point: u64, what: String },
     #[error("the record is of format version {found}; this program reads version {wanted}")]
     Version { found: String, wanted: &'static str },
 }

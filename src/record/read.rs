@@ -156,8 +156,8 @@ pub fn read_traced(
             wanted: super::schema::FORMAT_VERSION,
         });
     }
-    let config: Config = meta.json("config")?;
-    crate::manifest::check_recorded(&config).map_err(RecordError::InvalidConfig)?;
+    let config = crate::manifest::recorded_config(&meta.get("config")?)
+        .map_err(RecordError::InvalidConfig)?;
     struct Part<'a> {
         points: Vec<PointMsg>,
         counts: BTreeMap<String, u64>,
@@ -200,6 +200,7 @@ pub fn read_traced(
             points.len()
         )));
     }
+    points.iter().try_for_each(consistent)?;
     let rec = Recorded {
         key: meta.get("key")?,
         engine: meta.get("engine")?,
@@ -208,6 +209,29 @@ pub fn read_traced(
         counts,
     };
     Ok((rec, traces))
+}
+
+/// A point's class, its code, its chaotic flag and its chaos type say the same, as the
+/// writer makes them: a report counts points by each of them.
+fn consistent(p: &PointMsg) -> Result<()> {
+    let what = if p.class_id != u64::from(p.class.code()) {
+        format!("class_id {} for the class {}", p.class_id, p.class)
+    } else if p.chaotic != (p.class == crate::classify::Class::Chaotic) {
+        format!("chaotic {} for the class {}", p.chaotic, p.class)
+    } else if p.chaos_type != ChaosType::of(p.class, p.stick_fraction > 0.0) {
+        format!(
+            "chaos_type {} for the class {} and the stick fraction {}",
+            p.chaos_type.as_str(),
+            p.class,
+            p.stick_fraction
+        )
+    } else {
+        return Ok(());
+    };
+    Err(RecordError::Point {
+        point: p.point,
+        what,
+    })
 }
 
 /// Fold every message of `bytes` (topic, data) into partial results, one per chunk, in

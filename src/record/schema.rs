@@ -28,6 +28,35 @@ pub const ATTACHMENT_NAME: &str = "manifest.json";
 /// Version of the layout of topics and messages in a file.
 pub const FORMAT_VERSION: &str = "4";
 
+/// Which chaos a point shows: "stick-slip" or "slip-slip" for a chaotic point (whether its
+/// reference sticks in the observed window), "none" otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChaosType {
+    StickSlip,
+    SlipSlip,
+    None,
+}
+
+impl ChaosType {
+    /// The type of a point of class `class` whose reference does or does not stick.
+    pub fn of(class: crate::classify::Class, sticks: bool) -> ChaosType {
+        match (class, sticks) {
+            (crate::classify::Class::Chaotic, true) => ChaosType::StickSlip,
+            (crate::classify::Class::Chaotic, false) => ChaosType::SlipSlip,
+            _ => ChaosType::None,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ChaosType::StickSlip => "stick-slip",
+            ChaosType::SlipSlip => "slip-slip",
+            ChaosType::None => "none",
+        }
+    }
+}
+
 /// The verdict of one grid point (`/stickslip/point`, one message per point, log time 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointMsg {
@@ -37,8 +66,8 @@ pub struct PointMsg {
     pub j: u64,
     pub v_star: f64,
     pub gamma: f64,
-    /// "regular", "chaotic" or "unbounded".
-    pub class: String,
+    /// "regular", "chaotic", "unbounded" or "zeno".
+    pub class: crate::classify::Class,
     /// 0 regular, 1 chaotic, 2 unbounded.
     pub class_id: u64,
     pub chaotic: bool,
@@ -64,9 +93,7 @@ pub struct PointMsg {
     /// section over the second half of the window; 0 for an aperiodic one (or one longer
     /// than `period.p_max`).
     pub period: u64,
-    /// "stick-slip" or "slip-slip" for a chaotic point (whether its reference sticks in
-    /// the observed window), "none" otherwise.
-    pub chaos_type: String,
+    pub chaos_type: ChaosType,
     /// Indicators, present when the manifest asks for them (and the trajectory stayed
     /// bounded): the largest Lyapunov exponent (variational) and whether it is above the
     /// manifest's threshold.

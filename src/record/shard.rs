@@ -137,8 +137,8 @@ pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
         "shard metadata",
         mcap::read::metadata(bytes, index)?.metadata,
     );
-    let config: Config = meta.json("config")?;
-    crate::manifest::check_recorded(&config).map_err(RecordError::InvalidConfig)?;
+    let config = crate::manifest::recorded_config(&meta.get("config")?)
+        .map_err(RecordError::InvalidConfig)?;
     let shard = meta.get("shard")?;
     let (k, n) = shard
         .split_once('/')

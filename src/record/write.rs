@@ -44,7 +44,7 @@ pub fn point_msg(config: &Config, id: usize, v: &Verdict, recorded: bool) -> Poi
         j: j as u64,
         v_star: p.v_star,
         gamma: p.gamma,
-        class: v.class.as_str().to_string(),
+        class: v.class,
         class_id: v.class.code() as u64,
         chaotic: v.class == Class::Chaotic,
         diverged: v.k_star.is_some(),
@@ -70,12 +70,7 @@ pub fn point_msg(config: &Config, id: usize, v: &Verdict, recorded: bool) -> Poi
             .indicators
             .and_then(|i| i.zero_one)
             .and_then(|z| v.indicators.k01.map(|k| k > z.threshold)),
-        chaos_type: match (v.class, v.sticks()) {
-            (Class::Chaotic, true) => "stick-slip",
-            (Class::Chaotic, false) => "slip-slip",
-            _ => "none",
-        }
-        .to_string(),
+        chaos_type: ChaosType::of(v.class, v.sticks()),
     }
 }
 

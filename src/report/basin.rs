@@ -169,7 +169,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
     let axes = Axes {
         x: (s.min, s.max),
         y,
-        x_label: &s.parameter,
+        x_label: s.parameter.as_str(),
         y_label: "uncertainty exponent",
     };
     let mut ch = Chart::new(

@@ -29,7 +29,7 @@ pub(super) fn value_text(c: &BasinConfig, b: &BasinPart) -> String {
 /// The Melnikov gamma_c of a gamma sweep.
 pub fn gamma_c(c: &BasinConfig) -> Option<f64> {
     let s = c.sweep.as_ref()?;
-    (s.parameter == "gamma")
+    (s.parameter == crate::manifest::kinds::Parameter::Gamma)
         .then(|| melnikov::gamma_c(&c.dynamics.model, c.at.v_star.unwrap_or(0.0)))
 }
 

@@ -66,13 +66,13 @@ pub fn map(rec: &Recorded) -> Vec<u8> {
             },
             u8::from(p.chaotic).to_string(),
             p.gamma_melnikov.to_string(),
-            p.class.clone(),
+            p.class.to_string(),
             p.max_separation.to_string(),
             p.threshold.to_string(),
             u8::from(p.above_melnikov).to_string(),
             p.stick_fraction.to_string(),
             p.stick_episodes.to_string(),
-            p.chaos_type.clone(),
+            p.chaos_type.as_str().to_string(),
             p.period.to_string(),
         ];
         if lyap {

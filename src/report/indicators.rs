@@ -3,7 +3,7 @@
 //! how the two-trajectory exponent depends on `d0` at sticking points.
 
 use crate::integrate::Method;
-use crate::record::schema::PointMsg;
+use crate::record::schema::{ChaosType, PointMsg};
 use crate::record::Recorded;
 use std::fmt::Write;
 
@@ -158,7 +158,7 @@ pub fn section(rec: &Recorded) -> String {
         let _ = write!(o, "---|");
     }
     let _ = writeln!(o);
-    for kind in ["stick-slip", "slip-slip"] {
+    for kind in [ChaosType::StickSlip, ChaosType::SlipSlip] {
         let ids: Vec<usize> = (0..n)
             .filter(|&i| rec.points[i].chaotic && rec.points[i].chaos_type == kind)
             .collect();
@@ -169,7 +169,7 @@ pub fn section(rec: &Recorded) -> String {
                 format!("{k} ({:.0}%)", 100.0 * k as f64 / ids.len() as f64)
             }
         };
-        let _ = write!(o, "| {kind} | {} |", ids.len());
+        let _ = write!(o, "| {} | {} |", kind.as_str(), ids.len());
         for (_, c) in &v[1..] {
             let _ = write!(o, " {} |", share(ids.iter().filter(|&&i| c[i]).count()));
         }
@@ -240,7 +240,9 @@ pub fn section(rec: &Recorded) -> String {
             .points
             .iter()
             .filter(|p| {
-                p.class == "regular" && p.stick_fraction > 0.0 && p.lyapunov_d0_small.is_some()
+                p.class == crate::classify::Class::Regular
+                    && p.stick_fraction > 0.0
+                    && p.lyapunov_d0_small.is_some()
             })
             .collect();
         let show: Vec<&PointMsg> = (0..sticking.len().min(8))

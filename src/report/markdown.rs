@@ -157,7 +157,7 @@ pub fn report(
     let chaotic_episodes: Vec<u64> = rec
         .points
         .iter()
-        .filter(|p| p.chaos_type == "stick-slip")
+        .filter(|p| p.chaos_type == crate::record::schema::ChaosType::StickSlip)
         .map(|p| p.stick_episodes)
         .collect();
     if !chaotic_episodes.is_empty() {

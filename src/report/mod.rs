@@ -89,7 +89,7 @@ fn paper_counterpart(manifest: &Manifest, results_dir: &Path) -> Option<Recorded
         return None;
     }
     let mut config = manifest.config.clone();
-    config.integration.method = crate::integrate::Method::Rk4.as_str().into();
+    config.integration.method = crate::integrate::Method::Rk4;
     let key = config.key();
     let path = crate::run::Paths::new(results_dir, &key).mcap;
     crate::run::check_cached(&path, &config, &key).ok()
@@ -174,23 +174,32 @@ pub fn summary(points: &[PointMsg]) -> Summary {
     let chaotic: Vec<&PointMsg> = points.iter().filter(|p| p.chaotic).collect();
     Summary {
         chaotic: chaotic.len(),
-        regular: points.iter().filter(|p| p.class == "regular").count(),
-        unbounded: points.iter().filter(|p| p.class == "unbounded").count(),
-        zeno: points.iter().filter(|p| p.class == "zeno").count(),
+        regular: points
+            .iter()
+            .filter(|p| p.class == crate::classify::Class::Regular)
+            .count(),
+        unbounded: points
+            .iter()
+            .filter(|p| p.class == crate::classify::Class::Unbounded)
+            .count(),
+        zeno: points
+            .iter()
+            .filter(|p| p.class == crate::classify::Class::Zeno)
+            .count(),
         stick_slip: chaotic
             .iter()
-            .filter(|p| p.chaos_type == "stick-slip")
+            .filter(|p| p.chaos_type == crate::record::schema::ChaosType::StickSlip)
             .count(),
         slip_slip: chaotic
             .iter()
-            .filter(|p| p.chaos_type == "slip-slip")
+            .filter(|p| p.chaos_type == crate::record::schema::ChaosType::SlipSlip)
             .count(),
         sticking: points.iter().filter(|p| p.stick_fraction > 0.0).count(),
         chaotic_above: chaotic.iter().filter(|p| p.above_melnikov).count(),
         chaotic_below: chaotic.iter().filter(|p| !p.above_melnikov).count(),
         regular_above: points
             .iter()
-            .filter(|p| p.class == "regular" && p.above_melnikov)
+            .filter(|p| p.class == crate::classify::Class::Regular && p.above_melnikov)
             .count(),
         max_chaotic_v_star: chaotic.iter().map(|p| p.v_star).max_by(f64::total_cmp),
     }

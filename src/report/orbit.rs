@@ -5,8 +5,9 @@
 use super::chart::{range_of, Axes, Chart};
 use super::coord;
 use super::svg::{titled_page, SLIP_SLIP, STICK_SLIP};
+use crate::classify::Class;
 use crate::experiment::orbit::{OrbitMsg, Sweep};
-use crate::manifest::kinds::OrbitConfig;
+use crate::manifest::kinds::{OrbitConfig, Parameter};
 use crate::manifest::Figure;
 use std::fmt::Write;
 
@@ -34,28 +35,28 @@ pub fn sweep(values: &[OrbitMsg], s: Sweep) -> Vec<&OrbitMsg> {
 }
 
 fn label(c: &OrbitConfig) -> &str {
-    match c.sweep.parameter.as_str() {
-        "v_star" => "v*",
-        "gamma" => "γ",
-        other => other,
+    match c.sweep.parameter {
+        Parameter::VStar => "v*",
+        Parameter::Gamma => "γ",
+        other => other.as_str(),
     }
 }
 
 fn verdict_colour(m: &OrbitMsg) -> &'static str {
-    match m.class.as_str() {
-        "chaotic" if m.stick_fraction > 0.0 => STICK_SLIP,
-        "chaotic" => SLIP_SLIP,
-        "regular" => REGULAR,
+    match m.class {
+        Some(Class::Chaotic) if m.stick_fraction > 0.0 => STICK_SLIP,
+        Some(Class::Chaotic) => SLIP_SLIP,
+        Some(Class::Regular) => REGULAR,
         _ => OTHER,
     }
 }
 
 fn fixed(c: &OrbitConfig) -> String {
     let mut parts = Vec::new();
-    if c.sweep.parameter != "v_star" {
+    if c.sweep.parameter != Parameter::VStar {
         parts.push(format!("v* = {}", coord(c.at.v_star.unwrap_or(0.0))));
     }
-    if c.sweep.parameter != "gamma" {
+    if c.sweep.parameter != Parameter::Gamma {
         parts.push(format!("γ = {}", coord(c.at.gamma.unwrap_or(0.0))));
     }
     parts.join(", ")
@@ -180,7 +181,7 @@ pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
                 m.sweep,
                 m.k,
                 coord(m.value),
-                m.class,
+                m.class.map_or("", Class::as_str),
                 m.amplitude,
                 m.stick_fraction,
                 m.restarted,
@@ -225,25 +226,25 @@ pub fn markdown(
         super::heading::settings(it)
     );
     let init = sweep(values, Sweep::Initial);
-    let count = |class: &str| init.iter().filter(|m| m.class == class).count();
-    let chaotic = count("chaotic");
+    let count = |class: Class| init.iter().filter(|m| m.class == Some(class)).count();
+    let chaotic = count(Class::Chaotic);
     let stick = init
         .iter()
-        .filter(|m| m.class == "chaotic" && m.stick_fraction > 0.0)
+        .filter(|m| m.class == Some(Class::Chaotic) && m.stick_fraction > 0.0)
         .count();
     let _ = writeln!(o, "## From the initial state\n");
     let _ = writeln!(
         o,
         "| chaotic | stick-slip | slip-slip | regular | other |\n|---|---|---|---|---|\n| {chaotic} | {stick} | {} | {} | {} |\n",
         chaotic - stick,
-        count("regular"),
-        init.len() - chaotic - count("regular")
+        count(Class::Regular),
+        init.len() - chaotic - count(Class::Regular)
     );
     if let Some(g) = gamma_c(c) {
         let above = init.iter().filter(|m| m.value > g).count();
         let chaotic_above = init
             .iter()
-            .filter(|m| m.value > g && m.class == "chaotic")
+            .filter(|m| m.value > g && m.class == Some(Class::Chaotic))
             .count();
         let _ = writeln!(
             o,

@@ -3,6 +3,7 @@
 //! against the wandering verdict).
 
 use super::plane::Plane;
+use crate::classify::Class;
 use crate::record::schema::PointMsg;
 use crate::record::Recorded;
 use std::collections::BTreeMap;
@@ -19,7 +20,7 @@ const COLOURS: [&str; 8] = [
 const APERIODIC: &str = "#222222";
 
 fn valid(p: &PointMsg) -> bool {
-    matches!(p.class.as_str(), "regular" | "chaotic")
+    matches!(p.class, Class::Regular | Class::Chaotic)
 }
 
 fn label(period: u64) -> String {

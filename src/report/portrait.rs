@@ -5,6 +5,7 @@
 use super::chart::{range_of, Axes, Chart};
 use super::coord;
 use super::svg::{esc, px, titled_page, STICK_SLIP};
+use crate::classify::Class;
 use crate::experiment::portrait::Portrait;
 use crate::manifest::kinds::PortraitConfig;
 use crate::manifest::Figure;
@@ -15,9 +16,9 @@ const THRESHOLD: &str = "#d62728";
 
 fn verdict(p: &Portrait) -> String {
     let s = &p.summary;
-    let kind = match (s.class.as_str(), s.stick_fraction > 0.0) {
-        ("chaotic", true) => "chaotic, stick-slip".to_string(),
-        ("chaotic", false) => "chaotic, slip-slip".to_string(),
+    let kind = match (s.class, s.stick_fraction > 0.0) {
+        (Class::Chaotic, true) => "chaotic, stick-slip".to_string(),
+        (Class::Chaotic, false) => "chaotic, slip-slip".to_string(),
         (c, _) => c.to_string(),
     };
     let t_star = if s.t_star >= 0.0 {
@@ -205,9 +206,9 @@ pub fn markdown(
                 "–".into()
             },
             s.class,
-            match (s.class.as_str(), s.stick_fraction > 0.0) {
-                ("chaotic", true) => ", stick-slip",
-                ("chaotic", false) => ", slip-slip",
+            match (s.class, s.stick_fraction > 0.0) {
+                (Class::Chaotic, true) => ", stick-slip",
+                (Class::Chaotic, false) => ", slip-slip",
                 _ => "",
             },
             if s.t_star >= 0.0 {

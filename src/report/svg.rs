@@ -8,14 +8,15 @@
 pub(super) use super::plane::{esc, px, tick_step, SLIP_SLIP, STICK_SLIP};
 use super::plane::{Plane, MELNIKOV};
 use super::summary;
+use crate::classify::Class;
 use crate::manifest::Manifest;
-use crate::record::{schema::PointMsg, Recorded};
+use crate::record::{
+    schema::{ChaosType, PointMsg},
+    Recorded,
+};
 use std::fmt::Write;
 
-fn chaotic_of<'a>(
-    points: &'a [PointMsg],
-    kind: &'static str,
-) -> impl Iterator<Item = &'a PointMsg> {
+fn chaotic_of(points: &[PointMsg], kind: ChaosType) -> impl Iterator<Item = &PointMsg> {
     points
         .iter()
         .filter(move |p| p.chaotic && p.chaos_type == kind)
@@ -42,13 +43,13 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
         &subtitle,
     );
     let r = (0.28 * p.pw() / g.v_star.n as f64).clamp(0.8, 4.0);
-    p.dots(chaotic_of(&rec.points, "stick-slip"), STICK_SLIP, r);
-    p.dots(chaotic_of(&rec.points, "slip-slip"), SLIP_SLIP, r);
+    p.dots(chaotic_of(&rec.points, ChaosType::StickSlip), STICK_SLIP, r);
+    p.dots(chaotic_of(&rec.points, ChaosType::SlipSlip), SLIP_SLIP, r);
     if s.unbounded + s.zeno > 0 {
         p.squares(
             rec.points
                 .iter()
-                .filter(|p| p.class == "unbounded" || p.class == "zeno"),
+                .filter(|p| matches!(p.class, Class::Unbounded | Class::Zeno)),
             r,
         );
     }

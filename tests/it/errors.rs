@@ -334,7 +334,11 @@ fn unsupported_method() {
     refused_with(
         &["integration", "method"],
         "euler".into(),
-        &["`integration.method` = \"euler\"", "\"rk4\""],
+        &[
+            "`integration.method`",
+            "unknown variant `euler`",
+            "`rk4` or `rk4-event`",
+        ],
     );
 }
 

@@ -55,7 +55,11 @@ fn the_gamma_orbit_diagram_agrees_with_fig3_column_10() {
             f[cg].parse::<f64>().unwrap(),
             "gamma of node (10, {j})"
         );
-        assert_eq!(m.class, f[cc], "verdict at node (10, {j})");
+        assert_eq!(
+            m.class.map(|c| c.as_str()),
+            Some(f[cc]),
+            "verdict at node (10, {j})"
+        );
         assert_eq!(
             m.amplitude.to_bits(),
             f[ca].parse::<f64>().unwrap().to_bits(),
@@ -307,7 +311,7 @@ fn bad_manifests_of_each_kind_are_refused_with_the_field() {
             "orbit.json",
             "\"parameter\": \"gamma\"",
             "\"parameter\": \"gama\"",
-            &["`sweep.parameter`", "\"gamma\""],
+            &["`sweep.parameter`", "unknown variant `gama`", "`gamma`"],
         ),
         (
             "orbit.json",
@@ -406,7 +410,7 @@ fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
     let alpha = c.dynamics.problem().wandering.alpha;
     let p = stickslip::experiment::portrait::compute(c, 0);
     let s = &p.summary;
-    assert_eq!(s.class, "chaotic");
+    assert_eq!(s.class, stickslip::classify::Class::Chaotic);
     assert!(s.amplitude > 0.0 && alpha > 0.0 && alpha != 1.0);
     assert_eq!(s.threshold.to_bits(), (alpha * s.amplitude).to_bits());
     assert!(p.trajectory.iter().all(|m| m.threshold == s.threshold));

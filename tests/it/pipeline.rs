@@ -99,7 +99,7 @@ fn report_numbers_match_the_recorded_verdicts() {
     for pm in &rec.points {
         let v = stickslip::classify::classify_point(&p, g.point(pm.point as usize));
         assert_eq!(v.amplitude, pm.amplitude);
-        assert_eq!(v.class.as_str(), pm.class);
+        assert_eq!(v.class, pm.class);
     }
 }
 

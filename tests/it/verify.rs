@@ -607,6 +607,55 @@ fn a_record_with_an_invalid_config_is_refused_naming_the_field() {
     );
 }
 
+/// A point message whose class is not one of the four, or whose class, code, chaotic flag
+/// and chaos type disagree, is refused by `verify` and `inspect`, naming the point.
+#[test]
+fn a_record_whose_point_messages_contradict_themselves_is_refused() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 4, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let path = format!("results/{}.mcap", d.key("m.json"));
+    let cases: [(&str, serde_json::Value, &str); 4] = [
+        ("class", "bogus".into(), "unknown variant `bogus`"),
+        ("class_id", 3.into(), "point 5: class_id 3"),
+        (
+            "chaotic",
+            serde_json::Value::Bool(true),
+            "point 5: chaotic true",
+        ),
+        (
+            "chaos_type",
+            "stick-slip".into(),
+            "point 5: chaos_type stick-slip",
+        ),
+    ];
+    for (field, value, said) in cases {
+        forge_record(&d, &path, "foreign.mcap", |topic, v| {
+            if topic == "/stickslip/point" && v["point"] == 5 {
+                v[field] = value.clone();
+            }
+        });
+        let before = d.read("foreign.mcap");
+        for args in [
+            &["verify", "foreign.mcap", "--sample", "16"][..],
+            &["inspect", "foreign.mcap"],
+        ] {
+            let o = d.run(args);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{field}, {args:?}: {e}");
+            assert!(
+                e.contains("foreign.mcap") && e.contains(said),
+                "{field}, {args:?}: {e}"
+            );
+        }
+        assert_eq!(
+            d.read("foreign.mcap"),
+            before,
+            "the refused record is left as it was"
+        );
+    }
+}
+
 /// The same for a kind's record: a basin whose recorded settle.t_max is below its t_end.
 #[test]
 fn a_kind_record_with_an_invalid_config_is_refused_naming_the_field() {
@@ -632,8 +681,10 @@ fn a_shipped_kind_config_passes_the_check_of_a_record() {
         if let Ok(stickslip::manifest::study::Experiment::Figure(f)) =
             stickslip::manifest::study::Experiment::load(&p)
         {
-            stickslip::manifest::kinds::check_recorded(&f.config)
+            let text = serde_json::to_string(&f.config).unwrap();
+            let back = stickslip::manifest::kinds::recorded_config(&text)
                 .unwrap_or_else(|m| panic!("{}: {m}", p.display()));
+            assert_eq!(back, f.config, "{}", p.display());
             seen += 1;
         }
     }

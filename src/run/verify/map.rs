@@ -147,9 +147,9 @@ pub fn check(
             wanted: record::schema::FORMAT_VERSION,
         });
     }
-    let config: Config = meta.json("config")?;
     // Before the sample is drawn or anything integrated: the file may come from elsewhere.
-    crate::manifest::check_recorded(&config).map_err(RecordError::InvalidConfig)?;
+    let config = crate::manifest::recorded_config(&meta.get("config")?)
+        .map_err(RecordError::InvalidConfig)?;
     let ids = sample(config.grid().len(), n, seed);
     let wanted: BTreeSet<u64> = ids.iter().map(|&id| id as u64).collect();
     // The recorded points among the sample are replayed with the file's amplitude (which
