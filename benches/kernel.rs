@@ -120,6 +120,7 @@ fn time_run(m: &Manifest) -> f64 {
         results_dir: dir.path().to_path_buf(),
         force: true,
         allow_long: true,
+        allow_large: false,
         progress: false,
         bar: None,
         verify: None,

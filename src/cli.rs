@@ -48,6 +48,10 @@ pub enum Command {
         /// Run even if the estimated time exceeds one hour.
         #[arg(long)]
         allow_long: bool,
+        /// Write the record even if it is estimated above 1 GiB (recorded points x samples
+        /// per point; a shard is held to the size of the merged record).
+        #[arg(long)]
+        allow_large: bool,
         /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
         /// RAYON_NUM_THREADS).
         #[arg(long, value_name = "N")]

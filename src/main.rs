@@ -26,7 +26,9 @@ fn load_any(path: &std::path::Path) -> Result<Experiment, ExitCode> {
 
 fn run_failed(e: run::RunError) -> ExitCode {
     match e {
-        e @ (run::RunError::TooLong { .. } | run::RunError::TooBig { .. }) => fail(2, e),
+        e @ (run::RunError::TooLong { .. }
+        | run::RunError::TooBig { .. }
+        | run::RunError::TooLarge { .. }) => fail(2, e),
         e => fail(1, e),
     }
 }
@@ -176,6 +178,7 @@ fn main() -> ExitCode {
             manifest,
             force,
             allow_long,
+            allow_large,
             threads,
             shard,
             verify,
@@ -213,6 +216,7 @@ fn main() -> ExitCode {
                 results_dir: results,
                 force,
                 allow_long,
+                allow_large,
                 progress: std::io::stderr().is_terminal(),
                 bar: None,
                 verify: verify.map(|n| n as usize),
@@ -263,6 +267,8 @@ fn main() -> ExitCode {
                 results_dir: results,
                 force,
                 allow_long: true,
+                // The shards were held to the size of this record when they ran.
+                allow_large: true,
                 progress: false,
                 bar: None,
                 verify: verify.map(|n| n as usize),

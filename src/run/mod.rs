@@ -35,14 +35,21 @@ pub fn block_size(points: usize) -> usize {
     (points.div_ceil(64).div_ceil(LANES) * LANES).clamp(LANES, 1024)
 }
 
-/// Trajectory-steps per second per thread assumed by [`Estimate`] (`make bench` measures
-/// about 3.2e8 with AVX-512 on the development machine; this leaves room for machines
-/// without it).
-pub const STEPS_PER_SECOND: f64 = 2e8;
+/// Trajectory-steps per second per thread assumed by [`Estimate`]: Fig. 3 counts 2e9 of
+/// them (two integrations a point, though most neighbours stop early) and runs in about
+/// 10 s on 2 threads of an AVX2 machine (docs/performance.md).
+pub const STEPS_PER_SECOND: f64 = 1e8;
 /// A run estimated to take longer than this needs `--allow-long`.
 pub const LONG_RUN_SECONDS: f64 = 3600.0;
 /// A run estimated to need more memory than this is refused.
 pub const MAX_MEMORY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+/// A run whose record is estimated larger than this needs `--allow-large`.
+pub const LARGE_RECORD_BYTES: f64 = (1u64 << 30) as f64;
+/// Bytes a record takes per point message and per recorded sample (a trajectory message and
+/// its `_x` copy), compressed: measured on Fig. 3's record (10000 points in 0.86 MB; 150
+/// recorded points of 2001 samples in 31.4 MB more), rounded up.
+const RECORD_BYTES_PER_POINT: f64 = 100.0;
+const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -70,6 +77,12 @@ pub enum RunError {
     Merge { key: String, problems: String },
     #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); shrink integration.t_end / integration.step or the grid")]
     TooBig { gib: f64 },
+    #[error("this run would write a record of about {gib:.1} GiB: up to {recorded} recorded points (record.stride, record.points, record.edge_points) x {samples} samples per point (integration.t_end / integration.step / record.decimate); pass --allow-large to write it anyway, or record fewer points or decimate more")]
+    TooLarge {
+        gib: f64,
+        recorded: usize,
+        samples: usize,
+    },
 }
 
 pub type Result<T, E = RunError> = std::result::Result<T, E>;
@@ -82,23 +95,43 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 }
 
 /// Cost of a run, before it starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Estimate {
     /// At most two integrations per point.
     pub trajectory_steps: f64,
     pub seconds: f64,
     pub memory_bytes: f64,
+    /// The most points the record can trace: the sub-grid, the listed nodes and every edge
+    /// point asked for (how many of those there are is known only after the run).
+    pub recorded_points: usize,
+    /// Samples of each traced point's trajectories.
+    pub samples_per_point: usize,
+    pub record_bytes: f64,
 }
 
 pub fn estimate(config: &Config, threads: usize) -> Estimate {
     let tg = config.time_grid();
-    let points = (config.grid.v_star.n * config.grid.gamma.n) as f64;
+    let grid = config.grid();
+    let points = grid.len() as f64;
     let steps = points * 2.0 * tg.n_steps as f64;
     let window = tg.window_len() as f64 * LANES as f64 * 8.0;
+    let r = &config.record;
+    let [sv, sg] = r.stride;
+    let sub_grid = if sv > 0 && sg > 0 {
+        (grid.v_star.n / sv) * (grid.gamma.n / sg)
+    } else {
+        0
+    };
+    let recorded_points = (sub_grid + r.points.len() + r.edge_points).min(grid.len());
+    let samples_per_point = tg.n_steps / r.decimate.max(1) + 1;
     Estimate {
         trajectory_steps: steps,
         seconds: steps / (STEPS_PER_SECOND * threads as f64),
         memory_bytes: window * threads as f64 + points * 64.0 + tg.n_steps as f64 * 24.0,
+        recorded_points,
+        samples_per_point,
+        record_bytes: points * RECORD_BYTES_PER_POINT
+            + (recorded_points * samples_per_point) as f64 * RECORD_BYTES_PER_SAMPLE,
     }
 }
 
@@ -108,6 +141,8 @@ pub struct Options {
     /// Recompute even if a verified result exists; drop checkpoints.
     pub force: bool,
     pub allow_long: bool,
+    /// Write a record estimated above [`LARGE_RECORD_BYTES`].
+    pub allow_large: bool,
     pub progress: bool,
     /// A bar to advance instead of drawing one of this run's own (a study's runs share one).
     pub bar: Option<ProgressBar>,
@@ -180,9 +215,10 @@ pub fn check_cached(
     Ok(rec)
 }
 
-/// Refuse a run that is estimated too long (unless allowed) or too big, for `points` of
-/// the grid of `config`.
-fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<()> {
+/// Refuse a run that is estimated too long or its record too large (unless allowed) or
+/// too big in memory, for `points` of the grid of `config`. A shard is held to the size of
+/// the record its merge will write, so that it is refused before the cluster's hours go.
+fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<Estimate> {
     let threads = rayon::current_num_threads();
     let mut est = estimate(config, threads);
     let share = points as f64 / config.grid().len() as f64;
@@ -200,7 +236,14 @@ fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<()> {
             threads,
         });
     }
-    Ok(())
+    if est.record_bytes > LARGE_RECORD_BYTES && !opts.allow_large {
+        return Err(RunError::TooLarge {
+            gib: est.record_bytes / (1u64 << 30) as f64,
+            recorded: est.recorded_points,
+            samples: est.samples_per_point,
+        });
+    }
+    Ok(est)
 }
 
 /// The verdicts of `ids` (in that order), resuming from and saving checkpoints under
@@ -346,7 +389,7 @@ fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
 pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
     let config = &manifest.config;
     let n = config.grid().len();
-    check_cost(config, n, opts)?;
+    let est = check_cost(config, n, opts)?;
     let key = manifest.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
@@ -378,6 +421,13 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
             }
         }
     }
+    log(&format!(
+        "estimated: {:.0} s on {} threads, {:.2} GiB of memory, a record of about {:.0} MB",
+        est.seconds,
+        rayon::current_num_threads(),
+        est.memory_bytes / (1u64 << 30) as f64,
+        est.record_bytes / 1e6
+    ));
     let _ = std::fs::remove_file(tmp_name(&paths.mcap));
     let started = std::time::SystemTime::now();
     let start = Instant::now();

@@ -225,6 +225,37 @@ fn a_run_too_long_is_refused_with_its_estimate_unless_allowed() {
     assert!(d.run(&["key", "m.json"]).status.success());
 }
 
+/// A 1000 x 1000 copy of Fig. 3 that keeps its stride [10, 10] would write about 2 GiB of
+/// trajectories: refused before anything is written, naming what makes it large, unless
+/// `--allow-large`; a shard of it is held to the size of the merged record.
+#[test]
+fn a_run_whose_record_is_too_large_is_refused_unless_allowed() {
+    let fig3 = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/fig3.json"),
+    )
+    .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&fig3).unwrap();
+    set(&mut v, &["grid", "v_star", "n"], 1000.into());
+    set(&mut v, &["grid", "gamma", "n"], 1000.into());
+    let d = Dir::new();
+    d.write("m.json", &v.to_string());
+    for args in [&["run", "m.json"][..], &["run", "m.json", "--shard", "1/4"]] {
+        let o = d.run(args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        for want in [
+            "a record of about 2.",
+            "10053 recorded points",
+            "record.stride",
+            "2001 samples per point",
+            "--allow-large",
+        ] {
+            assert!(e.contains(want), "{want:?} in {args:?}: {e}");
+        }
+        assert_eq!(d.files(), vec!["m.json".to_string()]);
+    }
+}
+
 /// The memory estimate counts the observed window `k_1..=N`, 32 lanes of 8 bytes a sample
 /// on each thread, beside 24 bytes a step for the forcing: with N = 1e8 steps on one
 /// thread a whole window needs 26.1 GiB, half of one 14.2 GiB, and a window of two samples
@@ -235,7 +266,7 @@ fn a_run_too_big_is_refused_with_its_memory_counting_the_observed_window() {
     for (t_transient, want) in [
         (0.0, "about 26.1 GiB of memory"),
         (5e5, "about 14.2 GiB of memory"),
-        (1e6 - 0.01, "estimated at 3721 s"),
+        (1e6 - 0.01, "estimated at 7442 s"),
     ] {
         let mut v = base();
         set(&mut v, &["grid", "v_star", "n"], 61.into());

@@ -656,6 +656,44 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
     }
 }
 
+/// A foreign record whose config is valid and whose key matches it, but whose recomputation
+/// would allocate hundreds of GiB (t_end = 2.9e6, at most 1e9 steps), is refused before anything is
+/// integrated, naming the estimate; the same goes for `--sample` of every point.
+#[test]
+fn a_record_too_costly_to_recompute_is_refused_before_integrating() {
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(4, 4, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let original = d.read(&format!("results/{}.mcap", d.key("m.json")));
+    let mut v: serde_json::Value = serde_json::from_str(&small_manifest(4, 4, 30.0)).unwrap();
+    v["integration"]["t_end"] = 2.9e6.into();
+    let m = stickslip::manifest::Manifest::parse(
+        std::path::Path::new("m.json"),
+        v.to_string().as_bytes(),
+    )
+    .unwrap();
+    let (config, key) = (serde_json::to_string(&m.config).unwrap(), m.key());
+    let bytes = with_metadata(&original, |meta| {
+        meta.insert("config".into(), config.clone());
+        meta.insert("key".into(), key.clone());
+    });
+    d.write_bytes("foreign.mcap", &bytes);
+    let o = d.run(&["verify", "foreign.mcap", "--sample", "5"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("foreign.mcap")
+            && e.contains("recomputing 5 points of it is estimated at")
+            && e.contains("integration.t_end"),
+        "{e}"
+    );
+    assert_eq!(
+        d.read("foreign.mcap"),
+        bytes,
+        "the refused record is left as it was"
+    );
+}
+
 /// The same for a kind's record: a basin whose recorded settle.t_max is below its t_end.
 #[test]
 fn a_kind_record_with_an_invalid_config_is_refused_naming_the_field() {

@@ -51,9 +51,45 @@ pub enum VerifyError {
         this: String,
         engine: String,
     },
+    /// Recomputing the sample would take longer or more memory than a run may: the file
+    /// asks for it, so it is refused before anything is integrated.
+    #[error("{}: recomputing {n} {unit} of it is estimated at {seconds:.0} s and {gib:.1} GiB of memory (a run may take {max_seconds:.0} s and {max_gib:.0} GiB): its config (integration.t_end / integration.step) asks for more than this program checks", path.display())]
+    TooCostly {
+        path: PathBuf,
+        n: usize,
+        unit: &'static str,
+        seconds: f64,
+        gib: f64,
+        max_seconds: f64,
+        max_gib: f64,
+    },
 }
 
 pub type Result<T, E = VerifyError> = std::result::Result<T, E>;
+
+/// Refuse to recompute `n` of `total` units whose whole costs `est` (every unit alike).
+fn check_cost(
+    path: &Path,
+    est: super::Estimate,
+    n: usize,
+    total: usize,
+    unit: &'static str,
+) -> Result<()> {
+    let seconds = est.seconds * n.min(total) as f64 / total.max(1) as f64;
+    if seconds > super::LONG_RUN_SECONDS || est.memory_bytes > super::MAX_MEMORY_BYTES {
+        let gib = |b: f64| b / (1u64 << 30) as f64;
+        return Err(VerifyError::TooCostly {
+            path: path.into(),
+            n,
+            unit,
+            seconds,
+            gib: gib(est.memory_bytes),
+            max_seconds: super::LONG_RUN_SECONDS,
+            max_gib: gib(super::MAX_MEMORY_BYTES),
+        });
+    }
+    Ok(())
+}
 
 /// One field of one point or part that the file and the recomputation disagree on.
 #[derive(Debug, Clone, PartialEq)]
@@ -265,10 +301,27 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
                 Some(m) if m.contains_key("kind") => {
                     let rec = crate::experiment::record::read(&bytes).map_err(rerr)?;
                     check_key(path, &rec.key, rec.config.key(), FIGURE_ENGINE)?;
+                    let steps = crate::experiment::trajectory_steps(&rec.config);
+                    let threads = rayon::current_num_threads() as f64;
+                    let est = super::Estimate {
+                        seconds: steps / (super::STEPS_PER_SECOND * threads),
+                        ..Default::default()
+                    };
+                    let parts = crate::experiment::parts(&rec.config).len();
+                    check_cost(path, est, n, parts, "parts")?;
                     let (checked, total, d) = kind::check(&rec, n, seed, progress);
                     Ok((rec.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
                 }
-                Some(_) => {
+                Some(m) => {
+                    // The key and the cost from the config alone, before anything is read
+                    // further or integrated.
+                    let text = m.get("config").map_or("", String::as_str);
+                    let config = crate::manifest::recorded_config(text)
+                        .map_err(|e| rerr(RecordError::InvalidConfig(e)))?;
+                    let key = m.get("key").map_or("", String::as_str);
+                    check_key(path, key, config.key(), ENGINE)?;
+                    let est = super::estimate(&config, rayon::current_num_threads());
+                    check_cost(path, est, n, config.grid().len(), "points")?;
                     let (rec, checked, traced, d) = map::check(&bytes, n, seed).map_err(rerr)?;
                     check_key(path, &rec.key, rec.config.key(), ENGINE)?;
                     Ok((
@@ -284,6 +337,9 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
                 None => {
                     let shard = record::shard::read_shard(&bytes).map_err(rerr)?;
                     check_key(path, &shard.key, shard.config.key(), ENGINE)?;
+                    let est = super::estimate(&shard.config, rayon::current_num_threads());
+                    let total = shard.config.grid().len();
+                    check_cost(path, est, n, total, "points")?;
                     let (checked, d) = map::check_shard(&shard, n, seed);
                     let total = shard.verdicts.len();
                     Ok((shard.key, ENGINE, "points", checked, total, 0, d))
