@@ -9,7 +9,7 @@ STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins test test-slow bench mutants lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins test test-slow fuzz bench mutants lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -58,6 +58,12 @@ test:
 # The slow tier: the long known-answer runs, marked #[ignore] (docs/architecture.md).
 test-slow:
 	$(CARGO) test --release --locked --test it -- --ignored
+
+# The record and manifest fuzzers (tests/it/fuzz.rs) for FUZZ_SECONDS each (make test-slow
+# runs them for 30 s); a panicking input is saved under target/fuzz-crashes/.
+FUZZ_SECONDS ?= 600
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) $(CARGO) test --release --locked --test it fuzz -- --ignored --nocapture
 
 # A one-node Slurm cluster (Debian's slurm-wlm and munge): the example job array, the merge,
 # a killed and resubmitted shard, a failed shard that cancels the merge.

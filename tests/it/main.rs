@@ -12,6 +12,7 @@ mod definitions;
 mod errors;
 mod event;
 mod fingerprint;
+mod fuzz;
 mod golden;
 mod indicators;
 mod kinds;
