@@ -13,8 +13,11 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-/// The engine of a map: the numerics and the record writer.
+/// The engine of a map: the numerics, the record writer, and the manifest code that turns a
+/// config into the problem the numerics solve (`Config::problem`, `Dynamics::problem`, a
+/// sweep's values and the parameter each one sets), beside its checks and messages.
 pub const ENGINE_FILES: &[&str] = &[
+    "src/manifest",
     "src/model.rs",
     "src/attractor.rs",
     "src/integrate",

@@ -68,7 +68,9 @@ fn the_key_takes_the_runtime_closure_of_the_engine_and_nothing_else() {
         "clap",
         "indicatif",
         "csv",
-        "sha2",
+        // The manifest code computes the key with sha2, so sha2 is in: a new version of it
+        // re-keys, as it should.
+        "humantime",
     ] {
         assert!(
             !n.contains(&outside),
