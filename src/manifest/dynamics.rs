@@ -105,7 +105,7 @@ pub enum Parameter {
 }
 
 impl Parameter {
-    /// Every parameter, in the order the manifest documentation lists them.
+    /// Every parameter an orbit diagram may sweep, in the order its error message lists them.
     pub const ALL: [Parameter; 9] = [
         Parameter::VStar,
         Parameter::Gamma,

@@ -130,6 +130,22 @@ fn compare(recorded: &PointMsg, recomputed: &PointMsg) -> Vec<Difference> {
     )
 }
 
+/// The config of a map record's metadata `fields`, once its format version is this
+/// program's and the config passes a manifest's checks.
+pub fn config_of(
+    fields: std::collections::BTreeMap<String, String>,
+) -> Result<crate::manifest::Config, RecordError> {
+    let meta = record::read::Meta::new("metadata", fields);
+    let found = meta.get("format_version")?;
+    if found != record::schema::FORMAT_VERSION {
+        return Err(RecordError::Version {
+            found,
+            wanted: record::schema::FORMAT_VERSION,
+        });
+    }
+    crate::manifest::recorded_config(&meta.get("config")?).map_err(RecordError::InvalidConfig)
+}
+
 /// Check `n` points (drawn with `seed`) of the results file `bytes`: the record, the
 /// points checked, how many of them were traced, and the differences. The sample is drawn
 /// from the grid of the metadata's config and recomputed while the file is read (every CRC,
@@ -139,17 +155,8 @@ pub fn check(
     n: usize,
     seed: u64,
 ) -> Result<(Recorded, usize, usize, Vec<Difference>), RecordError> {
-    let meta = record::read::Meta::new("metadata", record::read::metadata(bytes)?);
-    let found = meta.get("format_version")?;
-    if found != record::schema::FORMAT_VERSION {
-        return Err(RecordError::Version {
-            found,
-            wanted: record::schema::FORMAT_VERSION,
-        });
-    }
     // Before the sample is drawn or anything integrated: the file may come from elsewhere.
-    let config = crate::manifest::recorded_config(&meta.get("config")?)
-        .map_err(RecordError::InvalidConfig)?;
+    let config = config_of(record::read::metadata(bytes)?)?;
     let ids = sample(config.grid().len(), n, seed);
     let wanted: BTreeSet<u64> = ids.iter().map(|&id| id as u64).collect();
     // The recorded points among the sample are replayed with the file's amplitude (which

@@ -315,9 +315,7 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
                 Some(m) => {
                     // The key and the cost from the config alone, before anything is read
                     // further or integrated.
-                    let text = m.get("config").map_or("", String::as_str);
-                    let config = crate::manifest::recorded_config(text)
-                        .map_err(|e| rerr(RecordError::InvalidConfig(e)))?;
+                    let config = map::config_of(m.clone()).map_err(rerr)?;
                     let key = m.get("key").map_or("", String::as_str);
                     check_key(path, key, config.key(), ENGINE)?;
                     let est = super::estimate(&config, rayon::current_num_threads());
