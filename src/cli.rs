@@ -19,8 +19,9 @@ const VERIFY_DEFAULT: &str = "459";
         `run` integrates every grid point of a manifest and records the results in \
         results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
         reports/<name>/. A manifest with a `kind` of \"friction\" (Fig. 2), \"orbit\" (an orbit \
-        diagram along one parameter) or \"portrait\" (phase portraits of a few points) goes \
-        the same way (see experiments/fig2.json, orbit-gamma.json, fig3-points.json). Wherever a manifest is accepted, a study (a base manifest with \
+        diagram along one parameter), \"portrait\" (phase portraits of a few points) or \
+        \"basin\" (basins of attraction and their uncertainty exponent) goes the same way \
+        (see experiments/fig2.json, orbit-gamma.json, fig3-points.json, basin-gamma.json). Wherever a manifest is accepted, a study (a base manifest with \
         variants, e.g. experiments/fig3-alpha.json) is accepted too: `run` runs every \
         variant, `report` compares them, `key` prints one line per variant. Folders are \
         relative to the current directory.\n\n\
@@ -36,8 +37,8 @@ pub struct Cli {
 #[derive(Subcommand)]
 pub enum Command {
     /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one
-    /// exists); for a study, every variant in turn; for a friction, orbit or portrait
-    /// manifest, its curve, sweeps or points.
+    /// exists); for a study, every variant in turn; for a friction, orbit, portrait or basin
+    /// manifest, its curve, sweeps, points or values.
     Run {
         /// The manifest or study, e.g. experiments/fig3.json, experiments/fig3-alpha.json or
         /// experiments/orbit-gamma.json.

@@ -227,7 +227,7 @@ fn main() -> ExitCode {
                     run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
                 }
                 (Experiment::Figure(_), Some(_)) => {
-                    return fail(2, "--shard takes a map manifest; a friction, orbit or portrait manifest runs whole")
+                    return fail(2, "--shard takes a map manifest; a friction, orbit, portrait or basin manifest runs whole")
                 }
                 (Experiment::Figure(f), None) => {
                     return match run::figure::run_figure(f, &opts, &log) {

@@ -437,3 +437,19 @@ fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
         s.t_star
     );
 }
+
+/// `stickslip --help` and `stickslip run --help` name every kind the manifest loader knows
+/// (the registry `KINDS`), so a new kind cannot be left out of them.
+#[test]
+fn the_help_names_every_kind() {
+    let d = Dir::new();
+    let help = String::from_utf8(d.run(&["--help"]).stdout).unwrap();
+    let run = String::from_utf8(d.run(&["run", "--help"]).stdout).unwrap();
+    for kind in &stickslip::manifest::kinds::KINDS[1..] {
+        assert!(
+            help.contains(&format!("\"{kind}\"")),
+            "{kind} not in --help: {help}"
+        );
+        assert!(run.contains(kind), "{kind} not in run --help: {run}");
+    }
+}
