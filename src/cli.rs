@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use stickslip::run;
 
 /// `--verify` without a value: [`run::verify::DEFAULT_SAMPLE`] points.
-const VERIFY_DEFAULT: &str = "459";
+const VERIFY_DEFAULT: &str = stickslip::run::verify::DEFAULT_SAMPLE_TEXT;
 
 #[derive(Parser)]
 #[command(
@@ -187,13 +187,4 @@ fn parse_node(s: &str) -> Result<(usize, usize), String> {
             .map_err(|_| format!("`{x}` is not a whole number"))
     };
     Ok((p(i)?, p(j)?))
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn a_bare_verify_recomputes_the_default_sample() {
-        let n: usize = super::VERIFY_DEFAULT.parse().unwrap();
-        assert_eq!(n, stickslip::run::verify::DEFAULT_SAMPLE);
-    }
 }

@@ -47,23 +47,3 @@ pub fn turning_speed(f: &FrictionLaw) -> Option<f64> {
     let r = f.alpha / (3.0 * f.beta);
     (f.beta != 0.0 && r > 0.0).then(|| r.sqrt())
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_turning_point_is_a_stationary_point_of_the_sampled_law() {
-        let f = FrictionLaw {
-            t0: 0.3,
-            alpha: 0.3,
-            beta: 0.3,
-        };
-        let y = turning_speed(&f).unwrap();
-        let m = law(&f);
-        let h = 1e-6;
-        let slope = (m.friction(y + h) - m.friction(y - h)) / (2.0 * h);
-        assert!(slope.abs() < 1e-9, "slope {slope}");
-        assert!(m.friction(y) < m.friction(y + 0.1) && m.friction(y) < m.friction(y - 0.1));
-    }
-}

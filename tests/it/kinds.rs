@@ -453,3 +453,20 @@ fn the_help_names_every_kind() {
         assert!(run.contains(kind), "{kind} not in run --help: {run}");
     }
 }
+
+/// Fig. 2's turning point is a stationary point of the sampled friction law, and a minimum.
+#[test]
+fn the_turning_point_is_a_stationary_point_of_the_sampled_law() {
+    use stickslip::experiment::friction::{law, turning_speed};
+    let f = stickslip::manifest::kinds::FrictionLaw {
+        t0: 0.3,
+        alpha: 0.3,
+        beta: 0.3,
+    };
+    let y = turning_speed(&f).unwrap();
+    let m = law(&f);
+    let h = 1e-6;
+    let slope = (m.friction(y + h) - m.friction(y - h)) / (2.0 * h);
+    assert!(slope.abs() < 1e-9, "slope {slope}");
+    assert!(m.friction(y) < m.friction(y + 0.1) && m.friction(y) < m.friction(y - 0.1));
+}

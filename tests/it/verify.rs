@@ -728,3 +728,32 @@ fn a_shipped_kind_config_passes_the_check_of_a_record() {
     }
     assert!(seen >= 5, "{seen}");
 }
+
+/// Two JSON messages are compared leaf by leaf, bit for bit (0.0 against -0.0 differs), each
+/// difference named by its path; arrays of other lengths by their length.
+#[test]
+fn leaves_are_compared_bit_for_bit_and_named_by_their_path() {
+    use serde_json::json;
+    use stickslip::run::verify::diff_values;
+    let mut out = Vec::new();
+    let a = json!({ "x": [1.0, 0.0], "s": { "c": "chaotic" } });
+    let b = json!({ "x": [1.0, -0.0], "s": { "c": "regular" } });
+    diff_values("", &a, &b, &mut out);
+    assert_eq!(
+        out,
+        [
+            ("s.c".into(), "\"chaotic\"".into(), "\"regular\"".into()),
+            ("x[1]".into(), "0.0".into(), "-0.0".into())
+        ]
+    );
+    let mut out = Vec::new();
+    diff_values("p", &json!([1, 2]), &json!([1]), &mut out);
+    assert_eq!(out, [("p.length".into(), "2".into(), "1".into())]);
+}
+
+/// `--verify` without a count recomputes the default sample, whose text the CLI passes to clap.
+#[test]
+fn a_bare_verify_recomputes_the_default_sample() {
+    use stickslip::run::verify::{DEFAULT_SAMPLE, DEFAULT_SAMPLE_TEXT};
+    assert_eq!(DEFAULT_SAMPLE_TEXT.parse::<usize>(), Ok(DEFAULT_SAMPLE));
+}

@@ -26,6 +26,8 @@ use std::time::{Instant, SystemTime};
 /// The smallest n with 1 - 0.99^n >= 0.99: a sample of this many points includes one of
 /// the forged points of a file with 1% of them forged with probability at least 99%.
 pub const DEFAULT_SAMPLE: usize = 459;
+/// [`DEFAULT_SAMPLE`] as the CLI gives it to clap (a test checks that they agree).
+pub const DEFAULT_SAMPLE_TEXT: &str = "459";
 
 /// Differences listed per point or part; the rest are counted.
 pub const LISTED_PER_UNIT: usize = 20;
@@ -440,27 +442,4 @@ fn cap_per_unit(differences: &mut Vec<Difference>) -> usize {
         *n <= LISTED_PER_UNIT
     });
     before - differences.len()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn leaves_are_compared_bit_for_bit_and_named_by_their_path() {
-        let mut out = Vec::new();
-        let a = json!({ "x": [1.0, 0.0], "s": { "c": "chaotic" } });
-        let b = json!({ "x": [1.0, -0.0], "s": { "c": "regular" } });
-        diff_values("", &a, &b, &mut out);
-        assert_eq!(
-            out,
-            [
-                ("s.c".into(), "\"chaotic\"".into(), "\"regular\"".into()),
-                ("x[1]".into(), "0.0".into(), "-0.0".into())
-            ]
-        );
-        let mut out = Vec::new();
-        diff_values("p", &json!([1, 2]), &json!([1]), &mut out);
-        assert_eq!(out, [("p.length".into(), "2".into(), "1".into())]);
-    }
 }
