@@ -1,6 +1,6 @@
 //! The command line's arguments and their help (clap); `main.rs` dispatches them.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use stickslip::run;
 
@@ -39,40 +39,7 @@ pub enum Command {
     /// Integrate every grid point and write results/<key>.mcap (skipped if a verified one
     /// exists); for a study, every variant in turn; for a friction, orbit, portrait or basin
     /// manifest, its curve, sweeps, points or values.
-    Run {
-        /// The manifest or study, e.g. experiments/fig3.json, experiments/fig3-alpha.json or
-        /// experiments/orbit-gamma.json.
-        manifest: PathBuf,
-        /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
-        #[arg(long)]
-        force: bool,
-        /// Run even if the estimated time exceeds one hour.
-        #[arg(long)]
-        allow_long: bool,
-        /// Write the record even if it is estimated above 1 GiB (recorded points x samples
-        /// per point; a shard is held to the size of the merged record).
-        #[arg(long)]
-        allow_large: bool,
-        /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
-        /// RAYON_NUM_THREADS).
-        #[arg(long, value_name = "N")]
-        threads: Option<usize>,
-        /// Compute only shard K of N (every N-th batch of 32 points, from batch K-1) into
-        /// results/<key>.shard-K-of-N.mcap; `stickslip merge` joins them. Under a Slurm job
-        /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
-        #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
-        shard: Option<run::shard::Shard>,
-        /// Before a cached file (or shard) is reused, recompute N of its points (parts of
-        /// another kind) with this binary and compare them bit for bit, as `stickslip verify`
-        /// does with seed 1 (N: 459 when not given); a file that differs is set aside as
-        /// <file>.unverified and recomputed. Writes <file>.verify.json.
-        #[arg(long, value_name = "N", num_args = 0..=1, require_equals = true,
-              default_missing_value = VERIFY_DEFAULT, value_parser = clap::value_parser!(u64).range(1..))]
-        verify: Option<u64>,
-        /// Folder of results.
-        #[arg(long, default_value = "results", value_name = "DIR")]
-        results: PathBuf,
-    },
+    Run(RunArgs),
     /// Join results/<key>.shard-K-of-N.mcap (K = 1..N) into results/<key>.mcap, the same bytes
     /// as a single run. Writes nothing (exit 1) if a shard is missing, damaged, of another key
     /// or split, or has missing or doubled points.
@@ -187,4 +154,41 @@ fn parse_node(s: &str) -> Result<(usize, usize), String> {
             .map_err(|_| format!("`{x}` is not a whole number"))
     };
     Ok((p(i)?, p(j)?))
+}
+
+/// The arguments of `stickslip run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The manifest or study, e.g. experiments/fig3.json, experiments/fig3-alpha.json or
+    /// experiments/orbit-gamma.json.
+    pub manifest: PathBuf,
+    /// Recompute even if results/<key>.mcap is complete, and drop checkpoints.
+    #[arg(long)]
+    pub force: bool,
+    /// Run even if the estimated time exceeds one hour.
+    #[arg(long)]
+    pub allow_long: bool,
+    /// Write the record even if it is estimated above 1 GiB (recorded points x samples
+    /// per point; a shard is held to the size of the merged record).
+    #[arg(long)]
+    pub allow_large: bool,
+    /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
+    /// RAYON_NUM_THREADS).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Compute only shard K of N (every N-th batch of 32 points, from batch K-1) into
+    /// results/<key>.shard-K-of-N.mcap; `stickslip merge` joins them. Under a Slurm job
+    /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
+    #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
+    pub shard: Option<run::shard::Shard>,
+    /// Before a cached file (or shard) is reused, recompute N of its points (parts of
+    /// another kind) with this binary and compare them bit for bit, as `stickslip verify`
+    /// does with seed 1 (N: 459 when not given); a file that differs is set aside as
+    /// <file>.unverified and recomputed. Writes <file>.verify.json.
+    #[arg(long, value_name = "N", num_args = 0..=1, require_equals = true,
+          default_missing_value = VERIFY_DEFAULT, value_parser = clap::value_parser!(u64).range(1..))]
+    pub verify: Option<u64>,
+    /// Folder of results.
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub results: PathBuf,
 }

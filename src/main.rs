@@ -4,7 +4,7 @@
 mod cli;
 
 use clap::Parser;
-use cli::{Cli, Command};
+use cli::{Cli, Command, RunArgs};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -168,91 +168,96 @@ fn set_threads(threads: Option<usize>) -> Result<(), ExitCode> {
     Ok(())
 }
 
+/// `stickslip run`: a manifest, study or kind, whole or one shard (from the arguments or a
+/// Slurm job array), on the threads asked for or Slurm's.
+fn run_command(args: RunArgs) -> ExitCode {
+    let RunArgs {
+        manifest,
+        force,
+        allow_long,
+        allow_large,
+        threads,
+        shard,
+        verify,
+        results,
+    } = args;
+    let exp = match load_any(&manifest) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    let env = |k: &str| std::env::var(k).ok();
+    let shard = match shard {
+        Some(s) => Some(s),
+        None => match run::shard::Shard::from_slurm(env) {
+            Ok(s) => s,
+            Err(e) => return fail(2, e),
+        },
+    };
+    let threads = match (threads, env("SLURM_CPUS_PER_TASK")) {
+        (Some(n), _) => Some(n),
+        (None, Some(v)) => match v.trim().parse() {
+            Ok(n) => Some(n),
+            Err(_) => {
+                return fail(
+                    2,
+                    format!("SLURM_CPUS_PER_TASK = {v:?} is not a whole number"),
+                )
+            }
+        },
+        (None, None) => None,
+    };
+    if let Err(c) = set_threads(threads) {
+        return c;
+    }
+    let opts = run::Options {
+        results_dir: results,
+        force,
+        allow_long,
+        allow_large,
+        progress: std::io::stderr().is_terminal(),
+        bar: None,
+        verify: verify.map(|n| n as usize),
+    };
+    let log = |line: &str| eprintln!("{line}");
+    let outcomes = match (&exp, shard) {
+        (Experiment::Manifest(m), Some(sh)) => {
+            run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
+        }
+        (Experiment::Figure(_), Some(_)) => {
+            return fail(2, "--shard takes a map manifest; a friction, orbit, portrait or basin manifest runs whole")
+        }
+        (Experiment::Figure(f), None) => {
+            return match run::figure::run_figure(f, &opts, &log) {
+                Ok(o) => {
+                    print_figure_outcome(&o);
+                    ExitCode::SUCCESS
+                }
+                Err(e) => run_failed(e),
+            }
+        }
+        (Experiment::Study(_), Some(_)) => {
+            return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
+        }
+        (Experiment::Manifest(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
+        (Experiment::Study(s), None) => run::study::run_study(s, &opts, &log)
+            .map(|v| v.into_iter().map(|(_, o)| o).collect()),
+    };
+    match outcomes {
+        Ok(outcomes) => {
+            outcomes.iter().for_each(print_outcome);
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Err(code) = simd_from_env() {
         return code;
     }
     match cli.command {
-        Command::Run {
-            manifest,
-            force,
-            allow_long,
-            allow_large,
-            threads,
-            shard,
-            verify,
-            results,
-        } => {
-            let exp = match load_any(&manifest) {
-                Ok(m) => m,
-                Err(c) => return c,
-            };
-            let env = |k: &str| std::env::var(k).ok();
-            let shard = match shard {
-                Some(s) => Some(s),
-                None => match run::shard::Shard::from_slurm(env) {
-                    Ok(s) => s,
-                    Err(e) => return fail(2, e),
-                },
-            };
-            let threads = match (threads, env("SLURM_CPUS_PER_TASK")) {
-                (Some(n), _) => Some(n),
-                (None, Some(v)) => match v.trim().parse() {
-                    Ok(n) => Some(n),
-                    Err(_) => {
-                        return fail(
-                            2,
-                            format!("SLURM_CPUS_PER_TASK = {v:?} is not a whole number"),
-                        )
-                    }
-                },
-                (None, None) => None,
-            };
-            if let Err(c) = set_threads(threads) {
-                return c;
-            }
-            let opts = run::Options {
-                results_dir: results,
-                force,
-                allow_long,
-                allow_large,
-                progress: std::io::stderr().is_terminal(),
-                bar: None,
-                verify: verify.map(|n| n as usize),
-            };
-            let log = |line: &str| eprintln!("{line}");
-            let outcomes = match (&exp, shard) {
-                (Experiment::Manifest(m), Some(sh)) => {
-                    run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
-                }
-                (Experiment::Figure(_), Some(_)) => {
-                    return fail(2, "--shard takes a map manifest; a friction, orbit, portrait or basin manifest runs whole")
-                }
-                (Experiment::Figure(f), None) => {
-                    return match run::figure::run_figure(f, &opts, &log) {
-                        Ok(o) => {
-                            print_figure_outcome(&o);
-                            ExitCode::SUCCESS
-                        }
-                        Err(e) => run_failed(e),
-                    }
-                }
-                (Experiment::Study(_), Some(_)) => {
-                    return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
-                }
-                (Experiment::Manifest(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
-                (Experiment::Study(s), None) => run::study::run_study(s, &opts, &log)
-                    .map(|v| v.into_iter().map(|(_, o)| o).collect()),
-            };
-            match outcomes {
-                Ok(outcomes) => {
-                    outcomes.iter().for_each(print_outcome);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
-        }
+        Command::Run(args) => run_command(args),
         Command::Merge {
             manifest,
             force,
