@@ -13,6 +13,17 @@
 //! at a multiple of its period counts. A start counts only once two consecutive windows
 //! agree; one that never settles is `unsettled`, never a new attractor. Ids are given in
 //! order of first appearance, so they do not depend on threads or batches.
+//!
+//! # Two partitions of the starts
+//!
+//! The attractor a start settles on is one partition of the plane of starts. Melnikov's
+//! criterion speaks to a coarser one: the homoclinic orbit it follows is the one that
+//! separates the two wells, so the boundary it predicts to break first is the one between
+//! the starts that end in the left well and those that end in the right. A start's
+//! [`Settled::well_label`] is that second partition: right, left, or crossing (its x took
+//! both signs over the settled window, read at every step, not only at the strobes). Two
+//! cycles in one well are one set in it; a start that is unsettled or unbounded is so in
+//! both partitions, so both are read over the same starts.
 
 pub mod entropy;
 pub mod settle;
@@ -26,6 +37,11 @@ pub use settle::{settle_batch, Windows};
 pub const UNBOUNDED: u32 = 0;
 /// The id of a start that had not settled by `t_max`.
 pub const UNSETTLED: u32 = u32::MAX;
+/// The well partition's labels of a settled start ([`Settled::well_label`]); unbounded and
+/// unsettled starts keep [`UNBOUNDED`] and [`UNSETTLED`].
+pub const RIGHT: u32 = 1;
+pub const LEFT: u32 = 2;
+pub const CROSSING: u32 = 3;
 
 /// How a start ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,6 +62,9 @@ pub struct Settled {
     pub section: Vec<(f64, f64)>,
     /// Half the range of x over that window.
     pub amplitude: f64,
+    /// The least and the greatest x over that window, at every step (`(0, 0)` unless
+    /// settled).
+    pub x_range: (f64, f64),
     /// Time spent sticking over that window (paper mode: its proxy).
     pub stick_time: f64,
 }
@@ -56,12 +75,26 @@ impl Settled {
             status,
             section: Vec::new(),
             amplitude: 0.0,
+            x_range: (0.0, 0.0),
             stick_time: 0.0,
         }
     }
 
     pub fn bounded(&self) -> bool {
         self.status == Status::Settled
+    }
+
+    /// The start's label in the well partition: [`RIGHT`] when x stayed positive over the
+    /// settled window, [`LEFT`] when negative, [`CROSSING`] when it took both signs (or
+    /// touched 0); [`UNBOUNDED`] or [`UNSETTLED`] as in the attractor partition.
+    pub fn well_label(&self) -> u32 {
+        match self.status {
+            Status::Unbounded => UNBOUNDED,
+            Status::Unsettled => UNSETTLED,
+            Status::Settled if self.x_range.0 > 0.0 => RIGHT,
+            Status::Settled if self.x_range.1 < 0.0 => LEFT,
+            Status::Settled => CROSSING,
+        }
     }
 }
 

@@ -226,6 +226,7 @@ fn decide<S: Lanes<LANES>>(
                 status: Status::Settled,
                 section: windows[2].clone(),
                 amplitude,
+                x_range: (cur[l].lo, cur[l].hi),
                 stick_time: stick[l] - cur[l].stick_at_start,
             });
         } else if !more {

@@ -33,6 +33,16 @@
 //! intervals (lines resampled, since the points of one line are correlated) of the full
 //! fit and of the fits without its largest and without its smallest epsilon, so it
 //! covers both the sampling and the choice of fit range.
+//!
+//! # Several partitions over the same starts
+//!
+//! [`estimate_partitions`] labels each point in N partitions at once (the basin kind's
+//! attractors and wells) and gives an estimate of each from the same lines: a cell is
+//! marked when its ends differ in any partition, and the stopping rule waits for every
+//! partition. The refinement probabilities stay known, so each partition's weighted count
+//! is still unbiased; and two partitions that are relabellings of each other (one
+//! attractor per well) get the same marks, counts and bootstrap draws, hence the same
+//! estimate to the bit.
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use std::collections::BTreeMap;
@@ -42,6 +52,8 @@ use super::UNSETTLED;
 /// The final state of each point asked for, in order ([`super::UNSETTLED`] for one that
 /// had not settled).
 pub type Labeller<'a> = dyn FnMut(&[(f64, f64)]) -> Vec<u32> + 'a;
+/// The same in N partitions at once: each point's label in each.
+pub type Labels<'a, const N: usize> = dyn FnMut(&[(f64, f64)]) -> Vec<[u32; N]> + 'a;
 
 /// Each level of the lattice divides a cell by this.
 pub const RATIO: i64 = 10;
@@ -148,19 +160,19 @@ fn draw(seed: u64, line: u64, level: usize, cell: i64) -> f64 {
 }
 
 /// One line: its v0, where lattice point 0 lies, the centres' range, and its labels.
-struct Line {
+struct Line<const N: usize> {
     id: u64,
     v0: f64,
     origin: f64,
     n_lo: i64,
     n_hi: i64,
-    labels: BTreeMap<i64, u32>,
+    labels: BTreeMap<i64, [u32; N]>,
     /// The cells of the current level to look at, with their parent's probability.
     candidates: Vec<(i64, f64)>,
 }
 
-impl Line {
-    fn new(d: &Design, id: u64, x: (f64, f64), v: (f64, f64)) -> Line {
+impl<const N: usize> Line<N> {
+    fn new(d: &Design, id: u64, x: (f64, f64), v: (f64, f64)) -> Line<N> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(mix(d.seed) ^ mix(id));
         let phase = unit_of(rng.next_u64());
         let v0 = v.0 + (v.1 - v.0) * unit_of(rng.next_u64());
@@ -186,19 +198,26 @@ impl Line {
         }
     }
 
-    fn label(&self, n: i64) -> u32 {
+    fn label(&self, n: i64) -> [u32; N] {
         self.labels[&n]
     }
 }
 
+/// What a batch of lines cost: trajectories, and of those the unsettled ones in each
+/// partition.
+struct Spent<const N: usize> {
+    trajectories: u64,
+    unsettled: [u64; N],
+}
+
 /// Labels every point not yet known, in line order then point order, so that the
 /// labelling function sees the same sequence whatever the threads.
-fn fill(
-    lines: &mut [Line],
+fn fill<const N: usize>(
+    lines: &mut [Line<N>],
     wanted: &[Vec<i64>],
     unit: f64,
-    label: &mut Labeller,
-    spent: &mut (u64, u64),
+    label: &mut Labels<N>,
+    spent: &mut Spent<N>,
 ) {
     let mut points = Vec::new();
     let mut at = Vec::new();
@@ -215,33 +234,40 @@ fn fill(
     }
     let got = label(&points);
     assert_eq!(got.len(), points.len());
-    spent.0 += points.len() as u64;
-    spent.1 += got.iter().filter(|&&l| l == UNSETTLED).count() as u64;
+    spent.trajectories += points.len() as u64;
+    for l in &got {
+        for (u, &l) in spent.unsettled.iter_mut().zip(l) {
+            *u += u64::from(l == UNSETTLED);
+        }
+    }
     for ((li, n), l) in at.into_iter().zip(got) {
         lines[li].labels.insert(n, l);
     }
 }
 
-/// A batch of lines from level 0 down, giving each line's tally.
-fn run_batch(
+/// A batch of lines from level 0 down, giving each line's tally in each partition.
+fn run_batch<const N: usize>(
     d: &Design,
-    lines: &mut [Line],
-    label: &mut Labeller,
-    spent: &mut (u64, u64),
-) -> Vec<Tally> {
+    lines: &mut [Line<N>],
+    label: &mut Labels<N>,
+    spent: &mut Spent<N>,
+) -> Vec<[Tally; N]> {
     let unit = d.spacing(d.decades);
     let ladder = d.ladder();
-    let mut tallies: Vec<Tally> = lines
+    let mut tallies: Vec<[Tally; N]> = lines
         .iter()
-        .map(|line| Tally {
-            weighted: vec![0.0; ladder.len()],
-            raw: vec![0; ladder.len()],
-            centres: (0..d.decades)
-                .map(|j| {
-                    let s = d.units(j + 1);
-                    (line.n_hi.div_euclid(s) - (line.n_lo + s - 1).div_euclid(s) + 1) as f64
-                })
-                .collect(),
+        .map(|line| {
+            let tally = Tally {
+                weighted: vec![0.0; ladder.len()],
+                raw: vec![0; ladder.len()],
+                centres: (0..d.decades)
+                    .map(|j| {
+                        let s = d.units(j + 1);
+                        (line.n_hi.div_euclid(s) - (line.n_lo + s - 1).div_euclid(s) + 1) as f64
+                    })
+                    .collect(),
+            };
+            std::array::from_fn(|_| tally.clone())
         })
         .collect();
     // Level 0's lattice over every cell with centres in the box and its neighbours.
@@ -260,10 +286,13 @@ fn run_batch(
         let mut chosen: Vec<Vec<(i64, f64)>> = Vec::with_capacity(lines.len());
         for line in lines.iter() {
             // An end that had not settled marks nothing: its pairs never count, and a cell
-            // between it and a settled end is still refined with probability QUIET.
+            // between it and a settled end is still refined with probability QUIET. A cell
+            // is marked when its ends differ in any partition.
             let marked = |c: i64| {
                 let (a, b) = (line.label(c * sj), line.label((c + 1) * sj));
-                a != b && a != UNSETTLED && b != UNSETTLED
+                a.iter()
+                    .zip(&b)
+                    .any(|(&a, &b)| a != b && a != UNSETTLED && b != UNSETTLED)
             };
             let mut mine = Vec::new();
             for &(c, parent) in &line.candidates {
@@ -298,18 +327,20 @@ fn run_batch(
                     if n < line.n_lo || n > line.n_hi {
                         continue;
                     }
-                    let centre = line.label(n);
-                    if centre == UNSETTLED {
-                        continue;
-                    }
-                    let differs = |m: i64| {
-                        let o = line.label(m);
-                        o != UNSETTLED && o != centre
-                    };
-                    for (e, &(level, k)) in ladder.iter().enumerate() {
-                        if level == j && (differs(n - k * sk) || differs(n + k * sk)) {
-                            tally.weighted[e] += 1.0 / pi;
-                            tally.raw[e] += 1;
+                    for (p, tally) in tally.iter_mut().enumerate() {
+                        let centre = line.label(n)[p];
+                        if centre == UNSETTLED {
+                            continue;
+                        }
+                        let differs = |m: i64| {
+                            let o = line.label(m)[p];
+                            o != UNSETTLED && o != centre
+                        };
+                        for (e, &(level, k)) in ladder.iter().enumerate() {
+                            if level == j && (differs(n - k * sk) || differs(n + k * sk)) {
+                                tally.weighted[e] += 1.0 / pi;
+                                tally.raw[e] += 1;
+                            }
                         }
                     }
                 }
@@ -392,28 +423,69 @@ fn percentile_interval(
 /// Estimate the exponent over the box `x` by `v`, with `label` giving the final state of
 /// each point asked for ([`super::UNSETTLED`] for one that had not settled).
 pub fn estimate(d: &Design, x: (f64, f64), v: (f64, f64), label: &mut Labeller) -> Estimate {
+    let [e] = estimate_partitions::<1>(d, x, v, &mut |pts| {
+        label(pts).into_iter().map(|l| [l]).collect()
+    });
+    e
+}
+
+/// Estimate the exponent of N partitions over the same lines (see the module's
+/// "Several partitions"), with `label` giving each point's label in each.
+pub fn estimate_partitions<const N: usize>(
+    d: &Design,
+    x: (f64, f64),
+    v: (f64, f64),
+    label: &mut Labels<N>,
+) -> [Estimate; N] {
     let eps = d.epsilons();
-    let mut spent = (0u64, 0u64);
-    let mut tallies: Vec<Tally> = Vec::new();
-    let mut raw = vec![0u64; eps.len()];
+    let mut spent = Spent {
+        trajectories: 0,
+        unsettled: [0; N],
+    };
+    let mut tallies: Vec<[Tally; N]> = Vec::new();
+    let mut raw = [(); N].map(|_| vec![0u64; eps.len()]);
     let mut next_line = 0u64;
-    while spent.0 < d.budget && raw.iter().any(|&r| r < d.min_uncertain) {
-        let mut lines: Vec<Line> = (0..LINES_PER_BATCH as u64)
+    while spent.trajectories < d.budget && raw.iter().flatten().any(|&r| r < d.min_uncertain) {
+        let mut lines: Vec<Line<N>> = (0..LINES_PER_BATCH as u64)
             .map(|i| Line::new(d, next_line + i, x, v))
             .collect();
         next_line += LINES_PER_BATCH as u64;
         for t in run_batch(d, &mut lines, label, &mut spent) {
-            for (a, b) in raw.iter_mut().zip(&t.raw) {
-                *a += b;
+            for (raw, t) in raw.iter_mut().zip(&t) {
+                for (a, b) in raw.iter_mut().zip(&t.raw) {
+                    *a += b;
+                }
             }
             tallies.push(t);
         }
     }
-    let fraction = fractions(d, &tallies, &mut (0..tallies.len()));
+    std::array::from_fn(|p| {
+        let mine: Vec<Tally> = tallies.iter().map(|t| t[p].clone()).collect();
+        fit(
+            d,
+            &eps,
+            &mine,
+            &raw[p],
+            spent.trajectories,
+            spent.unsettled[p],
+        )
+    })
+}
+
+/// One partition's estimate from its tallies.
+fn fit(
+    d: &Design,
+    eps: &[f64],
+    tallies: &[Tally],
+    raw: &[u64],
+    trajectories: u64,
+    unsettled: u64,
+) -> Estimate {
+    let fraction = fractions(d, tallies, &mut (0..tallies.len()));
     let set: Vec<usize> = (0..eps.len())
         .filter(|&e| raw[e] >= d.min_uncertain && fraction[e] > 0.0)
         .collect();
-    let exponent = exponent_of(&eps, &fraction, &set);
+    let exponent = exponent_of(eps, &fraction, &set);
     let interval = exponent.and_then(|_| {
         let mut variants = vec![set.clone()];
         if set.len() >= 3 {
@@ -423,7 +495,7 @@ pub fn estimate(d: &Design, x: (f64, f64), v: (f64, f64), label: &mut Labeller) 
         variants
             .iter()
             .enumerate()
-            .filter_map(|(i, s)| percentile_interval(d, &tallies, &eps, s, i as u64))
+            .filter_map(|(i, s)| percentile_interval(d, tallies, eps, s, i as u64))
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
     });
     let local_slope = (0..eps.len().saturating_sub(1))
@@ -434,11 +506,11 @@ pub fn estimate(d: &Design, x: (f64, f64), v: (f64, f64), label: &mut Labeller) 
         .collect();
     Estimate {
         used: (0..eps.len()).map(|e| set.contains(&e)).collect(),
-        epsilons: eps,
+        epsilons: eps.to_vec(),
         lines: tallies.len() as u64,
-        trajectories: spent.0,
-        unsettled: spent.1,
-        uncertain: raw,
+        trajectories,
+        unsettled,
+        uncertain: raw.to_vec(),
         fraction,
         local_slope,
         exponent,

@@ -1,15 +1,16 @@
 //! The `basin` kind: at each value of the sweep (or at the one point), where every start of
 //! the grid settles (for the values drawn), which attractors there are, the basin entropy
 //! and the ball test of the grid, and the uncertainty exponent from nested lattices on
-//! random lines. A part is one value.
+//! random lines. A part is one value. Each of these is given for both partitions of the
+//! starts ([`Partition`]): by attractor and by well, from the same trajectories.
 //!
 //! At each value the attractor table is grown in a fixed order, the grid's starts first
 //! (in start order) and then the exponent's lattice points (in the order the estimator asks
 //! for them), so ids do not depend on threads or batches.
 
-use crate::basin::entropy::{ball_test, basin_entropy};
-use crate::basin::uncertainty::estimate;
-use crate::basin::{settle_batch, Attractors, Settled, UNSETTLED};
+use crate::basin::entropy::{ball_test, basin_entropy, BallTest, Entropy};
+use crate::basin::uncertainty::{estimate_partitions, Estimate};
+use crate::basin::{settle_batch, Attractors, Settled, CROSSING, LEFT, RIGHT, UNSETTLED};
 use crate::classify::LANES;
 use crate::manifest::basin::BasinConfig;
 use crate::model::Point;
@@ -21,6 +22,37 @@ pub const ENTROPY_BOX: usize = 5;
 /// The radius, in cells, of the ball test's discs, and how many it averages.
 pub const BALL_RADIUS: usize = 5;
 pub const BALLS: usize = 1000;
+
+/// Which partition of the starts a result is of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Partition {
+    /// By the attractor a start settles on.
+    Attractors,
+    /// By the well it ends in: right, left, or crossing ([`Settled::well_label`]).
+    Wells,
+}
+
+impl Partition {
+    pub const ALL: [Partition; 2] = [Partition::Attractors, Partition::Wells];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Partition::Attractors => "attractors",
+            Partition::Wells => "wells",
+        }
+    }
+}
+
+impl std::fmt::Display for Partition {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The well partition's labels in the order of `well_grid_starts`.
+pub const WELL_LABELS: [(u32, &str); 3] =
+    [(RIGHT, "right"), (LEFT, "left"), (CROSSING, "crossing")];
 
 /// The attractors at one value (`/stickslip/attractors`): one entry per attractor in
 /// parallel arrays, and its section points flattened with the index of their attractor
@@ -54,6 +86,14 @@ pub struct AttractorsMsg {
     pub ball_s_bb: f64,
     pub ball_sigma: f64,
     pub ball_test: String,
+    /// The same for the well partition, and its starts of the grid in the right well, the
+    /// left and crossing ([`WELL_LABELS`]; zeros when not drawn).
+    pub well_s_b: f64,
+    pub well_s_bb: f64,
+    pub well_ball_s_bb: f64,
+    pub well_ball_sigma: f64,
+    pub well_ball_test: String,
+    pub well_grid_starts: Vec<u64>,
     pub id: Vec<u64>,
     pub period: Vec<u64>,
     pub well: Vec<String>,
@@ -70,6 +110,7 @@ pub struct AttractorsMsg {
 /// The uncertainty exponent at one value (`/stickslip/uncertainty`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UncertaintyMsg {
+    pub partition: Partition,
     pub k: u64,
     pub value: f64,
     pub v_star: f64,
@@ -103,7 +144,58 @@ pub struct BasinPart {
     pub attractors: AttractorsMsg,
     /// The attractor of every start of the grid, in start order (empty when not drawn).
     pub grid: Vec<u32>,
+    /// The well label of every start of the grid ([`Settled::well_label`]).
+    pub wells: Vec<u32>,
+    /// The exponent of the attractor partition, and of the well partition.
     pub uncertainty: Option<UncertaintyMsg>,
+    pub well_uncertainty: Option<UncertaintyMsg>,
+}
+
+/// One partition's basin entropy and ball test, as a report reads them.
+pub struct Mixing<'a> {
+    pub s_b: f64,
+    pub s_bb: f64,
+    pub ball_s_bb: f64,
+    pub ball_sigma: f64,
+    pub ball_test: &'a str,
+}
+
+impl BasinPart {
+    /// The grid's labels in partition `p`.
+    pub fn labels(&self, p: Partition) -> &[u32] {
+        match p {
+            Partition::Attractors => &self.grid,
+            Partition::Wells => &self.wells,
+        }
+    }
+
+    /// The exponent of partition `p`.
+    pub fn fit(&self, p: Partition) -> Option<&UncertaintyMsg> {
+        match p {
+            Partition::Attractors => self.uncertainty.as_ref(),
+            Partition::Wells => self.well_uncertainty.as_ref(),
+        }
+    }
+
+    pub fn mixing(&self, p: Partition) -> Mixing<'_> {
+        let a = &self.attractors;
+        match p {
+            Partition::Attractors => Mixing {
+                s_b: a.s_b,
+                s_bb: a.s_bb,
+                ball_s_bb: a.ball_s_bb,
+                ball_sigma: a.ball_sigma,
+                ball_test: &a.ball_test,
+            },
+            Partition::Wells => Mixing {
+                s_b: a.well_s_b,
+                s_bb: a.well_s_bb,
+                ball_s_bb: a.well_ball_s_bb,
+                ball_sigma: a.well_ball_sigma,
+                ball_test: &a.well_ball_test,
+            },
+        }
+    }
 }
 
 fn settle_all(
@@ -124,71 +216,86 @@ fn settle_all(
         .collect()
 }
 
+fn uncertainty_msg(
+    c: &BasinConfig,
+    k: usize,
+    pt: Point,
+    partition: Partition,
+    e: &Estimate,
+) -> UncertaintyMsg {
+    let a = e.exponent.unwrap_or(0.0);
+    let (lo, hi) = e.interval.unwrap_or((0.0, 0.0));
+    UncertaintyMsg {
+        partition,
+        k: k as u64,
+        value: c.value(k).unwrap_or(0.0),
+        v_star: pt.v_star,
+        gamma: pt.gamma,
+        lines: e.lines,
+        trajectories: e.trajectories,
+        unsettled: e.unsettled,
+        epsilons: e.epsilons.clone(),
+        uncertain: e.uncertain.clone(),
+        fraction: e.fraction.clone(),
+        used: e.used.clone(),
+        local_slope: e.local_slope.iter().map(|s| s.unwrap_or(0.0)).collect(),
+        fitted: e.exponent.is_some(),
+        uncertainty_exponent: a,
+        interval_low: lo,
+        interval_high: hi,
+        boundary_dimension: if e.exponent.is_some() { 2.0 - a } else { 0.0 },
+    }
+}
+
+/// S_b, S_bb and the ball test of one partition's grid (`None` when not drawn); both
+/// partitions' ball tests use the same discs.
+fn mixing_of(c: &BasinConfig, k: usize, grid: &[u32]) -> Option<(Entropy, BallTest)> {
+    if grid.is_empty() {
+        return None;
+    }
+    let (nx, nv) = (c.starts.x.n, c.starts.v.n);
+    let seed = c.uncertainty.as_ref().map_or(1, |u| u.seed);
+    Some((
+        basin_entropy(grid, nx, nv, ENTROPY_BOX),
+        ball_test(grid, nx, nv, BALL_RADIUS, BALLS, seed ^ k as u64),
+    ))
+}
+
 /// Compute value `k` (1-based).
 pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinPart {
     let pt = c.point(k);
     let p = c.problem();
     let drawn = c.draw.contains(&k);
     let mut table = Attractors::new(c.matching());
-    let grid: Vec<u32> = if drawn {
+    let (grid, wells): (Vec<u32>, Vec<u32>) = if drawn {
         let starts: Vec<(f64, f64)> = (0..c.starts.len()).map(|i| c.starts.start(i)).collect();
         settle_all(c, &p, pt, &starts, tick)
             .iter()
-            .map(|s| table.identify(s))
-            .collect()
+            .map(|s| (table.identify(s), s.well_label()))
+            .unzip()
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     let grid_counts: Vec<u64> = (1..=table.found.len() as u32)
         .map(|id| grid.iter().filter(|&&g| g == id).count() as u64)
         .collect();
-    let uncertainty = c.design().map(|d| {
+    let fits = c.design().map(|d| {
         let b = &c.starts;
-        let e = estimate(&d, (b.x.min, b.x.max), (b.v.min, b.v.max), &mut |pts| {
-            settle_all(c, &p, pt, pts, tick)
-                .iter()
-                .map(|s| table.identify(s))
-                .collect()
-        });
-        let a = e.exponent.unwrap_or(0.0);
-        let (lo, hi) = e.interval.unwrap_or((0.0, 0.0));
-        UncertaintyMsg {
-            k: k as u64,
-            value: c.value(k).unwrap_or(0.0),
-            v_star: pt.v_star,
-            gamma: pt.gamma,
-            lines: e.lines,
-            trajectories: e.trajectories,
-            unsettled: e.unsettled,
-            epsilons: e.epsilons.clone(),
-            uncertain: e.uncertain.clone(),
-            fraction: e.fraction.clone(),
-            used: e.used.clone(),
-            local_slope: e.local_slope.iter().map(|s| s.unwrap_or(0.0)).collect(),
-            fitted: e.exponent.is_some(),
-            uncertainty_exponent: a,
-            interval_low: lo,
-            interval_high: hi,
-            boundary_dimension: if e.exponent.is_some() { 2.0 - a } else { 0.0 },
-        }
-    });
-    let (nx, nv) = (c.starts.x.n, c.starts.v.n);
-    let (entropy, ball) = if drawn {
-        let seed = c.uncertainty.as_ref().map_or(1, |u| u.seed);
+        let [attractors, wells] =
+            estimate_partitions::<2>(&d, (b.x.min, b.x.max), (b.v.min, b.v.max), &mut |pts| {
+                settle_all(c, &p, pt, pts, tick)
+                    .iter()
+                    .map(|s| [table.identify(s), s.well_label()])
+                    .collect()
+            });
         (
-            Some(basin_entropy(&grid, nx, nv, ENTROPY_BOX)),
-            Some(ball_test(
-                &grid,
-                nx,
-                nv,
-                BALL_RADIUS,
-                BALLS,
-                seed ^ k as u64,
-            )),
+            uncertainty_msg(c, k, pt, Partition::Attractors, &attractors),
+            uncertainty_msg(c, k, pt, Partition::Wells, &wells),
         )
-    } else {
-        (None, None)
-    };
+    });
+    let (uncertainty, well_uncertainty) = fits.unzip();
+    let mixing = mixing_of(c, k, &grid);
+    let well_mixing = mixing_of(c, k, &wells);
     let n_grid = grid.len().max(1) as f64;
     let found = &table.found;
     let mut point_attractor = Vec::new();
@@ -207,6 +314,16 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
             .take(found.len())
             .collect()
     };
+    let entropy = |m: &Option<(Entropy, BallTest)>| {
+        m.as_ref()
+            .map_or((0.0, 0.0, 0.0, 0.0, "not drawn"), |(e, b)| {
+                (e.s_b, e.s_bb, b.s_bb, b.sigma, b.verdict.as_str())
+            })
+    };
+    let (s_b, s_bb, ball_s_bb, ball_sigma, ball_verdict) = entropy(&mixing);
+    let (well_s_b, well_s_bb, well_ball_s_bb, well_ball_sigma, well_verdict) =
+        entropy(&well_mixing);
+    let ball = mixing.as_ref().map(|m| &m.1);
     BasinPart {
         attractors: AttractorsMsg {
             k: k as u64,
@@ -218,17 +335,23 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
             unbounded: table.unbounded,
             unsettled: table.unsettled,
             grid_unsettled: grid.iter().filter(|&&g| g == UNSETTLED).count() as u64,
-            entropy_box: entropy.as_ref().map_or(0, |e| e.side as u64),
-            s_b: entropy.as_ref().map_or(0.0, |e| e.s_b),
-            s_bb: entropy.as_ref().map_or(0.0, |e| e.s_bb),
-            ball_radius: ball.as_ref().map_or(0, |b| b.radius as u64),
-            ball_balls: ball.as_ref().map_or(0, |b| b.balls),
-            ball_s_bb: ball.as_ref().map_or(0.0, |b| b.s_bb),
-            ball_sigma: ball.as_ref().map_or(0.0, |b| b.sigma),
-            ball_test: ball
-                .as_ref()
-                .map_or("not drawn", |b| b.verdict.as_str())
-                .to_string(),
+            entropy_box: mixing.as_ref().map_or(0, |m| m.0.side as u64),
+            s_b,
+            s_bb,
+            ball_radius: ball.map_or(0, |b| b.radius as u64),
+            ball_balls: ball.map_or(0, |b| b.balls),
+            ball_s_bb,
+            ball_sigma,
+            ball_test: ball_verdict.to_string(),
+            well_s_b,
+            well_s_bb,
+            well_ball_s_bb,
+            well_ball_sigma,
+            well_ball_test: well_verdict.to_string(),
+            well_grid_starts: WELL_LABELS
+                .iter()
+                .map(|&(l, _)| wells.iter().filter(|&&w| w == l).count() as u64)
+                .collect(),
             id: found.iter().map(|a| a.id as u64).collect(),
             period: found.iter().map(|a| a.reading.period as u64).collect(),
             well: found
@@ -256,7 +379,9 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
             point_v,
         },
         grid,
+        wells,
         uncertainty,
+        well_uncertainty,
     }
 }
 

@@ -5,7 +5,8 @@
 //! message panel shows in a message a viewer cannot miss, and gives every XY plot its x
 //! axis on a topic of its own: `/stickslip/portraits` (every point's summary in one
 //! message), `/stickslip/basin` (each drawn grid with its value's attractor table),
-//! `/stickslip/friction_x` and `/stickslip/uncertainty_x`.
+//! `/stickslip/friction_x` and `/stickslip/uncertainty_x` (the x axis of both partitions'
+//! exponents, `/stickslip/uncertainty` and `/stickslip/well_uncertainty`).
 
 use super::basin::AttractorsMsg;
 use super::portrait::PortraitMsg;
@@ -23,6 +24,8 @@ pub const TOPIC_PORTRAIT: &str = "/stickslip/portrait";
 pub const TOPIC_BASIN: &str = "/stickslip/basin";
 pub const TOPIC_ATTRACTORS: &str = "/stickslip/attractors";
 pub const TOPIC_UNCERTAINTY: &str = "/stickslip/uncertainty";
+/// The uncertainty exponent of the well partition, one beside each `/stickslip/uncertainty`.
+pub const TOPIC_WELL_UNCERTAINTY: &str = "/stickslip/well_uncertainty";
 pub const TOPIC_PORTRAITS: &str = "/stickslip/portraits";
 pub const TOPIC_ORBIT_MELNIKOV: &str = "/stickslip/orbit_melnikov";
 pub const TOPIC_MELNIKOV_LINE: &str = "/stickslip/melnikov_line";
@@ -207,28 +210,12 @@ pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value
                 out.push((
                     TOPIC_UNCERTAINTY,
                     "stickslip.Uncertainty",
-                    schema(
-                        "stickslip.Uncertainty",
-                        &[
-                            ("k", "integer"),
-                            ("value", "number"),
-                            ("v_star", "number"),
-                            ("gamma", "number"),
-                            ("lines", "integer"),
-                            ("trajectories", "integer"),
-                            ("unsettled", "integer"),
-                            ("epsilons", "number[]"),
-                            ("uncertain", "integer[]"),
-                            ("fraction", "number[]"),
-                            ("used", "boolean[]"),
-                            ("local_slope", "number[]"),
-                            ("fitted", "boolean"),
-                            ("uncertainty_exponent", "number"),
-                            ("interval_low", "number"),
-                            ("interval_high", "number"),
-                            ("boundary_dimension", "number"),
-                        ],
-                    ),
+                    uncertainty_schema(),
+                ));
+                out.push((
+                    TOPIC_WELL_UNCERTAINTY,
+                    "stickslip.Uncertainty",
+                    uncertainty_schema(),
                 ));
                 out.push((
                     TOPIC_UNCERTAINTY_X,
@@ -242,6 +229,32 @@ pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value
             out
         }
     }
+}
+
+fn uncertainty_schema() -> Value {
+    schema(
+        "stickslip.Uncertainty",
+        &[
+            ("partition", "string"),
+            ("k", "integer"),
+            ("value", "number"),
+            ("v_star", "number"),
+            ("gamma", "number"),
+            ("lines", "integer"),
+            ("trajectories", "integer"),
+            ("unsettled", "integer"),
+            ("epsilons", "number[]"),
+            ("uncertain", "integer[]"),
+            ("fraction", "number[]"),
+            ("used", "boolean[]"),
+            ("local_slope", "number[]"),
+            ("fitted", "boolean"),
+            ("uncertainty_exponent", "number"),
+            ("interval_low", "number"),
+            ("interval_high", "number"),
+            ("boundary_dimension", "number"),
+        ],
+    )
 }
 
 fn portrait_schema() -> Value {
@@ -286,6 +299,12 @@ fn attractors_schema() -> Value {
             ("ball_s_bb", "number"),
             ("ball_sigma", "number"),
             ("ball_test", "string"),
+            ("well_s_b", "number"),
+            ("well_s_bb", "number"),
+            ("well_ball_s_bb", "number"),
+            ("well_ball_sigma", "number"),
+            ("well_ball_test", "string"),
+            ("well_grid_starts", "integer[]"),
             ("id", "integer[]"),
             ("period", "integer[]"),
             ("well", "string[]"),

@@ -3,7 +3,7 @@
 //! attachment. Written with the map's deterministic writer settings and verified by the
 //! map's reader (every CRC) before anything in it is believed.
 
-use super::basin::{AttractorsMsg, BasinPart, UncertaintyMsg};
+use super::basin::{AttractorsMsg, BasinPart, Partition, UncertaintyMsg};
 use super::channels::*;
 use super::friction::FrictionMsg;
 use super::orbit::OrbitMsg;
@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 /// The version of the layout of a kind's record.
-pub const FIGURE_FORMAT_VERSION: &str = "2";
+pub const FIGURE_FORMAT_VERSION: &str = "3";
 
 /// What a report gets back from a verified record.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,18 +49,21 @@ pub enum Data {
 }
 
 /// The basin of one value as a `foxglove.Grid` in frame `basin`: one cell per start, laid
-/// out over (x0, v0) with the box's corner as origin, float32 field `attractor` (the id; 0
-/// for a start that left the bounds, -1 for one that had not settled).
+/// out over (x0, v0) with the box's corner as origin, float32 fields `attractor` (the id; 0
+/// for a start that left the bounds, -1 for one that had not settled) and `well` (its label
+/// in the well partition: 1 right, 2 left, 3 crossing, 0 and -1 as for `attractor`).
 fn basin_grid(c: &BasinConfig, b: &BasinPart) -> GridMsg {
     let s = &c.starts;
     let (dx, dv) = (
         (s.x.max - s.x.min) / s.x.n as f64,
         (s.v.max - s.v.min) / s.v.n as f64,
     );
+    let cell = |id: u32| if id == UNSETTLED { -1.0 } else { id as f32 };
     let cells: Vec<f32> = b
         .grid
         .iter()
-        .map(|&id| if id == UNSETTLED { -1.0 } else { id as f32 })
+        .zip(&b.wells)
+        .flat_map(|(&id, &well)| [cell(id), cell(well)])
         .collect();
     GridMsg::float32(
         "basin",
@@ -68,27 +71,35 @@ fn basin_grid(c: &BasinConfig, b: &BasinPart) -> GridMsg {
         [s.x.min, s.v.min],
         [dx, dv],
         s.x.n,
-        &["attractor"],
+        &["attractor", "well"],
         &cells,
     )
 }
 
-/// The attractor ids of a basin grid read back.
-fn grid_ids(g: &GridMsg) -> Result<Vec<u32>> {
+/// The attractor ids and well labels of a basin grid read back.
+fn grid_ids(g: &GridMsg) -> Result<(Vec<u32>, Vec<u32>)> {
     let bytes = base64::engine::general_purpose::STANDARD
         .decode(&g.data)
         .map_err(|e| RecordError::Incomplete(format!("a basin grid that is not base64: {e}")))?;
+    if g.cell_stride != 8 || bytes.len() % 8 != 0 {
+        return Err(RecordError::Incomplete(format!(
+            "a basin grid of {} bytes with a cell stride of {} (wanted 8: attractor, well)",
+            bytes.len(),
+            g.cell_stride
+        )));
+    }
+    let label = |c: &[u8]| {
+        let f = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+        if f < 0.0 {
+            UNSETTLED
+        } else {
+            f as u32
+        }
+    };
     Ok(bytes
-        .chunks_exact(4)
-        .map(|c| {
-            let f = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-            if f < 0.0 {
-                UNSETTLED
-            } else {
-                f as u32
-            }
-        })
-        .collect())
+        .chunks_exact(8)
+        .map(|c| (label(&c[..4]), label(&c[4..])))
+        .unzip())
 }
 
 fn nanos(t: f64) -> u64 {
@@ -127,6 +138,13 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Messages> {
                     t,
                     to_json(TOPIC_ATTRACTORS, &b.attractors)?,
                 ));
+                if let Some(u) = &b.well_uncertainty {
+                    out.push((
+                        TOPIC_WELL_UNCERTAINTY,
+                        t,
+                        to_json(TOPIC_WELL_UNCERTAINTY, u)?,
+                    ));
+                }
                 if let Some(u) = &b.uncertainty {
                     out.push((TOPIC_UNCERTAINTY, t, to_json(TOPIC_UNCERTAINTY, u)?));
                     let x = UncertaintyXMsg {
@@ -263,8 +281,8 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
     let mut sections: BTreeMap<u64, SectionMsg> = BTreeMap::new();
     let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
     let mut attractors: Vec<AttractorsMsg> = Vec::new();
-    let mut grids: BTreeMap<u64, Vec<u32>> = BTreeMap::new();
-    let mut uncertainties: BTreeMap<u64, UncertaintyMsg> = BTreeMap::new();
+    let mut grids: BTreeMap<u64, (Vec<u32>, Vec<u32>)> = BTreeMap::new();
+    let mut uncertainties: BTreeMap<(Partition, u64), UncertaintyMsg> = BTreeMap::new();
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         let topic = m.channel.topic.as_str();
@@ -274,9 +292,20 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
             TOPIC_ORBIT => orbit.push(parse::<OrbitMsg>(topic, &m.data)?),
             TOPIC_PORTRAIT => summaries.push(parse(topic, &m.data)?),
             TOPIC_ATTRACTORS => attractors.push(parse(topic, &m.data)?),
-            TOPIC_UNCERTAINTY => {
+            TOPIC_UNCERTAINTY | TOPIC_WELL_UNCERTAINTY => {
                 let u: UncertaintyMsg = parse(topic, &m.data)?;
-                uncertainties.insert(u.k, u);
+                let wanted = if topic == TOPIC_UNCERTAINTY {
+                    Partition::Attractors
+                } else {
+                    Partition::Wells
+                };
+                if u.partition != wanted {
+                    return Err(RecordError::Incomplete(format!(
+                        "a message of the {} partition on {topic}",
+                        u.partition
+                    )));
+                }
+                uncertainties.insert((u.partition, u.k), u);
             }
             TOPIC_BASIN => {
                 let g: BasinMsg = parse(topic, &m.data)?;
@@ -341,7 +370,7 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
                 }
                 let mut out = Vec::new();
                 for a in attractors {
-                    let grid = grids.remove(&a.k).unwrap_or_default();
+                    let (grid, wells) = grids.remove(&a.k).unwrap_or_default();
                     if a.drawn && grid.len() != c.starts.len() {
                         return Err(RecordError::Incomplete(format!(
                             "the basin of value {} has {} of {} starts",
@@ -350,17 +379,22 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
                             c.starts.len()
                         )));
                     }
-                    let uncertainty = uncertainties.remove(&a.k);
-                    if c.uncertainty.is_some() != uncertainty.is_some() {
-                        return Err(RecordError::Incomplete(format!(
-                            "value {} has no uncertainty exponent",
-                            a.k
-                        )));
+                    let uncertainty = uncertainties.remove(&(Partition::Attractors, a.k));
+                    let well_uncertainty = uncertainties.remove(&(Partition::Wells, a.k));
+                    for (p, u) in Partition::ALL.iter().zip([&uncertainty, &well_uncertainty]) {
+                        if c.uncertainty.is_some() != u.is_some() {
+                            return Err(RecordError::Incomplete(format!(
+                                "value {} has no uncertainty exponent of the {p} partition",
+                                a.k
+                            )));
+                        }
                     }
                     out.push(BasinPart {
                         attractors: a,
                         grid,
+                        wells,
                         uncertainty,
+                        well_uncertainty,
                     });
                 }
                 Data::Basin(out)

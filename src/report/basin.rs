@@ -1,13 +1,14 @@
-//! The report of a `basin` manifest, from its verified record alone: `basins.svg` (the
-//! drawn basins, starts coloured by attractor), `uncertainty.svg` (the uncertainty exponent
-//! along a sweep), `basins.csv`, `attractors.csv`, `uncertainty.csv` and `report.md`.
+//! The report of a `basin` manifest, from its verified record alone: `basins.svg` and
+//! `wells.svg` (the drawn basins, starts coloured by attractor and by well),
+//! `uncertainty.svg` (both partitions' uncertainty exponents along a sweep), `basins.csv`,
+//! `attractors.csv`, `uncertainty.csv` and `report.md`.
 
 use super::basin_findings::{chaotic_onset, gamma_c, period_text, value_text};
 use super::chart::{range_of, Axes, Chart};
 use super::coord;
 use super::svg::{esc, px, titled_page};
 use crate::basin::UNSETTLED;
-use crate::experiment::basin::BasinPart;
+use crate::experiment::basin::{BasinPart, Partition, WELL_LABELS};
 use crate::manifest::basin::BasinConfig;
 use crate::manifest::Figure;
 use std::fmt::Write;
@@ -20,11 +21,39 @@ const UNBOUNDED: &str = "#ffffff";
 /// Starts that had not settled: a colour no attractor gets.
 const UNSETTLED_SHADE: &str = "#000000";
 
+/// The wells' colours (right, left, crossing), apart from the attractors' so that the two
+/// figures are not read as one.
+const WELL_COLOURS: [&str; 3] = ["#e6550d", "#3182bd", "#31a354"];
+
 fn colour(id: u64) -> &'static str {
     if id == 0 {
         UNBOUNDED
     } else {
         PALETTE[(id as usize - 1) % PALETTE.len()]
+    }
+}
+
+/// The labels a partition's figure shows: `(label, colour, legend line)`.
+fn legend(b: &BasinPart, partition: Partition) -> Vec<(u32, &'static str, String)> {
+    match partition {
+        Partition::Attractors => (0..b.attractors.id.len())
+            .map(|k| {
+                let id = b.attractors.id[k];
+                (id as u32, colour(id), describe(b, k))
+            })
+            .collect(),
+        Partition::Wells => {
+            let n = b.wells.len().max(1) as f64;
+            WELL_LABELS
+                .iter()
+                .zip(WELL_COLOURS)
+                .zip(&b.attractors.well_grid_starts)
+                .map(|((&(label, name), colour), &count)| {
+                    let line = format!("{name}: {:.1}%", 100.0 * count as f64 / n);
+                    (label, colour, line)
+                })
+                .collect()
+        }
     }
 }
 
@@ -45,18 +74,28 @@ fn describe(b: &BasinPart, k: usize) -> String {
     )
 }
 
-pub fn basins_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String {
+/// The drawn basins of one partition: `basins.svg` by attractor, `wells.svg` by well.
+pub fn basins_svg(
+    fig: &Figure,
+    c: &BasinConfig,
+    parts: &[BasinPart],
+    partition: Partition,
+) -> String {
     let drawn: Vec<&BasinPart> = parts.iter().filter(|b| b.attractors.drawn).collect();
     let cols = drawn.len().clamp(1, 3);
     let rows = drawn.len().div_ceil(cols).max(1);
-    let (pw, ph, legend) = (520.0, 440.0, 110.0);
-    let (w, h) = (pw * cols as f64, 50.0 + (ph + legend) * rows as f64);
-    let mut o = titled_page(w, h, &fig.title);
+    let (pw, ph, legend_h) = (520.0, 440.0, 110.0);
+    let (w, h) = (pw * cols as f64, 50.0 + (ph + legend_h) * rows as f64);
+    let title = match partition {
+        Partition::Attractors => fig.title.clone(),
+        Partition::Wells => format!("{}: the well each start ends in", fig.title),
+    };
+    let mut o = titled_page(w, h, &title);
     let s = &c.starts;
     for (n, b) in drawn.iter().enumerate() {
         let (x0, y0) = (
             pw * (n % cols) as f64,
-            40.0 + (ph + legend) * (n / cols) as f64,
+            40.0 + (ph + legend_h) * (n / cols) as f64,
         );
         let axes = Axes {
             x: (s.x.min, s.x.max),
@@ -71,19 +110,19 @@ pub fn basins_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String 
             &value_text(c, b),
             &format!("basin{n}"),
         );
-        let ids = &b.attractors.id;
+        let entries = legend(b, partition);
         let mut shades: Vec<&str> = vec![UNBOUNDED];
-        shades.extend(ids.iter().map(|&id| colour(id)));
+        shades.extend(entries.iter().map(|e| e.1));
         shades.push(UNSETTLED_SHADE);
         let shade_of = |id: u32| {
             if id == UNSETTLED {
-                ids.len() + 1
+                entries.len() + 1
             } else {
-                id as usize
+                entries.iter().position(|e| e.0 == id).map_or(0, |i| i + 1)
             }
         };
-        let cells: Vec<(usize, usize, usize)> = b
-            .grid
+        let labels = b.labels(partition);
+        let cells: Vec<(usize, usize, usize)> = labels
             .iter()
             .enumerate()
             .map(|(i, &id)| (i % s.x.n, i / s.x.n, shade_of(id)))
@@ -99,30 +138,29 @@ pub fn basins_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String 
         ch.dots(&pts, "#000", 2.5);
         o.push_str(&ch.finish());
         let mut y = y0 + ph + 4.0;
-        for (k, &id) in ids.iter().enumerate().take(5) {
+        for (_, fill, line) in entries.iter().take(5) {
             let _ = writeln!(
                 o,
-                r##"<rect x="{}" y="{}" width="10" height="10" fill="{}" stroke="#333"/><text x="{}" y="{}" font-size="12">{}</text>"##,
+                r##"<rect x="{}" y="{}" width="10" height="10" fill="{fill}" stroke="#333"/><text x="{}" y="{}" font-size="12">{}</text>"##,
                 px(x0 + 70.0),
                 px(y),
-                colour(id),
                 px(x0 + 86.0),
                 px(y + 9.5),
-                esc(&describe(b, k))
+                esc(line)
             );
             y += 16.0;
         }
-        if ids.len() > 5 {
+        if entries.len() > 5 {
             let _ = writeln!(
                 o,
                 r#"<text x="{}" y="{}" font-size="12">and {} more (attractors.csv)</text>"#,
                 px(x0 + 86.0),
                 px(y + 9.5),
-                ids.len() - 5
+                entries.len() - 5
             );
             y += 16.0;
         }
-        if b.grid.contains(&UNSETTLED) {
+        if labels.contains(&UNSETTLED) {
             let _ = writeln!(
                 o,
                 r##"<rect x="{}" y="{}" width="10" height="10" fill="{UNSETTLED_SHADE}" stroke="#333"/><text x="{}" y="{}" font-size="12">not settled by t = {}</text>"##,
@@ -134,7 +172,7 @@ pub fn basins_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String 
             );
             y += 16.0;
         }
-        if b.grid.contains(&0) {
+        if labels.contains(&0) {
             let _ = writeln!(
                 o,
                 r##"<rect x="{}" y="{}" width="10" height="10" fill="{UNBOUNDED}" stroke="#333"/><text x="{}" y="{}" font-size="12">left the bounds</text>"##,
@@ -156,13 +194,17 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         .expect("an exponent figure is drawn for a sweep");
     let (w, h) = (720.0, 520.0);
     let mut o = titled_page(w, h, &format!("{}: uncertainty exponent", fig.title));
-    let fits: Vec<_> = parts
-        .iter()
-        .filter_map(|b| b.uncertainty.as_ref())
-        .filter(|u| u.fitted)
-        .collect();
+    let fits = |p: Partition| -> Vec<_> {
+        parts
+            .iter()
+            .filter_map(|b| b.fit(p))
+            .filter(|u| u.fitted)
+            .collect()
+    };
     let y = range_of(
-        fits.iter()
+        Partition::ALL
+            .iter()
+            .flat_map(|&p| fits(p))
             .flat_map(|u| [u.interval_low, u.interval_high])
             .chain([0.0, 1.2]),
     );
@@ -176,23 +218,34 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         (0.0, 40.0),
         (w, h - 40.0),
         &axes,
-        "the exponent and its 95% interval (1: smooth, below 1: fractal); red: γc, black: first aperiodic attractor",
+        "95% intervals (1: smooth, below 1: fractal); blue: attractors, orange: wells; red: γc",
         "uncertainty",
     );
     ch.line(&[(s.min, 1.0), (s.max, 1.0)], "#999", 1.0);
-    for u in &fits {
-        ch.line(
-            &[(u.value, u.interval_low), (u.value, u.interval_high)],
-            "#1f4fd6",
-            1.5,
-        );
+    // The wells' points a little to the right, so that equal intervals do not hide.
+    let shift = 0.006 * (s.max - s.min);
+    for (p, stroke, dx) in [
+        (Partition::Attractors, "#1f4fd6", 0.0),
+        (Partition::Wells, "#e6550d", shift),
+    ] {
+        let fits = fits(p);
+        for u in &fits {
+            ch.line(
+                &[
+                    (u.value + dx, u.interval_low),
+                    (u.value + dx, u.interval_high),
+                ],
+                stroke,
+                1.5,
+            );
+        }
+        let pts: Vec<(f64, f64)> = fits
+            .iter()
+            .map(|u| (u.value + dx, u.uncertainty_exponent))
+            .collect();
+        ch.line(&pts, stroke, 1.0);
+        ch.dots(&pts, stroke, 3.5);
     }
-    let pts: Vec<(f64, f64)> = fits
-        .iter()
-        .map(|u| (u.value, u.uncertainty_exponent))
-        .collect();
-    ch.line(&pts, "#1f4fd6", 1.0);
-    ch.dots(&pts, "#1f4fd6", 3.5);
     if let Some(g) = gamma_c(c) {
         ch.mark_x(g, "#d62728", &format!("γc = {g:.3}"));
     }
@@ -205,21 +258,31 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
 }
 
 pub fn basins_csv(c: &BasinConfig, parts: &[BasinPart]) -> Vec<u8> {
-    let mut o = String::from("k,value,i,j,x0,v0,attractor,well\n");
+    let mut o = String::from("k,value,i,j,x0,v0,attractor,well,well_partition\n");
     let s = &c.starts;
     for b in parts.iter().filter(|b| b.attractors.drawn) {
         let a = &b.attractors;
-        for (n, &id) in b.grid.iter().enumerate() {
+        for (n, (&id, &ends)) in b.grid.iter().zip(&b.wells).enumerate() {
+            let outside = |id: u32| {
+                if id == UNSETTLED {
+                    "unsettled"
+                } else {
+                    "unbounded"
+                }
+            };
             let well = match a.id.iter().position(|&x| x == id as u64) {
                 Some(k) => a.well[k].as_str(),
-                None if id == UNSETTLED => "unsettled",
-                None => "unbounded",
+                None => outside(id),
             };
+            let ends = WELL_LABELS
+                .iter()
+                .find(|w| w.0 == ends)
+                .map_or(outside(ends), |w| w.1);
             let id: i64 = if id == UNSETTLED { -1 } else { id as i64 };
             let (x0, v0) = s.start(n);
             let _ = writeln!(
                 o,
-                "{},{},{},{},{x0},{v0},{id},{well}",
+                "{},{},{},{},{x0},{v0},{id},{well},{ends}",
                 a.k,
                 coord(a.value),
                 n % s.x.n,

@@ -3,7 +3,7 @@
 //! only as far as its interval or test supports it.
 
 use super::coord;
-use crate::experiment::basin::{BasinPart, UncertaintyMsg};
+use crate::experiment::basin::{BasinPart, Partition, UncertaintyMsg, WELL_LABELS};
 use crate::manifest::basin::BasinConfig;
 use crate::manifest::Figure;
 use crate::melnikov;
@@ -53,9 +53,10 @@ fn holds_one(u: &UncertaintyMsg) -> bool {
     u.fitted && u.interval_low <= 1.0 + AT_ONE && 1.0 - AT_ONE <= u.interval_high
 }
 
-/// What the values of one record show, along its sweep.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// What the values of one record show along its sweep, in one partition.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Findings {
+    pub partition: Partition,
     /// The values whose exponent's interval lies wholly below 1, with its upper end, and
     /// the value from which on every interval does.
     pub exponent_below_one: Vec<(f64, f64)>,
@@ -81,15 +82,13 @@ pub struct Findings {
 }
 
 impl Findings {
-    pub fn of(c: &BasinConfig, parts: &[BasinPart]) -> Findings {
-        let fits: Vec<&UncertaintyMsg> = parts
-            .iter()
-            .filter_map(|b| b.uncertainty.as_ref())
-            .collect();
+    pub fn of(c: &BasinConfig, parts: &[BasinPart], partition: Partition) -> Findings {
+        let fits: Vec<&UncertaintyMsg> = parts.iter().filter_map(|b| b.fit(partition)).collect();
         let tail = fits.iter().rev().take_while(|u| below_one(u)).count();
         let gc = gamma_c(c);
         let drawn = || parts.iter().filter(|b| b.attractors.drawn);
         Findings {
+            partition,
             exponent_below_one: fits
                 .iter()
                 .filter(|u| below_one(u))
@@ -108,10 +107,10 @@ impl Findings {
                 .map(|u| (0.5 * (u.interval_high - u.interval_low), u.value))
                 .max_by(|a, b| a.0.total_cmp(&b.0)),
             sbb_fractal_at: drawn()
-                .find(|b| b.attractors.s_bb > std::f64::consts::LN_2)
+                .find(|b| b.mixing(partition).s_bb > std::f64::consts::LN_2)
                 .map(|b| b.attractors.value),
             ball_fractal_at: drawn()
-                .find(|b| b.attractors.ball_test == "fractal")
+                .find(|b| b.mixing(partition).ball_test == "fractal")
                 .map(|b| b.attractors.value),
             chaotic_at: chaotic_onset(parts),
             gamma_c: gc,
@@ -133,11 +132,15 @@ fn nums(xs: impl Iterator<Item = String>) -> String {
 
 pub fn uncertainty_csv(parts: &[BasinPart]) -> Vec<u8> {
     let mut o = String::from(
-        "k,value,v_star,gamma,lines,trajectories,unsettled,uncertainty_exponent,interval_low,interval_high,boundary_dimension,s_b,s_bb,ball_s_bb,ball_sigma,ball_test,epsilons,epsilons_used,uncertain_per_epsilon,fraction_per_epsilon,local_slopes\n",
+        "partition,k,value,v_star,gamma,lines,trajectories,unsettled,uncertainty_exponent,interval_low,interval_high,boundary_dimension,s_b,s_bb,ball_s_bb,ball_sigma,ball_test,epsilons,epsilons_used,uncertain_per_epsilon,fraction_per_epsilon,local_slopes\n",
     );
-    for b in parts {
-        let Some(u) = &b.uncertainty else { continue };
+    for (partition, b) in Partition::ALL
+        .iter()
+        .flat_map(|&p| parts.iter().map(move |b| (p, b)))
+    {
+        let Some(u) = b.fit(partition) else { continue };
         let a = &b.attractors;
+        let m = b.mixing(partition);
         let num = |x: f64| {
             if u.fitted {
                 x.to_string()
@@ -154,7 +157,8 @@ pub fn uncertainty_csv(parts: &[BasinPart]) -> Vec<u8> {
         };
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            u.partition,
             u.k,
             coord(u.value),
             coord(u.v_star),
@@ -166,11 +170,11 @@ pub fn uncertainty_csv(parts: &[BasinPart]) -> Vec<u8> {
             num(u.interval_low),
             num(u.interval_high),
             num(u.boundary_dimension),
-            drawn(a.s_b),
-            drawn(a.s_bb),
-            drawn(a.ball_s_bb),
-            drawn(a.ball_sigma),
-            a.ball_test,
+            drawn(m.s_b),
+            drawn(m.s_bb),
+            drawn(m.ball_s_bb),
+            drawn(m.ball_sigma),
+            m.ball_test,
             nums(u.epsilons.iter().map(|e| e.to_string())),
             nums(
                 u.epsilons
@@ -229,6 +233,22 @@ fn attractor_tables(o: &mut String, c: &BasinConfig, parts: &[BasinPart]) {
             a.ball_sigma,
             a.ball_test
         );
+        let n = b.wells.len().max(1) as f64;
+        let shares: Vec<String> = WELL_LABELS
+            .iter()
+            .zip(&a.well_grid_starts)
+            .map(|(&(_, name), &count)| format!("{:.2}% {name}", 100.0 * count as f64 / n))
+            .collect();
+        let _ = writeln!(
+            o,
+            "By well: {}. S_b = {:.3}, S_bb = {:.3}; ball test: mean entropy {:.3} ± {:.3}, **{}**.\n",
+            shares.join(", "),
+            a.well_s_b,
+            a.well_s_bb,
+            a.well_ball_s_bb,
+            a.well_ball_sigma,
+            a.well_ball_test
+        );
     }
 }
 
@@ -240,11 +260,20 @@ fn dash_or(fitted: bool, s: String) -> String {
     }
 }
 
-fn exponent_table(o: &mut String, c: &BasinConfig, parts: &[BasinPart]) {
-    let _ = writeln!(o, "| value | uncertainty exponent | 95% interval | epsilons in the fit | lines | trajectories | unsettled | attractors | S_bb | ball test |\n|---|---|---|---|---|---|---|---|---|---|");
+fn exponent_table(o: &mut String, c: &BasinConfig, parts: &[BasinPart], partition: Partition) {
+    let sets = match partition {
+        Partition::Attractors => "attractors",
+        Partition::Wells => "wells reached",
+    };
+    let _ = writeln!(o, "| value | uncertainty exponent | 95% interval | epsilons in the fit | lines | trajectories | unsettled | {sets} | S_bb | ball test |\n|---|---|---|---|---|---|---|---|---|---|");
     for b in parts {
-        let Some(u) = &b.uncertainty else { continue };
+        let Some(u) = b.fit(partition) else { continue };
         let a = &b.attractors;
+        let m = b.mixing(partition);
+        let sets = match partition {
+            Partition::Attractors => a.id.len(),
+            Partition::Wells => a.well_grid_starts.iter().filter(|&&n| n > 0).count(),
+        };
         let used: Vec<f64> = u
             .epsilons
             .iter()
@@ -272,13 +301,17 @@ fn exponent_table(o: &mut String, c: &BasinConfig, parts: &[BasinPart]) {
             u.lines,
             u.trajectories,
             a.unsettled,
-            a.id.len(),
-            if a.drawn {
-                format!("{:.3}", a.s_bb)
+            if a.drawn || partition == Partition::Attractors {
+                sets.to_string()
             } else {
                 "–".into()
             },
-            if a.drawn { a.ball_test.as_str() } else { "–" },
+            if a.drawn {
+                format!("{:.3}", m.s_bb)
+            } else {
+                "–".into()
+            },
+            if a.drawn { m.ball_test } else { "–" },
         );
     }
 }
@@ -298,11 +331,15 @@ fn list(values: &[(f64, f64)]) -> String {
 /// The plain statement of what the sweep supports.
 fn statement(c: &BasinConfig, f: &Findings) -> String {
     let name = value_name(c);
+    let whose = match f.partition {
+        Partition::Attractors => "the attractor partition",
+        Partition::Wells => "the well partition",
+    };
     let mut s = if f.exponent_below_one.is_empty() {
-        "The exponent's interval lies wholly below 1 at no value of this sweep".to_string()
+        format!("In {whose}, the exponent's interval lies wholly below 1 at no value of this sweep")
     } else {
         format!(
-            "The exponent's interval lies wholly below 1 (a fractal boundary) at {name} = {}",
+            "In {whose}, the exponent's interval lies wholly below 1 (a fractal boundary) at {name} = {}",
             list(&f.exponent_below_one)
         )
     };
@@ -336,22 +373,45 @@ fn statement(c: &BasinConfig, f: &Findings) -> String {
         }
         None => s.push_str(", and the ball test calls none of them fractal"),
     }
-    if let Some(g) = f.gamma_c {
-        let _ = write!(s, ". The Melnikov threshold is γc = {g:.4}");
-    }
-    match f.chaotic_at {
-        Some(v) => {
-            let _ = write!(s, "; an aperiodic attractor is first found at {}", coord(v));
-        }
-        None => s.push_str("; no aperiodic attractor is found"),
-    }
     s.push('.');
     s
 }
 
+/// The threshold and the first aperiodic attractor, which both partitions are read against.
+fn landmarks(f: &Findings) -> String {
+    let mut s = String::new();
+    if let Some(g) = f.gamma_c {
+        let _ = write!(s, "The Melnikov threshold is γc = {g:.4}; ");
+    }
+    match f.chaotic_at {
+        Some(v) => {
+            let _ = write!(s, "an aperiodic attractor is first found at {}.", coord(v));
+        }
+        None => s.push_str("no aperiodic attractor is found."),
+    }
+    let mut cs = s.chars();
+    cs.next()
+        .map_or(String::new(), |c| c.to_uppercase().chain(cs).collect())
+}
+
+/// Where the well partition's boundary first reads fractal for good, against gamma_c.
+fn onset_against_threshold(f: &Findings) -> Option<String> {
+    let (g, at) = (f.gamma_c?, f.exponent_fractal_from?);
+    let side = if at > g { "above" } else { "at or below" };
+    Some(format!(
+        "The well partition's interval lies below 1 at every value from γ = {} on, {side} γc = {g:.4}: this is the comparison Melnikov's criterion makes.",
+        coord(at)
+    ))
+}
+
+/// What each partition measures, in one sentence each.
+const PARTITIONS: &str = "Every value is read in two partitions of the starts. The **attractor partition** (`basins.svg`) tells apart every attractor a start settles on, so its boundary turns fractal as soon as any two attractors' basins interleave, even two cycles in one well. The **well partition** (`wells.svg`) asks only where a start ends: in the right well, in the left, or crossing between them over its settled window; its boundary is the one the saddle's stable manifold draws, the one Melnikov's criterion predicts to break into a tangle at γc.";
+
 pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -> String {
-    let f = Findings::of(c, parts);
+    let f = Findings::of(c, parts, Partition::Attractors);
+    let wf = Findings::of(c, parts, Partition::Wells);
     let mut o = super::heading::heading(fig, "basins.svg");
+    let _ = writeln!(o, "{PARTITIONS}\n\n![wells](wells.svg)\n");
     let s = &c.starts;
     let _ = writeln!(
         o,
@@ -373,7 +433,7 @@ pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -
         let _ = writeln!(o, "## Final-state sensitivity\n");
         let _ = writeln!(
             o,
-            "A start is uncertain at epsilon when x0 - epsilon or x0 + epsilon ends on another attractor (pairs with an unsettled member do not count). Starts are the points of nested lattices on random horizontal lines (seed {}), refined near the boundary and, with probability 1/32, elsewhere, each count weighted by the inverse of its refinement probability; epsilons from {:.1e} (1% of the box's x side unless set) down {} decades. Lines are drawn until every epsilon has {} uncertain starts or {} trajectories are spent. The exponent is the slope of ln f against ln epsilon over the epsilons with at least {}; its 95% interval is the widest of the bootstrap intervals (lines resampled) of that fit and of the fits without its largest or its smallest epsilon. d = 2 - exponent is the dimension of the basin boundary.\n",
+            "A start is uncertain at epsilon when x0 - epsilon or x0 + epsilon ends on another attractor (in the well partition: in another well, or crossing where it does not; pairs with an unsettled member do not count). Both partitions are read from the same starts, and a cell is refined when its ends differ in either. Starts are the points of nested lattices on random horizontal lines (seed {}), refined near the boundary and, with probability 1/32, elsewhere, each count weighted by the inverse of its refinement probability; epsilons from {:.1e} (1% of the box's x side unless set) down {} decades. Lines are drawn until every epsilon has {} uncertain starts in both partitions or {} trajectories are spent. The exponent is the slope of ln f against ln epsilon over the epsilons with at least {}; its 95% interval is the widest of the bootstrap intervals (lines resampled) of that fit and of the fits without its largest or its smallest epsilon. d = 2 - exponent is the dimension of the basin boundary.\n",
             d.seed,
             d.epsilon_max,
             d.decades,
@@ -381,23 +441,45 @@ pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -
             d.budget,
             d.min_uncertain
         );
-        exponent_table(&mut o, c, parts);
+        for (p, heading) in [
+            (Partition::Attractors, "Attractor partition"),
+            (Partition::Wells, "Well partition"),
+        ] {
+            let _ = writeln!(o, "### {heading}\n");
+            exponent_table(&mut o, c, parts, p);
+            let _ = writeln!(o);
+        }
         if c.sweep.is_some() {
-            let _ = writeln!(o, "\n![uncertainty exponent](uncertainty.svg)\n");
+            let _ = writeln!(o, "![uncertainty exponent](uncertainty.svg)\n");
             let _ = writeln!(o, "{}\n", statement(c, &f));
+            let _ = writeln!(o, "{}\n", statement(c, &wf));
+            if let Some(s) = onset_against_threshold(&wf) {
+                let _ = writeln!(o, "{s}\n");
+            }
+            let _ = writeln!(o, "{}\n", landmarks(&f));
         }
     }
-    if let Some((hw, v)) = f.widest_below_threshold {
-        let _ = writeln!(
-            o,
-            "The widest interval{} has a half-width of {hw:.3} (at {}).\n",
-            if f.gamma_c.is_some() {
-                " below γc"
-            } else {
-                ""
-            },
-            coord(v)
-        );
+    for f in [&f, &wf] {
+        if let Some((hw, v)) = f.widest_below_threshold {
+            let _ = writeln!(
+                o,
+                "The widest interval of the {} partition{} has a half-width of {hw:.3}{}.\n",
+                match f.partition {
+                    Partition::Attractors => "attractor",
+                    Partition::Wells => "well",
+                },
+                if f.gamma_c.is_some() {
+                    " below γc"
+                } else {
+                    ""
+                },
+                if c.sweep.is_some() {
+                    format!(" (at {})", coord(v))
+                } else {
+                    String::new()
+                }
+            );
+        }
     }
     if f.unsettled_values > 0 {
         let _ = writeln!(

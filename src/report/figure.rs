@@ -2,6 +2,7 @@
 //! `<name>.svg`, a CSV and `report.md` under `reports/<name>/`.
 
 use super::{write_files, ReportError, Result};
+use crate::experiment::basin::Partition;
 use crate::experiment::record::{Data, FigureRecord};
 use crate::manifest::{Figure, FigureConfig};
 use std::path::{Path, PathBuf};
@@ -29,7 +30,11 @@ pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
         let mut files = vec![
             (
                 "basins.svg".to_string(),
-                super::basin::basins_svg(fig, c, parts).into_bytes(),
+                super::basin::basins_svg(fig, c, parts, Partition::Attractors).into_bytes(),
+            ),
+            (
+                "wells.svg".to_string(),
+                super::basin::basins_svg(fig, c, parts, Partition::Wells).into_bytes(),
             ),
             ("basins.csv".into(), super::basin::basins_csv(c, parts)),
             ("attractors.csv".into(), super::basin::attractors_csv(parts)),

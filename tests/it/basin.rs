@@ -46,6 +46,35 @@ fn a_half_plane_boundary_has_exponent_one() {
     assert!(e.uncertain.iter().all(|&c| c >= 100), "{:?}", e.uncertain);
 }
 
+/// Two partitions read from the same lines: a relabelling of a partition gets its estimate
+/// to the bit; a coarser one (two of three strips merged) gets its own boundary's exponent,
+/// and both are unbiased with marks from either.
+#[test]
+fn partitions_read_together_keep_their_own_exponents() {
+    use stickslip::basin::uncertainty::estimate_partitions;
+    let d = design(0.01, 3, 100, 1_000_000);
+    let strips = |x: f64| u32::from(x > 0.3) + u32::from(x > 0.6 + 0.1 * x * x);
+    let [fine, relabelled] = estimate_partitions::<2>(&d, (0.0, 1.0), (0.0, 1.0), &mut |pts| {
+        pts.iter()
+            .map(|&(x, _)| [strips(x), 7 - strips(x)])
+            .collect()
+    });
+    assert_eq!(fine, relabelled);
+    let [fine, coarse] = estimate_partitions::<2>(&d, (0.0, 1.0), (0.0, 1.0), &mut |pts| {
+        pts.iter()
+            .map(|&(x, _)| [strips(x), u32::from(x > 0.3)])
+            .collect()
+    });
+    for e in [&fine, &coarse] {
+        let (lo, hi) = e.interval.expect("an interval");
+        assert!(lo <= 1.0 && 1.0 <= hi && hi - lo < 0.05, "[{lo}, {hi}]");
+        assert!(e.uncertain.iter().all(|&c| c >= 100), "{:?}", e.uncertain);
+    }
+    // The coarse partition has one boundary of the two: about half the uncertain fraction.
+    let ratio = coarse.fraction[0] / fine.fraction[0];
+    assert!((0.4..0.6).contains(&ratio), "{ratio}");
+}
+
 /// A boundary at x = 0.37 + 0.2 sin(6 v): smooth but not straight, met by the lines at
 /// every angle.
 #[test]
@@ -334,7 +363,7 @@ pub(crate) mod kind {
         let csv = String::from_utf8(d.read("reports/b/basins.csv")).unwrap();
         // Two values drawn (the default for 2 values: first, middle, last), 48 starts each.
         assert_eq!(csv.lines().count(), 1 + 2 * 48, "{csv}");
-        assert!(csv.starts_with("k,value,i,j,x0,v0,attractor,well\n"));
+        assert!(csv.starts_with("k,value,i,j,x0,v0,attractor,well,well_partition\n"));
         let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
         assert_eq!(
             &first[..6],
@@ -342,6 +371,7 @@ pub(crate) mod kind {
         );
         for f in [
             "basins.svg",
+            "wells.svg",
             "attractors.csv",
             "uncertainty.csv",
             "uncertainty.svg",
@@ -362,8 +392,79 @@ pub(crate) mod kind {
         let o = d.run(&["inspect", &mcap]);
         let text = stdout(&o);
         assert!(
-            text.contains("/stickslip/basin") && text.contains("/stickslip/uncertainty"),
+            text.contains("/stickslip/basin")
+                && text.contains("/stickslip/uncertainty")
+                && text.contains("/stickslip/well_uncertainty"),
             "{text}"
+        );
+        // Both partitions' rows, each value once in each.
+        let u = String::from_utf8(d.read("reports/b/uncertainty.csv")).unwrap();
+        let rows: Vec<&str> = u
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap())
+            .collect();
+        assert_eq!(rows, ["attractors", "attractors", "wells", "wells"], "{u}");
+    }
+
+    /// v* = 0.11, gamma = 0.5: one period-1 cycle in each well and no unsettled start, so the
+    /// well partition is the attractor partition relabelled, and every number of the one
+    /// is the other's to the bit.
+    #[test]
+    fn one_attractor_per_well_gives_both_partitions_the_same_numbers() {
+        use stickslip::experiment::basin::{compute, Partition};
+        use stickslip::manifest::kinds::FigureConfig;
+        use stickslip::manifest::study::Experiment;
+        let d = Dir::new();
+        d.write(
+            "b.json",
+            // Settled as the shipped basins are: windows of 16 periods from t = 300.
+            &basin(r#", "at": { "v_star": 0.11, "gamma": 0.5 }, "uncertainty": { "epsilon_max": 0.03, "budget": 600, "min_uncertain": 5 }"#)
+                .replace(r#""t_end": 30.0, "periods": 3, "t_max": 40.0"#, r#""t_end": 300.0, "periods": 16"#),
+        );
+        let Ok(Experiment::Figure(f)) = Experiment::load(&d.path().join("b.json")) else {
+            panic!("a basin manifest")
+        };
+        let FigureConfig::Basin(c) = f.config else {
+            panic!("a basin config")
+        };
+        let b = compute(&c, 1, &|_| {});
+        let a = &b.attractors;
+        assert_eq!(a.id.len(), 2, "{a:?}");
+        assert_eq!((a.unsettled, a.unbounded), (0, 0), "{a:?}");
+        let mut wells = a.well.clone();
+        wells.sort();
+        assert_eq!(wells, ["left", "right"], "{a:?}");
+        // A relabelling: each attractor's starts all in one well, a different one each.
+        let well_of = |id: u32| {
+            let w: Vec<u32> = (0..b.grid.len())
+                .filter(|&i| b.grid[i] == id)
+                .map(|i| b.wells[i])
+                .collect();
+            assert!(w.windows(2).all(|p| p[0] == p[1]), "attractor {id}: {w:?}");
+            w[0]
+        };
+        assert_ne!(well_of(1), well_of(2));
+        let (mut u, w) = (
+            b.uncertainty.clone().unwrap(),
+            b.well_uncertainty.clone().unwrap(),
+        );
+        assert_eq!(
+            (u.partition, w.partition),
+            (Partition::Attractors, Partition::Wells)
+        );
+        assert!(u.fitted, "{u:?}");
+        u.partition = Partition::Wells;
+        assert_eq!(u, w, "the same estimate, to the bit");
+        assert_eq!(
+            (a.s_b, a.s_bb, a.ball_s_bb, a.ball_sigma, &a.ball_test),
+            (
+                a.well_s_b,
+                a.well_s_bb,
+                a.well_ball_s_bb,
+                a.well_ball_sigma,
+                &a.well_ball_test
+            )
         );
     }
 
@@ -560,7 +661,8 @@ pub(crate) mod census {
 
 /// The shipped basins-gamma manifest at v* = 0.11, gamma = 0.5 and 0.65 (below gamma_c =
 /// 0.693, where an independent implementation with 16000 starts finds a smooth boundary):
-/// an exponent in [0.95, 1.03], with an interval that holds 1 and tells it from 0.9.
+/// an exponent in [0.95, 1.03], with an interval that holds 1 and tells it from 0.9; and
+/// the well partition's exponent in [0.93, 1.03] there and at gamma = 0.7.
 #[test]
 #[ignore = "slow tier: the exponent of two values of the shipped manifest"]
 fn the_shipped_sweep_finds_a_smooth_boundary_below_the_threshold() {
@@ -578,10 +680,23 @@ fn the_shipped_sweep_finds_a_smooth_boundary_below_the_threshold() {
     // Only the exponent: the grid is drawn at a value not computed here.
     c.draw = vec![13];
     let config = FigureConfig::Basin(c);
-    for (part, gamma) in [("value-1", 0.5), ("value-7", 0.65)] {
+    for (part, gamma) in [("value-1", 0.5), ("value-7", 0.65), ("value-9", 0.7)] {
         let Part::Basin(b) = compute(&config, part, &|_| {}) else {
             panic!("a basin part")
         };
+        // The well partition: smooth just above gamma_c too (an independent implementation
+        // with 6000 to 16000 starts: 0.987, 0.959, 0.980).
+        let w = b.well_uncertainty.as_ref().expect("an exponent");
+        assert!(
+            (0.93..=1.03).contains(&w.uncertainty_exponent),
+            "gamma = {gamma}, wells: {} [{}, {}]",
+            w.uncertainty_exponent,
+            w.interval_low,
+            w.interval_high
+        );
+        if gamma > 0.69 {
+            continue;
+        }
         let u = b.uncertainty.expect("an exponent");
         assert!((u.gamma - gamma).abs() < 1e-9, "{}", u.gamma);
         assert!(
