@@ -101,18 +101,14 @@ impl<const L: usize> EventLanes<L> {
             let x_end = md.stuck_x(vs, t + h);
             let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
             let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
-            let e = if stick {
-                g_mid > 0.0 || g_end > 0.0
-            } else {
-                md.side * (v[l] - vs) <= 0.0
-            };
-            if stick {
-                x[l] = x_end;
-                v[l] = vs;
-            }
-            if stick && stats && !e {
-                self.stick_time[l] += h;
-            }
+            let leaves = (g_mid > 0.0) | (g_end > 0.0);
+            let crosses = md.side * (v[l] - vs) <= 0.0;
+            let e = if stick { leaves } else { crosses };
+            // Selects, not branches: which lanes stick changes from step to step, and a
+            // branch per lane mispredicts there.
+            x[l] = if stick { x_end } else { x[l] };
+            v[l] = if stick { vs } else { v[l] };
+            self.stick_time[l] += if stick & stats & !e { h } else { 0.0 };
             event[l] = e;
         }
         event
