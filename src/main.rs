@@ -251,6 +251,184 @@ fn run_command(args: RunArgs) -> ExitCode {
     }
 }
 
+/// `merge`: the shards of a manifest into its record (the shards were held to its size).
+fn merge_command(
+    manifest: PathBuf,
+    force: bool,
+    verify: Option<u64>,
+    results: PathBuf,
+) -> ExitCode {
+    let m = match load(&manifest) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    let opts = run::Options {
+        results_dir: results,
+        force,
+        allow_long: true,
+        // The shards were held to the size of this record when they ran.
+        allow_large: true,
+        progress: false,
+        bar: None,
+        verify: verify.map(|n| n as usize),
+    };
+    match run::shard::merge(&m, &opts, &|line| eprintln!("{line}")) {
+        Ok(o) => {
+            print_outcome(&o);
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
+    }
+}
+
+/// `report`: the files of a manifest's report, from its verified record (or records).
+fn report_command(
+    manifest: PathBuf,
+    verify: Option<u64>,
+    results: PathBuf,
+    reports: PathBuf,
+) -> ExitCode {
+    let exp = match load_any(&manifest) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    if let Some(n) = verify {
+        let paths = results_paths(&exp, &results);
+        if let Err(c) = verify_paths(&paths, n as usize, run::VERIFY_SEED, true) {
+            return c;
+        }
+    }
+    let written = match &exp {
+        Experiment::Manifest(m) => report::report(m, &results, &reports),
+        Experiment::Study(s) => report::study::report(s, &results, &reports),
+        Experiment::Figure(f) => report::figure::report(f, &results, &reports),
+    };
+    match written {
+        Ok(files) => {
+            for f in files {
+                println!("{}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(1, e),
+    }
+}
+
+/// `key`: a manifest's key, or its canonical config.
+fn key_command(manifest: PathBuf, canonical: bool) -> ExitCode {
+    let exp = match load_any(&manifest) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    if let Experiment::Figure(f) = &exp {
+        match canonical {
+            true => println!("{}", f.config.canonical()),
+            false => println!("{}", f.key()),
+        }
+        return ExitCode::SUCCESS;
+    }
+    for (label, m) in exp.manifests() {
+        match (&exp, canonical) {
+            (_, true) => println!("{}", m.config.canonical()),
+            (Experiment::Manifest(_), false) => println!("{}", m.key()),
+            (_, false) => println!("{} {label}", m.key()),
+        }
+    }
+    ExitCode::SUCCESS
+}
+
+/// `melnikov`: the threshold at every grid v* as CSV on stdout.
+fn melnikov_command(manifest: PathBuf) -> ExitCode {
+    let m = match load(&manifest) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    let g = m.config.grid();
+    let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
+    let rows = stickslip::melnikov::table(&m.config.model, speeds);
+    use std::io::Write;
+    match std::io::stdout().write_all(&report::csv::melnikov(&rows)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => fail(1, format!("writing output: {e}")),
+    }
+}
+
+/// `explain`: which fields make two manifests' or records' keys differ.
+fn explain_command(a: PathBuf, b: PathBuf) -> ExitCode {
+    let side = |p: &std::path::Path| {
+        explain::load(p).map_err(|e| match e {
+            explain::ExplainError::Manifest(_)
+            | explain::ExplainError::Study { .. }
+            | explain::ExplainError::Kind { .. } => fail(2, e),
+            _ => fail(1, e),
+        })
+    };
+    let (a, b) = match (side(&a), side(&b)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(c), _) | (_, Err(c)) => return c,
+    };
+    match explain::explain(&a, &b, &mut std::io::stdout().lock()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(1, e),
+    }
+}
+
+/// `verify`: recompute a sample of a record (or of a manifest's records) bit for bit.
+fn verify_command(
+    file: PathBuf,
+    sample: usize,
+    seed: u64,
+    threads: Option<usize>,
+    results: PathBuf,
+) -> ExitCode {
+    if sample == 0 {
+        return fail(2, "--sample must be at least 1");
+    }
+    if let Err(c) = set_threads(threads) {
+        return c;
+    }
+    let paths = if file.extension().is_some_and(|e| e == "json") {
+        match load_any(&file) {
+            Ok(exp) => results_paths(&exp, &results),
+            Err(c) => return c,
+        }
+    } else {
+        vec![file]
+    };
+    match verify_paths(&paths, sample, seed, false) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(c) => c,
+    }
+}
+
+/// `inspect`: a record's summary, or one point's, or its samples as CSV.
+fn inspect_command(
+    file: PathBuf,
+    point: Option<(usize, usize)>,
+    csv: bool,
+    poincare: bool,
+) -> ExitCode {
+    let out = std::io::stdout();
+    let mut out = out.lock();
+    let r = match (point, csv) {
+        (Some(node), true) => inspect::point_csv(&file, node, poincare, &mut out),
+        (Some(node), false) => inspect::point_summary(&file, node, &mut out),
+        (None, _) => inspect::summary(&file, &mut out),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        // `inspect ... | head` closes the pipe early; that is not a failure.
+        Err(inspect::InspectError::Out(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::SUCCESS
+        }
+        Err(
+            e @ (inspect::InspectError::NoSuchPoint { .. } | inspect::InspectError::NotAMap { .. }),
+        ) => fail(2, e),
+        Err(e) => fail(1, e),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Err(code) = simd_from_env() {
@@ -263,170 +441,31 @@ fn main() -> ExitCode {
             force,
             verify,
             results,
-        } => {
-            let m = match load(&manifest) {
-                Ok(m) => m,
-                Err(c) => return c,
-            };
-            let opts = run::Options {
-                results_dir: results,
-                force,
-                allow_long: true,
-                // The shards were held to the size of this record when they ran.
-                allow_large: true,
-                progress: false,
-                bar: None,
-                verify: verify.map(|n| n as usize),
-            };
-            match run::shard::merge(&m, &opts, &|line| eprintln!("{line}")) {
-                Ok(o) => {
-                    print_outcome(&o);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
-        }
+        } => merge_command(manifest, force, verify, results),
         Command::Report {
             manifest,
             verify,
             results,
             reports,
-        } => {
-            let exp = match load_any(&manifest) {
-                Ok(m) => m,
-                Err(c) => return c,
-            };
-            if let Some(n) = verify {
-                let paths = results_paths(&exp, &results);
-                if let Err(c) = verify_paths(&paths, n as usize, run::VERIFY_SEED, true) {
-                    return c;
-                }
-            }
-            let written = match &exp {
-                Experiment::Manifest(m) => report::report(m, &results, &reports),
-                Experiment::Study(s) => report::study::report(s, &results, &reports),
-                Experiment::Figure(f) => report::figure::report(f, &results, &reports),
-            };
-            match written {
-                Ok(files) => {
-                    for f in files {
-                        println!("{}", f.display());
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(1, e),
-            }
-        }
+        } => report_command(manifest, verify, results, reports),
         Command::Key {
             manifest,
             canonical,
-        } => {
-            let exp = match load_any(&manifest) {
-                Ok(m) => m,
-                Err(c) => return c,
-            };
-            if let Experiment::Figure(f) = &exp {
-                match canonical {
-                    true => println!("{}", f.config.canonical()),
-                    false => println!("{}", f.key()),
-                }
-                return ExitCode::SUCCESS;
-            }
-            for (label, m) in exp.manifests() {
-                match (&exp, canonical) {
-                    (_, true) => println!("{}", m.config.canonical()),
-                    (Experiment::Manifest(_), false) => println!("{}", m.key()),
-                    (_, false) => println!("{} {label}", m.key()),
-                }
-            }
-            ExitCode::SUCCESS
-        }
-        Command::Melnikov { manifest } => {
-            let m = match load(&manifest) {
-                Ok(m) => m,
-                Err(c) => return c,
-            };
-            let g = m.config.grid();
-            let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
-            let rows = stickslip::melnikov::table(&m.config.model, speeds);
-            use std::io::Write;
-            match std::io::stdout().write_all(&report::csv::melnikov(&rows)) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-                Err(e) => fail(1, format!("writing output: {e}")),
-            }
-        }
-        Command::Explain { a, b } => {
-            let side = |p: &std::path::Path| {
-                explain::load(p).map_err(|e| match e {
-                    explain::ExplainError::Manifest(_)
-                    | explain::ExplainError::Study { .. }
-                    | explain::ExplainError::Kind { .. } => fail(2, e),
-                    _ => fail(1, e),
-                })
-            };
-            let (a, b) = match (side(&a), side(&b)) {
-                (Ok(a), Ok(b)) => (a, b),
-                (Err(c), _) | (_, Err(c)) => return c,
-            };
-            match explain::explain(&a, &b, &mut std::io::stdout().lock()) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => fail(1, e),
-            }
-        }
+        } => key_command(manifest, canonical),
+        Command::Melnikov { manifest } => melnikov_command(manifest),
+        Command::Explain { a, b } => explain_command(a, b),
         Command::Verify {
             file,
             sample,
             seed,
             threads,
             results,
-        } => {
-            if sample == 0 {
-                return fail(2, "--sample must be at least 1");
-            }
-            if let Err(c) = set_threads(threads) {
-                return c;
-            }
-            let paths = if file.extension().is_some_and(|e| e == "json") {
-                match load_any(&file) {
-                    Ok(exp) => results_paths(&exp, &results),
-                    Err(c) => return c,
-                }
-            } else {
-                vec![file]
-            };
-            match verify_paths(&paths, sample, seed, false) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(c) => c,
-            }
-        }
+        } => verify_command(file, sample, seed, threads, results),
         Command::Inspect {
             file,
             point,
             csv,
             poincare,
-        } => {
-            let out = std::io::stdout();
-            let mut out = out.lock();
-            let r = match (point, csv) {
-                (Some(node), true) => inspect::point_csv(&file, node, poincare, &mut out),
-                (Some(node), false) => inspect::point_summary(&file, node, &mut out),
-                (None, _) => inspect::summary(&file, &mut out),
-            };
-            match r {
-                Ok(()) => ExitCode::SUCCESS,
-                // `inspect ... | head` closes the pipe early; that is not a failure.
-                Err(inspect::InspectError::Out(e))
-                    if e.kind() == std::io::ErrorKind::BrokenPipe =>
-                {
-                    ExitCode::SUCCESS
-                }
-                Err(
-                    e @ (inspect::InspectError::NoSuchPoint { .. }
-                    | inspect::InspectError::NotAMap { .. }),
-                ) => fail(2, e),
-                Err(e) => fail(1, e),
-            }
-        }
+        } => inspect_command(file, point, csv, poincare),
     }
 }
