@@ -1,7 +1,7 @@
 //! `report.md`: settings, key, counts and the column-by-column comparison with the
 //! Melnikov threshold.
 
-use super::{coord, summary};
+use super::{coord, summary, Summary};
 use crate::manifest::Manifest;
 use crate::melnikov;
 use crate::record::Recorded;
@@ -16,11 +16,7 @@ pub fn report(
     svg_name: &str,
     paper: Option<&Recorded>,
 ) -> String {
-    let cfg = &rec.config;
-    let g = cfg.grid();
-    let m = &cfg.model;
-    let s = summary(&rec.points);
-    let total = rec.points.len();
+    let m = &rec.config.model;
     let mut o = String::new();
     let _ = writeln!(o, "# {}\n", manifest.title);
     if let Some(d) = &manifest.description {
@@ -32,6 +28,27 @@ pub fn report(
         "eps = {} is the project's reconstruction, not a value printed in the paper (see the README, \"How the paper's choices were fixed\").\n",
         m.epsilon
     );
+    settings(&mut o, rec);
+    let s = summary(&rec.points);
+    counts(&mut o, rec, &s);
+    stick_slip(&mut o, rec);
+    if let Some(paper) = paper {
+        comparison(&mut o, rec, paper);
+    }
+    o.push_str(&super::period::section(rec));
+    o.push_str(&super::indicators::section(rec));
+    melnikov_two_ways(&mut o, manifest, rec);
+    against_the_cusp(&mut o, rec, &s);
+    column_by_column(&mut o, rec);
+    files(&mut o, rec, svg_name);
+    o
+}
+
+/// The settings table: model, grid, integration, classifier, recording, key.
+fn settings(o: &mut String, rec: &Recorded) {
+    let cfg = &rec.config;
+    let g = cfg.grid();
+    let m = &cfg.model;
     let _ = writeln!(o, "## Settings\n");
     let _ = writeln!(o, "| setting | value |\n|---|---|");
     let rows = [
@@ -86,6 +103,12 @@ pub fn report(
     for (k, v) in rows {
         let _ = writeln!(o, "| {k} | {v} |");
     }
+}
+
+/// The counts of the verdicts.
+fn counts(o: &mut String, rec: &Recorded, s: &Summary) {
+    let cfg = &rec.config;
+    let total = rec.points.len();
     let _ = writeln!(o, "\n## Counts\n");
     let _ = writeln!(o, "| | points |\n|---|---|");
     let _ = writeln!(o, "| grid points | {total} |");
@@ -140,7 +163,11 @@ pub fn report(
         o,
         "| chaotic with t* = {t1} (apart already when the observed window opens) | {early} |"
     );
+}
 
+/// What the stick columns mean under the record's method, and the stick-slip points' sticks.
+fn stick_slip(o: &mut String, rec: &Recorded) {
+    let cfg = &rec.config;
     let is_paper = cfg.method() == crate::integrate::Method::Rk4;
     let _ = writeln!(o, "\n## Stick-slip and slip-slip\n");
     if is_paper {
@@ -168,13 +195,12 @@ pub fn report(
             chaotic_episodes.iter().sum::<u64>()
         );
     }
-    if let Some(paper) = paper {
-        comparison(&mut o, rec, paper);
-    }
+}
 
-    o.push_str(&super::period::section(rec));
-    o.push_str(&super::indicators::section(rec));
-
+/// The closed form of gamma_c against its quadrature, over the grid's speeds.
+fn melnikov_two_ways(o: &mut String, manifest: &Manifest, rec: &Recorded) {
+    let g = rec.config.grid();
+    let m = &rec.config.model;
     let speeds = (1..=g.v_star.n).map(|i| g.v_star.value(i));
     let worst = melnikov::table(m, speeds)
         .into_iter()
@@ -187,7 +213,11 @@ pub fn report(
         g.v_star.n,
         manifest.path.display()
     );
+}
 
+/// The largest chaotic v* against the cusp of the threshold.
+fn against_the_cusp(o: &mut String, rec: &Recorded, s: &Summary) {
+    let m = &rec.config.model;
     let cusp = melnikov::cusp(m);
     let _ = writeln!(o, "\n## Chaos against the cusp\n");
     match s.max_chaotic_v_star {
@@ -207,7 +237,12 @@ pub fn report(
             );
         }
     }
+}
 
+/// Every (5th) column's threshold against its lowest chaotic gamma.
+fn column_by_column(o: &mut String, rec: &Recorded) {
+    let g = rec.config.grid();
+    let m = &rec.config.model;
     let every = if g.v_star.n > 20 { 5 } else { 1 };
     let _ = writeln!(o, "\n## Column by column\n");
     let _ = writeln!(
@@ -235,6 +270,10 @@ pub fn report(
             col.iter().filter(|p| p.chaotic).count()
         );
     }
+}
+
+/// The files of the report.
+fn files(o: &mut String, rec: &Recorded, svg_name: &str) {
     let _ = writeln!(o, "\n## Files\n");
     let _ = writeln!(o, "- `map.csv`: one row per grid point (i, j, v_star, gamma, amplitude, t_star, chaotic, gamma_melnikov, ...)");
     let _ = writeln!(
@@ -247,7 +286,6 @@ pub fn report(
         "- source: `results/{}.mcap` (trajectories viewable in Foxglove or Lichtblick)",
         rec.key
     );
-    o
 }
 
 /// Point-by-point comparison with the `rk4` map of the same grid.
