@@ -2,6 +2,7 @@
 //! verdicts agree, where they disagree, what each costs in RK4 steps, and (under `rk4`)
 //! how the two-trajectory exponent depends on `d0` at sticking points.
 
+use crate::indicators::Indicators;
 use crate::integrate::Method;
 use crate::record::schema::{ChaosType, PointMsg};
 use crate::record::Recorded;
@@ -68,9 +69,23 @@ pub fn section(rec: &Recorded) -> String {
         return String::new();
     };
     let v = verdicts(rec);
-    let n = rec.points.len();
     let mut o = String::new();
     let _ = writeln!(o, "\n## Indicators\n");
+    definitions(&mut o, rec, &ind);
+    agreement_tables(&mut o, rec, &v);
+    below_threshold(&mut o, rec, &v);
+    by_chaos_type(&mut o, rec, &v);
+    cost(&mut o, rec, &ind);
+    if rec.config.method() == Method::Rk4 && ind.lyapunov.is_some() {
+        two_trajectory_artefact(&mut o, rec, &ind);
+    }
+    o
+}
+
+type Verdicts = [(&'static str, Vec<bool>)];
+
+/// What each indicator computes and where it calls a point chaotic.
+fn definitions(o: &mut String, rec: &Recorded, ind: &Indicators) {
     if let Some(l) = ind.lyapunov {
         let _ = writeln!(
             o,
@@ -96,9 +111,14 @@ pub fn section(rec: &Recorded) -> String {
             z.periods, z.c_values, z.seed, z.threshold
         );
     }
+}
+
+/// Each indicator's count of chaotic points, and how often every two agree.
+fn agreement_tables(o: &mut String, rec: &Recorded, v: &Verdicts) {
+    let n = rec.points.len();
     let _ = writeln!(o, "\n![indicators]({SVG})\n");
     let _ = writeln!(o, "| indicator | chaotic points | share |\n|---|---|---|");
-    for (name, c) in &v {
+    for (name, c) in v {
         let k = c.iter().filter(|&&x| x).count();
         let _ = writeln!(o, "| {name} | {k} | {:.1}% |", 100.0 * k as f64 / n as f64);
     }
@@ -107,22 +127,27 @@ pub fn section(rec: &Recorded) -> String {
         "\nAgreement matrix: the share of equal verdicts, and in brackets the Jaccard index of the chaotic sets.\n"
     );
     let _ = write!(o, "| |");
-    for (name, _) in &v {
+    for (name, _) in v {
         let _ = write!(o, " {name} |");
     }
     let _ = write!(o, "\n|---|");
-    for _ in &v {
+    for _ in v {
         let _ = write!(o, "---|");
     }
     let _ = writeln!(o);
-    for (a, ca) in &v {
+    for (a, ca) in v {
         let _ = write!(o, "| {a} |");
-        for (_, cb) in &v {
+        for (_, cb) in v {
             let (eq, j) = agreement(ca, cb);
             let _ = write!(o, " {:.2}% ({j:.3}) |", 100.0 * eq);
         }
         let _ = writeln!(o);
     }
+}
+
+/// The wandering-chaotic points on or below the threshold, by the other indicators.
+fn below_threshold(o: &mut String, rec: &Recorded, v: &Verdicts) {
+    let n = rec.points.len();
     let below: Vec<usize> = (0..n)
         .filter(|&i| rec.points[i].chaotic && !rec.points[i].above_melnikov)
         .collect();
@@ -139,7 +164,11 @@ pub fn section(rec: &Recorded) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
+}
 
+/// The wandering-chaotic points by chaos type, and the other indicators' verdicts on them.
+fn by_chaos_type(o: &mut String, rec: &Recorded, v: &Verdicts) {
+    let n = rec.points.len();
     let _ = writeln!(
         o,
         "\nThe wandering-chaotic points by chaos type{}, and how many of them each other indicator calls chaotic:\n",
@@ -154,7 +183,7 @@ pub fn section(rec: &Recorded) -> String {
         let _ = write!(o, " chaotic by {name} |");
     }
     let _ = write!(o, " by all |\n|---|---|");
-    for _ in &v {
+    for _ in v {
         let _ = write!(o, "---|");
     }
     let _ = writeln!(o);
@@ -179,8 +208,11 @@ pub fn section(rec: &Recorded) -> String {
             .count();
         let _ = writeln!(o, " {} |", share(all));
     }
+}
 
-    // Cost in RK4 steps, from the recorded verdicts (deterministic).
+/// Each indicator's cost in RK4 steps, from the recorded verdicts (deterministic).
+fn cost(o: &mut String, rec: &Recorded, ind: &Indicators) {
+    let n = rec.points.len();
     let tg = rec.config.time_grid();
     let steps = tg.n_steps as f64;
     let wandering: f64 = rec
@@ -234,56 +266,57 @@ pub fn section(rec: &Recorded) -> String {
         );
     }
     let _ = writeln!(o, "\nThe paper's claim that the wandering method needs much less computation than Lyapunov exponents is measured here in steps; wall times are in the README's performance table.");
+}
 
-    if rec.config.method() == Method::Rk4 && ind.lyapunov.is_some() {
-        let sticking: Vec<&PointMsg> = rec
-            .points
-            .iter()
-            .filter(|p| {
-                p.class == crate::classify::Class::Regular
-                    && p.stick_fraction > 0.0
-                    && p.lyapunov_d0_small.is_some()
-            })
-            .collect();
-        let show: Vec<&PointMsg> = (0..sticking.len().min(8))
-            .map(|m| sticking[m * sticking.len() / sticking.len().min(8)])
-            .collect();
-        let _ = writeln!(o, "\n### The two-trajectory artefact at sticking points\n");
+/// Under `rk4`, the two-trajectory exponent's dependence on d0 at regular sticking points.
+fn two_trajectory_artefact(o: &mut String, rec: &Recorded, ind: &Indicators) {
+    let n = rec.points.len();
+    let sticking: Vec<&PointMsg> = rec
+        .points
+        .iter()
+        .filter(|p| {
+            p.class == crate::classify::Class::Regular
+                && p.stick_fraction > 0.0
+                && p.lyapunov_d0_small.is_some()
+        })
+        .collect();
+    let show: Vec<&PointMsg> = (0..sticking.len().min(8))
+        .map(|m| sticking[m * sticking.len() / sticking.len().min(8)])
+        .collect();
+    let _ = writeln!(o, "\n### The two-trajectory artefact at sticking points\n");
+    let _ = writeln!(
+        o,
+        "With sgn() in a fixed step two trajectories d0 apart that straddle v = v* feel friction forces 2 eps T0 apart, so the two-trajectory exponent picks up stretching from chattering and depends on d0. Regular points whose reference changes the sign of y in the window (the rk4 stick proxy), {} of {}; {} shown:\n",
+        sticking.len(),
+        n,
+        show.len()
+    );
+    let _ = writeln!(o, "| i | j | v* | gamma | stick proxy | variational | two-trajectory, small d0 | two-trajectory, large d0 |\n|---|---|---|---|---|---|---|---|");
+    for p in show {
         let _ = writeln!(
             o,
-            "With sgn() in a fixed step two trajectories d0 apart that straddle v = v* feel friction forces 2 eps T0 apart, so the two-trajectory exponent picks up stretching from chattering and depends on d0. Regular points whose reference changes the sign of y in the window (the rk4 stick proxy), {} of {}; {} shown:\n",
-            sticking.len(),
-            n,
-            show.len()
-        );
-        let _ = writeln!(o, "| i | j | v* | gamma | stick proxy | variational | two-trajectory, small d0 | two-trajectory, large d0 |\n|---|---|---|---|---|---|---|---|");
-        for p in show {
-            let _ = writeln!(
-                o,
-                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} |",
-                p.i,
-                p.j,
-                super::coord(p.v_star),
-                super::coord(p.gamma),
-                p.stick_fraction,
-                p.lyapunov.unwrap_or(f64::NAN),
-                p.lyapunov_d0_small.unwrap_or(f64::NAN),
-                p.lyapunov_d0_large.unwrap_or(f64::NAN)
-            );
-        }
-        let (above_small, above_large, all): (usize, usize, usize) =
-            sticking.iter().fold((0, 0, 0), |(a, b, c), p| {
-                let thr = ind.lyapunov.expect("checked").threshold;
-                (
-                    a + usize::from(p.lyapunov_d0_small.is_some_and(|x| x > thr)),
-                    b + usize::from(p.lyapunov_d0_large.is_some_and(|x| x > thr)),
-                    c + 1,
-                )
-            });
-        let _ = writeln!(
-            o,
-            "\nOf these {all} regular sticking points, the two-trajectory exponent is above the threshold at {above_small} with the small d0 and at {above_large} with the large one."
+            "| {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} |",
+            p.i,
+            p.j,
+            super::coord(p.v_star),
+            super::coord(p.gamma),
+            p.stick_fraction,
+            p.lyapunov.unwrap_or(f64::NAN),
+            p.lyapunov_d0_small.unwrap_or(f64::NAN),
+            p.lyapunov_d0_large.unwrap_or(f64::NAN)
         );
     }
-    o
+    let (above_small, above_large, all): (usize, usize, usize) =
+        sticking.iter().fold((0, 0, 0), |(a, b, c), p| {
+            let thr = ind.lyapunov.expect("checked").threshold;
+            (
+                a + usize::from(p.lyapunov_d0_small.is_some_and(|x| x > thr)),
+                b + usize::from(p.lyapunov_d0_large.is_some_and(|x| x > thr)),
+                c + 1,
+            )
+        });
+    let _ = writeln!(
+        o,
+        "\nOf these {all} regular sticking points, the two-trajectory exponent is above the threshold at {above_small} with the small d0 and at {above_large} with the large one."
+    );
 }
