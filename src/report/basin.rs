@@ -218,7 +218,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         (0.0, 40.0),
         (w, h - 40.0),
         &axes,
-        "95% intervals (1: smooth, below 1: fractal); blue: attractors, orange: wells; red: γc",
+        "blue: by attractor, orange: by well, with 95% intervals (1: smooth); red: γc, black: first aperiodic attractor",
         "uncertainty",
     );
     ch.line(&[(s.min, 1.0), (s.max, 1.0)], "#999", 1.0);
