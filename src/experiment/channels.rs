@@ -31,6 +31,16 @@ pub const TOPIC_ORBIT_MELNIKOV: &str = "/stickslip/orbit_melnikov";
 pub const TOPIC_MELNIKOV_LINE: &str = "/stickslip/melnikov_line";
 pub const TOPIC_FRICTION_X: &str = "/stickslip/friction_x";
 pub const TOPIC_UNCERTAINTY_X: &str = "/stickslip/uncertainty_x";
+/// An onset map's columns ([`super::onset::OnsetMsg`]), and the x axis of its plot.
+pub const TOPIC_ONSET: &str = "/stickslip/onset";
+pub const TOPIC_ONSET_X: &str = "/stickslip/onset_x";
+
+/// The x axis of the onset plot (`/stickslip/onset_x`), one beside each column's message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OnsetXMsg {
+    pub column: u64,
+    pub v_star: f64,
+}
 
 /// The sweep and its Melnikov threshold (`/stickslip/orbit_melnikov`, log time 0, where a
 /// viewer's time axis starts; the orbit messages lie at the log time of their value).
@@ -226,9 +236,54 @@ pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value
                     ),
                 ));
             }
+            if c.onset.is_some() {
+                out.push((TOPIC_ONSET, "stickslip.Onset", onset_schema()));
+                out.push((
+                    TOPIC_ONSET_X,
+                    "stickslip.OnsetX",
+                    schema(
+                        "stickslip.OnsetX",
+                        &[("column", "integer"), ("v_star", "number")],
+                    ),
+                ));
+            }
             out
         }
     }
+}
+
+fn onset_schema() -> Value {
+    let bracket = schema(
+        "stickslip.OnsetBracket",
+        &[
+            ("onset", "string"),
+            ("gamma_f_low", "number"),
+            ("gamma_f_high", "number"),
+            ("ratio_low", "number"),
+            ("ratio_high", "number"),
+            ("fractal", "boolean[]"),
+            ("smooth_above", "integer"),
+            ("exponent_from", "number"),
+            ("sbb_from", "number"),
+        ],
+    );
+    let mut s = schema(
+        "stickslip.Onset",
+        &[
+            ("column", "integer"),
+            ("v_star", "number"),
+            ("gamma_c", "number"),
+            ("gamma", "number[]"),
+            ("aperiodic", "boolean"),
+            ("gamma_a", "number"),
+            ("ratio_a", "number"),
+        ],
+    );
+    for p in ["wells", "attractors"] {
+        s["properties"][p] = bracket.clone();
+        s["required"].as_array_mut().expect("required").push(p.into());
+    }
+    s
 }
 
 fn uncertainty_schema() -> Value {

@@ -15,6 +15,7 @@
 pub mod basin;
 pub mod channels;
 pub mod friction;
+pub mod onset;
 pub mod orbit;
 pub mod portrait;
 pub mod record;

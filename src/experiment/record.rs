@@ -6,6 +6,7 @@
 use super::basin::{AttractorsMsg, BasinPart, Partition, UncertaintyMsg};
 use super::channels::*;
 use super::friction::FrictionMsg;
+use super::onset::OnsetMsg;
 use super::orbit::OrbitMsg;
 use super::portrait::{Portrait, PortraitMsg};
 use super::Part;
@@ -181,6 +182,24 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Messages> {
         let msg = PortraitsMsg { points: summaries };
         out.push((TOPIC_PORTRAITS, 0, to_json(TOPIC_PORTRAITS, &msg)?));
     }
+    if let FigureConfig::Basin(c) = config {
+        let values: Vec<BasinPart> = parts
+            .iter()
+            .filter_map(|p| match p {
+                Part::Basin(b) => Some((**b).clone()),
+                _ => None,
+            })
+            .collect();
+        for m in super::onset::columns(c, &values) {
+            let t = m.column * 1_000_000_000;
+            let x = OnsetXMsg {
+                column: m.column,
+                v_star: m.v_star,
+            };
+            out.push((TOPIC_ONSET, t, to_json(TOPIC_ONSET, &m)?));
+            out.push((TOPIC_ONSET_X, t, to_json(TOPIC_ONSET_X, &x)?));
+        }
+    }
     if let FigureConfig::Orbit(c) = config {
         out.extend(orbit_marks(c, &orbit)?);
         // A stable sort: at one k the sweeps keep their part order (initial, up, down).
@@ -283,6 +302,7 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
     let mut attractors: Vec<AttractorsMsg> = Vec::new();
     let mut grids: BTreeMap<u64, (Vec<u32>, Vec<u32>)> = BTreeMap::new();
     let mut uncertainties: BTreeMap<(Partition, u64), UncertaintyMsg> = BTreeMap::new();
+    let mut onset: Vec<OnsetMsg> = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         let topic = m.channel.topic.as_str();
@@ -292,6 +312,7 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
             TOPIC_ORBIT => orbit.push(parse::<OrbitMsg>(topic, &m.data)?),
             TOPIC_PORTRAIT => summaries.push(parse(topic, &m.data)?),
             TOPIC_ATTRACTORS => attractors.push(parse(topic, &m.data)?),
+            TOPIC_ONSET => onset.push(parse(topic, &m.data)?),
             TOPIC_UNCERTAINTY | TOPIC_WELL_UNCERTAINTY => {
                 let u: UncertaintyMsg = parse(topic, &m.data)?;
                 let wanted = if topic == TOPIC_UNCERTAINTY {
@@ -396,6 +417,14 @@ pub fn read(bytes: &[u8]) -> Result<FigureRecord> {
                         uncertainty,
                         well_uncertainty,
                     });
+                }
+                // The columns are a function of the values: a record whose columns say
+                // otherwise was not written by this engine from these values.
+                if onset != super::onset::columns(c, &out) {
+                    return Err(RecordError::Incomplete(format!(
+                        "its {} messages on {TOPIC_ONSET} are not the columns of its values",
+                        onset.len()
+                    )));
                 }
                 Data::Basin(out)
             }

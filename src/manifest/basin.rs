@@ -1,6 +1,7 @@
 //! The `basin` kind's manifest: basins of attraction over a grid of starts at one point of
-//! the (v_star, gamma) plane, or at every value of a sweep of v_star or gamma, with an
-//! optional uncertainty exponent at each value.
+//! the (v_star, gamma) plane, at every value of a sweep of v_star or gamma, or over an
+//! onset map (columns of v_star, each scanned in gamma across its Melnikov gamma_c), with
+//! an optional uncertainty exponent at each value.
 
 use super::dynamics::{
     check_sweep, dynamics, finite, invalid, missing, At, Dynamics, Parameter, RawDynamics, Sweep,
@@ -11,6 +12,11 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Largest number of starts per axis.
+/// The most columns of an onset map, and the most values of a column.
+pub const MAX_COLUMNS: usize = 64;
+pub const MAX_COLUMN_VALUES: usize = 100;
+/// The largest fraction of gamma_c a column may reach.
+pub const MAX_RATIO: f64 = 3.0;
 pub const MAX_STARTS_PER_AXIS: usize = 2000;
 /// The most trajectories the exponent may spend at one value.
 pub const MAX_BUDGET: u64 = 10_000_000;
@@ -121,6 +127,33 @@ fn default_budget() -> u64 {
     100_000
 }
 
+/// `onset`: columns of v_star, each scanned in gamma over the same fractions of its own
+/// Melnikov threshold gamma_c(v_star), so that every column brackets its threshold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Onset {
+    /// The columns' belt speeds, increasing, each in (0, the cusp).
+    pub v_star: Vec<f64>,
+    /// `n` fractions of gamma_c from `min` to `max`, both included.
+    pub ratio: Ratios,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ratios {
+    pub min: f64,
+    pub max: f64,
+    #[serde(deserialize_with = "de_count")]
+    pub n: usize,
+}
+
+impl Ratios {
+    /// Fraction `i` of `0..n`.
+    pub fn value(&self, i: usize) -> f64 {
+        self.min + (self.max - self.min) * i as f64 / (self.n - 1) as f64
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BasinConfig {
     #[serde(flatten)]
@@ -129,6 +162,10 @@ pub struct BasinConfig {
     /// A sweep of `v_star` or `gamma`; without one, the basin at `at` alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sweep: Option<Sweep>,
+    /// An onset map instead of a sweep: value `k` is column `(k - 1) / n`, fraction
+    /// `(k - 1) % n`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub onset: Option<Onset>,
     pub starts: Starts,
     pub settle: Settle,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -139,18 +176,45 @@ pub struct BasinConfig {
 }
 
 impl BasinConfig {
-    /// Values of the sweep (one without a sweep).
+    /// Values of the sweep or the onset map (one without either).
     pub fn values(&self) -> usize {
-        self.sweep.as_ref().map_or(1, |s| s.n)
+        match (&self.sweep, &self.onset) {
+            (Some(s), _) => s.n,
+            (None, Some(o)) => o.v_star.len() * o.ratio.n,
+            (None, None) => 1,
+        }
     }
 
-    /// The swept value `k` (1-based), or `None` without a sweep.
+    /// The swept value `k` (1-based; an onset map's gamma), or `None` without a sweep.
     pub fn value(&self, k: usize) -> Option<f64> {
-        self.sweep.as_ref().map(|s| s.value(k))
+        match (&self.sweep, &self.onset) {
+            (Some(s), _) => Some(s.value(k)),
+            (None, Some(_)) => Some(self.point(k).gamma),
+            (None, None) => None,
+        }
+    }
+
+    /// The onset map's column of value `k` (0-based) and its fraction of gamma_c.
+    pub fn column(&self, k: usize) -> Option<(usize, f64)> {
+        let o = self.onset.as_ref()?;
+        Some(((k - 1) / o.ratio.n, o.ratio.value((k - 1) % o.ratio.n)))
+    }
+
+    /// The Melnikov threshold of an onset map's column `j` (0-based).
+    pub fn column_gamma_c(&self, j: usize) -> Option<f64> {
+        let o = self.onset.as_ref()?;
+        Some(crate::melnikov::gamma_c(&self.dynamics.model, o.v_star[j]))
     }
 
     /// The point of value `k`.
     pub fn point(&self, k: usize) -> Point {
+        if let (Some(o), Some((j, ratio))) = (&self.onset, self.column(k)) {
+            let v_star = o.v_star[j];
+            return Point {
+                v_star,
+                gamma: ratio * crate::melnikov::gamma_c(&self.dynamics.model, v_star),
+            };
+        }
         let mut pt = Point {
             v_star: self.at.v_star.unwrap_or(0.0),
             gamma: self.at.gamma.unwrap_or(0.0),
@@ -208,6 +272,7 @@ impl BasinConfig {
 pub(super) struct RawBasin {
     pub at: Option<At>,
     pub sweep: Option<Sweep>,
+    pub onset: Option<Onset>,
     pub starts: Starts,
     pub settle: Settle,
     pub uncertainty: Option<Uncertainty>,
@@ -244,6 +309,18 @@ fn cells(path: &Path, field: &str, c: &Cells) -> Result<()> {
             &format!("{field}.n"),
             c.n,
             "a whole number from 1 to 2000",
+        ));
+    }
+    Ok(())
+}
+
+fn check_starts(path: &Path, starts: &Starts) -> Result<()> {
+    if starts.len() > 4_000_000 {
+        return Err(invalid(
+            path,
+            "starts",
+            starts.len(),
+            "at most 4000000 starts (x.n times v.n)",
         ));
     }
     Ok(())
@@ -338,8 +415,136 @@ fn check_uncertainty(path: &Path, starts: &Starts, u: &Uncertainty) -> Result<()
     Ok(())
 }
 
+/// `onset`: increasing columns where gamma_c has a stick phase on the homoclinic orbit, a
+/// scan of at least three fractions; it replaces `at`, `sweep` and `draw`, and needs
+/// `uncertainty` (the exponent is one of its two witnesses).
+fn check_onset(path: &Path, o: &Onset, dynamics: &Dynamics, raw: &RawBasin) -> Result<()> {
+    // A recorded config holds the resolved forms: an empty `at`, and every value drawn.
+    let values = o.v_star.len().saturating_mul(o.ratio.n);
+    for (field, given) in [
+        (
+            "at",
+            raw.at
+                .as_ref()
+                .is_some_and(|a| a.v_star.is_some() || a.gamma.is_some()),
+        ),
+        ("sweep", raw.sweep.is_some()),
+        (
+            "draw",
+            raw.draw
+                .as_ref()
+                .is_some_and(|d| !d.iter().copied().eq(1..=values)),
+        ),
+    ] {
+        if given {
+            return Err(ManifestError::Field {
+                path: path.into(),
+                field: field.into(),
+                message: "not allowed with `onset`: its columns give every point, and every value's basin is drawn (S_bb needs the grid)".into(),
+            });
+        }
+    }
+    if raw.uncertainty.is_none() {
+        return Err(missing(
+            path,
+            "uncertainty",
+            "an onset map needs the uncertainty exponent, one of its two witnesses",
+        ));
+    }
+    let cusp = crate::melnikov::cusp(&dynamics.model);
+    if !(1..=MAX_COLUMNS).contains(&o.v_star.len()) {
+        return Err(invalid(
+            path,
+            "onset.v_star",
+            format!("{} columns", o.v_star.len()),
+            &format!("1 to {MAX_COLUMNS} belt speeds"),
+        ));
+    }
+    for (j, &v) in o.v_star.iter().enumerate() {
+        let field = format!("onset.v_star[{j}]");
+        let gc = crate::melnikov::gamma_c(&dynamics.model, v);
+        if !(v.is_finite() && v > 0.0 && v < cusp && gc > 0.0) {
+            return Err(invalid(
+                path,
+                &field,
+                v,
+                &format!("0 < v_star < {cusp} (the cusp a / sqrt(2b)): where gamma_c(v_star) is defined with a stick phase on the homoclinic orbit"),
+            ));
+        }
+        if j > 0 && v <= o.v_star[j - 1] {
+            return Err(invalid(
+                path,
+                &field,
+                v,
+                &format!("above the column before it ({}): columns increase", o.v_star[j - 1]),
+            ));
+        }
+    }
+    let r = &o.ratio;
+    if !(r.min.is_finite() && r.min > 0.0 && r.min <= MAX_RATIO) {
+        return Err(invalid(
+            path,
+            "onset.ratio.min",
+            r.min,
+            &format!("0 < min <= {MAX_RATIO} (a fraction of gamma_c)"),
+        ));
+    }
+    if !(r.max.is_finite() && r.max > r.min && r.max <= MAX_RATIO) {
+        return Err(invalid(
+            path,
+            "onset.ratio.max",
+            r.max,
+            &format!(
+                "min ({}) < max <= {MAX_RATIO}: the range of gamma must not be empty",
+                r.min
+            ),
+        ));
+    }
+    if !(3..=MAX_COLUMN_VALUES).contains(&r.n) {
+        return Err(invalid(
+            path,
+            "onset.ratio.n",
+            r.n,
+            &format!("a whole number from 3 to {MAX_COLUMN_VALUES} (values per column)"),
+        ));
+    }
+    if values > 1000 {
+        return Err(invalid(
+            path,
+            "onset",
+            values,
+            "at most 1000 values (columns times onset.ratio.n)",
+        ));
+    }
+    Ok(())
+}
+
 pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<BasinConfig> {
     let (dynamics, _) = dynamics(path, raw_dyn)?;
+    if let Some(o) = &raw.onset {
+        check_onset(path, o, &dynamics, &raw)?;
+        cells(path, "starts.x", &raw.starts.x)?;
+        cells(path, "starts.v", &raw.starts.v)?;
+        check_starts(path, &raw.starts)?;
+        check_settle(path, &raw.settle, &dynamics)?;
+        if let Some(u) = &raw.uncertainty {
+            check_uncertainty(path, &raw.starts, u)?;
+        }
+        let values = o.v_star.len() * o.ratio.n;
+        return Ok(BasinConfig {
+            dynamics,
+            at: At {
+                v_star: None,
+                gamma: None,
+            },
+            sweep: None,
+            onset: raw.onset,
+            starts: raw.starts,
+            settle: raw.settle,
+            uncertainty: raw.uncertainty,
+            draw: (1..=values).collect(),
+        });
+    }
     let at = raw.at.unwrap_or(At {
         v_star: None,
         gamma: None,
@@ -372,14 +577,7 @@ pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<
     }
     cells(path, "starts.x", &raw.starts.x)?;
     cells(path, "starts.v", &raw.starts.v)?;
-    if raw.starts.len() > 4_000_000 {
-        return Err(invalid(
-            path,
-            "starts",
-            raw.starts.len(),
-            "at most 4000000 starts (x.n times v.n)",
-        ));
-    }
+    check_starts(path, &raw.starts)?;
     check_settle(path, &raw.settle, &dynamics)?;
     if let Some(u) = &raw.uncertainty {
         check_uncertainty(path, &raw.starts, u)?;
@@ -429,6 +627,7 @@ pub(super) fn basin(path: &Path, raw_dyn: RawDynamics, raw: RawBasin) -> Result<
         dynamics,
         at,
         sweep: raw.sweep,
+        onset: None,
         starts: raw.starts,
         settle: raw.settle,
         uncertainty: raw.uncertainty,

@@ -118,6 +118,8 @@ const KNOWN_KEYS: &[&str] = &[
     "uncertainty",
     "epsilons",
     "draw",
+    "onset",
+    "ratio",
     "friction",
     "sweep",
     "parameter",

@@ -175,6 +175,9 @@ pub struct Figure {
     pub title: String,
     pub description: Option<String>,
     pub config: FigureConfig,
+    /// The `base` map manifest's path, when there is one: a report may draw the base map's
+    /// record beside its own (an onset map does). Not in the key.
+    pub base: Option<PathBuf>,
 }
 
 impl Figure {
@@ -199,6 +202,8 @@ raw_manifest!(RawBasinManifest dynamics {
     at: Option<At>,
     #[serde(default)]
     sweep: Option<Sweep>,
+    #[serde(default)]
+    onset: Option<super::basin::Onset>,
     starts: super::basin::Starts,
     settle: super::basin::Settle,
     #[serde(default)]
@@ -252,6 +257,12 @@ pub fn recorded_config(text: &str) -> std::result::Result<FigureConfig, String> 
 impl Figure {
     /// Parse and validate a manifest of `kind` (one of [`KINDS`] but `map`).
     pub(super) fn parse(path: &Path, text: &str, kind: &str) -> Result<Figure> {
+        let mut base = None;
+        let mut base_of = |b: &Option<String>| {
+            base = b
+                .as_ref()
+                .map(|b| path.parent().unwrap_or(Path::new("")).join(b));
+        };
         let (name, title, description, config) = match kind {
             "friction" => {
                 let d: RawFriction = parse_as(path, text)?;
@@ -262,6 +273,7 @@ impl Figure {
                 let d: RawOrbit = parse_as(path, text)?;
                 let (name, title, description) =
                     (d.name.clone(), d.title.clone(), d.description.clone());
+                base_of(&d.base);
                 let c = orbit(path, raw_dynamics!(d), d.sweep, d.at)?;
                 (name, title, description, FigureConfig::Orbit(c))
             }
@@ -269,6 +281,7 @@ impl Figure {
                 let d: RawPortrait = parse_as(path, text)?;
                 let (name, title, description) =
                     (d.name.clone(), d.title.clone(), d.description.clone());
+                base_of(&d.base);
                 let c = portrait(path, raw_dynamics!(d), d.points, d.decimate)?;
                 (name, title, description, FigureConfig::Portrait(c))
             }
@@ -279,11 +292,13 @@ impl Figure {
                 let raw = super::basin::RawBasin {
                     at: d.at,
                     sweep: d.sweep.clone(),
+                    onset: d.onset.clone(),
                     starts: d.starts,
                     settle: d.settle,
                     uncertainty: d.uncertainty.clone(),
                     draw: d.draw.clone(),
                 };
+                base_of(&d.base);
                 let c = super::basin::basin(path, raw_dynamics!(d), raw)?;
                 (name, title, description, FigureConfig::Basin(c))
             }
@@ -310,6 +325,7 @@ impl Figure {
             name,
             description,
             config,
+            base,
         })
     }
 }

@@ -4,6 +4,7 @@
 
 use super::coord;
 use crate::experiment::basin::{BasinPart, Partition, UncertaintyMsg, WELL_LABELS};
+use crate::experiment::onset::{below_one, holds_one};
 use crate::manifest::basin::BasinConfig;
 use crate::manifest::Figure;
 use crate::melnikov;
@@ -41,17 +42,6 @@ pub fn chaotic_onset(parts: &[BasinPart]) -> Option<f64> {
         .map(|b| b.attractors.value)
 }
 
-/// An interval's end within this of 1 is 1 at the three digits reported (a fit through
-/// points on an exact line can round to 0.9999999999999998).
-const AT_ONE: f64 = 5e-4;
-
-fn below_one(u: &UncertaintyMsg) -> bool {
-    u.fitted && u.interval_high < 1.0 - AT_ONE
-}
-
-fn holds_one(u: &UncertaintyMsg) -> bool {
-    u.fitted && u.interval_low <= 1.0 + AT_ONE && 1.0 - AT_ONE <= u.interval_high
-}
 
 /// What the values of one record show along its sweep, in one partition.
 #[derive(Debug, Clone, PartialEq)]
