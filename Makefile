@@ -4,12 +4,13 @@ BIN := target/release/stickslip
 MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
-# Every manifest that is not a study or a schema (maps and the other kinds), and the kinds
-# beside the map alone (friction, orbit, portrait).
-FIGURE_MANIFESTS := $(filter-out experiments/fig3.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
+# Every manifest that is not a study or a schema (maps and the other kinds) but the onset
+# map (`make onset`, most of an hour), and the kinds beside the map alone (friction, orbit,
+# portrait).
+FIGURE_MANIFESTS := $(filter-out experiments/fig3.json experiments/onset.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins test test-slow fuzz bench mutants lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins onset test test-slow fuzz bench mutants lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -45,10 +46,11 @@ kinds: build
 	for m in $(KIND_MANIFESTS); do $(BIN) run $$m && $(BIN) report $$m || exit 1; done
 
 # Small golden records of the engine paths that no other report in CI covers (rk4-event with
-# the Lyapunov exponent and the 0-1 test; the basin kind): seconds to run, compared byte for
-# byte in CI.
-GOLDEN := golden-indicators golden-basin
-golden: build
+# the Lyapunov exponent and the 0-1 test; the basin kind; the onset map, 2 columns x 3
+# values): seconds to run, compared byte for byte in CI. golden-onset's report draws
+# fig3-event's chaotic points, so fig3-event runs first.
+GOLDEN := golden-indicators golden-basin golden-onset
+golden: fig3-event
 	for m in $(GOLDEN); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # Unit, integration and doc tests (benches are run by `make bench` only): the default tier.
@@ -73,8 +75,8 @@ slurm-check: build
 # Headless Chromium opens each kind's record with its layout in Foxglove Studio 1.48 and in
 # Lichtblick 1.28 (LICHTBLICK=DIR, its web build: docs/record.md; skipped without it) and checks
 # every panel: the Fig. 3 map (viewer/stickslip-layout.json), the portraits, Fig. 2, the
-# gamma orbit diagram and a basin record. Writes docs/viewer*.png.
-VIEWER_RECORDS = fig3-points fig2 orbit-gamma golden-basin
+# gamma orbit diagram, a basin record and an onset map. Writes docs/viewer*.png.
+VIEWER_RECORDS = fig3-points fig2 orbit-gamma golden-basin golden-onset
 viewer-check: build
 	for m in $(VIEWER_RECORDS); do $(BIN) run experiments/$$m.json > /dev/null || exit 1; done
 	bash viewer/check/run.sh \
@@ -82,7 +84,8 @@ viewer-check: build
 	  "results/$$($(BIN) key experiments/fig3-points.json).mcap" viewer/portrait-layout.json docs/viewer-portrait.png \
 	  "results/$$($(BIN) key experiments/fig2.json).mcap" viewer/friction-layout.json docs/viewer-friction.png \
 	  "results/$$($(BIN) key experiments/orbit-gamma.json).mcap" viewer/orbit-layout.json docs/viewer-orbit.png \
-	  "results/$$($(BIN) key experiments/golden-basin.json).mcap" viewer/basin-layout.json docs/viewer-basin.png
+	  "results/$$($(BIN) key experiments/golden-basin.json).mcap" viewer/basin-layout.json docs/viewer-basin.png \
+	  "results/$$($(BIN) key experiments/golden-onset.json).mcap" viewer/onset-layout.json docs/viewer-onset.png
 
 bench:
 	$(CARGO) bench --locked --bench kernel
@@ -92,6 +95,14 @@ bench:
 BASINS := basin-gamma basins-gamma
 basins: build
 	for m in $(BASINS); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
+
+# The onset map: 8 columns of v* x 9 values of gamma across each column's gamma_c, the
+# basins and the uncertainty exponent at each (most of an hour on 2 cores; the same
+# manifest runs as a Slurm job array: examples/slurm/). Its report draws fig3-event's
+# chaotic points.
+onset: fig3-event
+	$(BIN) run experiments/onset.json
+	$(BIN) report experiments/onset.json
 
 # cargo-mutants (install: cargo install cargo-mutants --locked) over the numerics, with the
 # incremental `mutants` profile; each mutant rebuilds the library and runs the tests. A pass

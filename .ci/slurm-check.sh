@@ -127,7 +127,24 @@ grep -q "no integration" slurm-"${rid}"_2.out || { cat slurm-"${rid}"_2.out; ech
 cmp "results/$bkey.mcap" "single/$bkey.mcap" || { echo "FAIL: merged after resume differs"; exit 1; }
 echo "slurm: killed shard resubmitted, resumed, merged to the single-run bytes"
 
-# 3. A failed shard cancels the merge instead of leaving it pending.
+# 3. A kind's manifest (a tiny onset map: 6 basin values) as a job array of 3 shards of
+# its parts, merged (each shard's parts verified, one each), equals a single run.
+cp "$root/.ci/small-onset.json" experiments/onset.json
+okey=$("$bin" key experiments/onset.json)
+jid=$(sbatch --parsable --array=1-3 --cpus-per-task=1 "$root/examples/slurm/fig3-array.sh" experiments/onset.json)
+mid=$(VERIFY=1 sbatch --parsable --export=ALL --dependency=afterok:"$jid" "$root/examples/slurm/fig3-merge.sh" experiments/onset.json)
+wait_for "$jid" "$mid"
+case "$(state "$mid")" in *COMPLETED*) ;; *) cat slurm-* ; echo "FAIL: onset merge job $(state "$mid")"; exit 1;; esac
+"$bin" run experiments/onset.json --results single 2>/dev/null >/dev/null
+cmp "results/$okey.mcap" "single/$okey.mcap" || { echo "FAIL: the merged onset map differs from a single run"; exit 1; }
+for k in 1 2 3; do
+  grep -q '"value": "agrees"' "results/$okey.shard-$k-of-3.verify.json" \
+    || { echo "FAIL: onset shard $k of 3 was not verified before the merge"; exit 1; }
+done
+[ -f reports/ci-onset/onset.csv ] || { echo "FAIL: the onset merge job wrote no report"; exit 1; }
+echo "slurm: an onset map as 3 array tasks of parts + merge: the bytes of a single run"
+
+# 4. A failed shard cancels the merge instead of leaving it pending.
 echo '{ "name": "broken" }' > experiments/bad.json
 jid=$(sbatch --parsable --array=1-2 "$root/examples/slurm/fig3-array.sh" experiments/bad.json)
 mid=$(sbatch --parsable --dependency=afterok:"$jid" "$root/examples/slurm/fig3-merge.sh" experiments/bad.json)

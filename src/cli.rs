@@ -41,8 +41,8 @@ pub enum Command {
     /// manifest, its curve, sweeps, points or values.
     Run(RunArgs),
     /// Join results/<key>.shard-K-of-N.mcap (K = 1..N) into results/<key>.mcap, the same bytes
-    /// as a single run. Writes nothing (exit 1) if a shard is missing, damaged, of another key
-    /// or split, or has missing or doubled points.
+    /// as a single run, for a map or another kind. Writes nothing (exit 1) if a shard is
+    /// missing, damaged, of another key or split, or has missing or doubled points (parts).
     Merge {
         /// The manifest the shards were run from, e.g. experiments/fig3.json.
         manifest: PathBuf,
@@ -176,9 +176,10 @@ pub struct RunArgs {
     /// RAYON_NUM_THREADS).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Compute only shard K of N (every N-th batch of 32 points, from batch K-1) into
-    /// results/<key>.shard-K-of-N.mcap; `stickslip merge` joins them. Under a Slurm job
-    /// array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
+    /// Compute only shard K of N into results/<key>.shard-K-of-N.mcap: of a map, every
+    /// N-th batch of 32 points from batch K-1; of another kind, every N-th part from part
+    /// K-1 (a basin's or onset map's values). `stickslip merge` joins them. Under a Slurm
+    /// job array it defaults from SLURM_ARRAY_TASK_ID/_MIN/_MAX/_COUNT.
     #[arg(long, value_name = "K/N", value_parser = run::shard::Shard::parse)]
     pub shard: Option<run::shard::Shard>,
     /// Before a cached file (or shard) is reused, recompute N of its points (parts of

@@ -134,6 +134,22 @@ fn print_figure_outcome(o: &run::figure::FigureOutcome) {
             );
             println!("{}", path.display());
         }
+        run::figure::FigureOutcome::Shard {
+            path,
+            computed,
+            resumed,
+            cached,
+        } => {
+            if !cached {
+                eprintln!(
+                    "computed {computed} parts ({resumed} more from checkpoints) on {} threads; wrote {}",
+                    rayon::current_num_threads(),
+                    path.display()
+                );
+            }
+            println!("{}", path.display());
+        }
+        run::figure::FigureOutcome::Merged { path, .. } => println!("{}", path.display()),
     }
 }
 
@@ -223,8 +239,14 @@ fn run_command(args: RunArgs) -> ExitCode {
         (Experiment::Manifest(m), Some(sh)) => {
             run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
         }
-        (Experiment::Figure(_), Some(_)) => {
-            return fail(2, "--shard takes a map manifest; a friction, orbit, portrait or basin manifest runs whole")
+        (Experiment::Figure(f), Some(sh)) => {
+            return match run::figure_shard::run_shard(f, &opts, sh, &log) {
+                Ok(o) => {
+                    print_figure_outcome(&o);
+                    ExitCode::SUCCESS
+                }
+                Err(e) => run_failed(e),
+            }
         }
         (Experiment::Figure(f), None) => {
             return match run::figure::run_figure(f, &opts, &log) {
@@ -258,7 +280,7 @@ fn merge_command(
     verify: Option<u64>,
     results: PathBuf,
 ) -> ExitCode {
-    let m = match load(&manifest) {
+    let exp = match load_any(&manifest) {
         Ok(m) => m,
         Err(c) => return c,
     };
@@ -272,12 +294,26 @@ fn merge_command(
         bar: None,
         verify: verify.map(|n| n as usize),
     };
-    match run::shard::merge(&m, &opts, &|line| eprintln!("{line}")) {
-        Ok(o) => {
-            print_outcome(&o);
-            ExitCode::SUCCESS
-        }
-        Err(e) => run_failed(e),
+    let log = |line: &str| eprintln!("{line}");
+    match &exp {
+        Experiment::Manifest(m) => match run::shard::merge(m, &opts, &log) {
+            Ok(o) => {
+                print_outcome(&o);
+                ExitCode::SUCCESS
+            }
+            Err(e) => run_failed(e),
+        },
+        Experiment::Figure(f) => match run::figure_shard::merge(f, &opts, &log) {
+            Ok(o) => {
+                print_figure_outcome(&o);
+                ExitCode::SUCCESS
+            }
+            Err(e) => run_failed(e),
+        },
+        Experiment::Study(_) => fail(
+            2,
+            "merge takes a manifest, not a study: merge the study's variants one by one (`stickslip key STUDY` lists them)",
+        ),
     }
 }
 

@@ -10,7 +10,9 @@ set -euo pipefail
 manifest=${1:-experiments/fig3.json}
 bin=${STICKSLIP:-target/release/stickslip}
 # The merge checks each shard's CRCs, key and config; --verify also recomputes 459 points of
-# each, so that a node that computed other bits is caught before its shard is used (the merge
-# then writes nothing). Each shard's check is in results/<key>.shard-K-of-N.verify.json.
-"$bin" merge --verify "$manifest"
+# each (of a map; of another kind, 459 parts, which is all of them), so that a node that
+# computed other bits is caught before its shard is used (the merge then writes nothing).
+# VERIFY=N recomputes N instead: for an onset map, whose parts take a minute each, VERIFY=1
+# or 2. Each shard's check is in results/<key>.shard-K-of-N.verify.json.
+"$bin" merge --verify${VERIFY:+=$VERIFY} "$manifest"
 "$bin" report "$manifest"

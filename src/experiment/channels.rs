@@ -265,6 +265,7 @@ fn onset_schema() -> Value {
             ("smooth_above", "integer"),
             ("exponent_from", "number"),
             ("sbb_from", "number"),
+            ("ball_from", "number"),
         ],
     );
     let mut s = schema(
@@ -281,7 +282,10 @@ fn onset_schema() -> Value {
     );
     for p in ["wells", "attractors"] {
         s["properties"][p] = bracket.clone();
-        s["required"].as_array_mut().expect("required").push(p.into());
+        s["required"]
+            .as_array_mut()
+            .expect("required")
+            .push(p.into());
     }
     s
 }

@@ -1,12 +1,17 @@
 //! The onset map's reading of its values: in each column of v*, where the basin boundary
 //! turns fractal in each partition, against the column's Melnikov threshold gamma_c.
 //!
-//! A value is *fractal* when both witnesses say so: the uncertainty exponent's 95% interval
-//! lies wholly below 1, and the boundary basin entropy S_bb of the drawn grid exceeds ln 2
-//! (Daza et al.'s log 2 criterion). A value that fails either is counted as not fractal, so
-//! the bracket errs towards a later onset, never an earlier one. gamma_f is the first fractal
-//! value of a column, given as the bracket [last value before it, it]: the grid of gamma
-//! values is all the map knows, so the onset is stated no finer than that.
+//! A value is *fractal* when two witnesses say so: the uncertainty exponent's 95% interval
+//! lies wholly below 1, and a test of the drawn grid says fractal. The grid's test is the
+//! boundary basin entropy's log 2 criterion (S_bb > ln 2, Daza et al.) or the ball test
+//! ([`crate::basin::entropy::ball_test`]). Both are needed because the log 2 criterion is
+//! sufficient only: in a box that holds two labels the entropy is at most ln 2, so a
+//! partition of two basins (the wells: right and left) can never pass it, however fractal
+//! its boundary. A value that fails a witness counts as not fractal, so the bracket errs
+//! towards a later onset, never an earlier one. gamma_f is the first fractal value of a
+//! column, given as the bracket [last value before it, it]: the grid of gamma values is all
+//! the map knows, so the onset is stated no finer than that. Each witness's own first
+//! value is kept beside it.
 //!
 //! This is a pure function of the values' results, so a record's `/stickslip/onset`
 //! messages can be recomputed from its basin messages and checked when it is read.
@@ -29,11 +34,24 @@ pub fn holds_one(u: &UncertaintyMsg) -> bool {
     u.fitted && u.interval_low <= 1.0 + AT_ONE && 1.0 - AT_ONE <= u.interval_high
 }
 
-/// Whether value `b` is fractal in partition `p` by both witnesses.
+/// Whether the exponent of value `b` in partition `p` says fractal.
+fn exponent_says(b: &BasinPart, p: Partition) -> bool {
+    b.fit(p).is_some_and(below_one)
+}
+
+/// Whether the log 2 criterion on the drawn grid says fractal.
+fn sbb_says(b: &BasinPart, p: Partition) -> bool {
+    b.attractors.drawn && b.mixing(p).s_bb > std::f64::consts::LN_2
+}
+
+/// Whether the ball test on the drawn grid says fractal.
+fn ball_says(b: &BasinPart, p: Partition) -> bool {
+    b.attractors.drawn && b.mixing(p).ball_test == "fractal"
+}
+
+/// Whether value `b` is fractal in partition `p`: the exponent and a test of the grid.
 pub fn fractal(b: &BasinPart, p: Partition) -> bool {
-    b.attractors.drawn
-        && b.fit(p).is_some_and(below_one)
-        && b.mixing(p).s_bb > std::f64::consts::LN_2
+    exponent_says(b, p) && (sbb_says(b, p) || ball_says(b, p))
 }
 
 /// What a column says of one partition's onset.
@@ -59,9 +77,10 @@ pub struct Bracket {
     /// Values above the first fractal one that are not fractal (0 for a clean onset).
     pub smooth_above: u64,
     /// The first gamma at which each witness alone says fractal (0 where it never does):
-    /// which of the two holds the onset back.
+    /// which of them holds the onset back.
     pub exponent_from: f64,
     pub sbb_from: f64,
+    pub ball_from: f64,
 }
 
 /// One column of the onset map (`/stickslip/onset`, at the log time of its index).
@@ -88,8 +107,11 @@ fn bracket(column: &[&BasinPart], p: Partition, gamma_c: f64) -> Bracket {
     let fractal: Vec<bool> = column.iter().map(|b| fractal(b, p)).collect();
     let first = fractal.iter().position(|&f| f);
     let gamma = |i: usize| column[i].attractors.gamma;
-    let first_gamma = |f: &dyn Fn(&BasinPart) -> bool| {
-        column.iter().find(|b| f(b)).map_or(0.0, |b| b.attractors.gamma)
+    let first_gamma = |says: fn(&BasinPart, Partition) -> bool| {
+        column
+            .iter()
+            .find(|b| says(b, p))
+            .map_or(0.0, |b| b.attractors.gamma)
     };
     let (onset, low, high) = match first {
         None => (NONE_IN_RANGE, 0.0, 0.0),
@@ -104,8 +126,9 @@ fn bracket(column: &[&BasinPart], p: Partition, gamma_c: f64) -> Bracket {
         ratio_high: high / gamma_c,
         smooth_above: first.map_or(0, |i| fractal[i..].iter().filter(|&&f| !f).count() as u64),
         fractal,
-        exponent_from: first_gamma(&|b| b.fit(p).is_some_and(below_one)),
-        sbb_from: first_gamma(&|b| b.attractors.drawn && b.mixing(p).s_bb > std::f64::consts::LN_2),
+        exponent_from: first_gamma(exponent_says),
+        sbb_from: first_gamma(sbb_says),
+        ball_from: first_gamma(ball_says),
     }
 }
 

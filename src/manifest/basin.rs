@@ -476,7 +476,10 @@ fn check_onset(path: &Path, o: &Onset, dynamics: &Dynamics, raw: &RawBasin) -> R
                 path,
                 &field,
                 v,
-                &format!("above the column before it ({}): columns increase", o.v_star[j - 1]),
+                &format!(
+                    "above the column before it ({}): columns increase",
+                    o.v_star[j - 1]
+                ),
             ));
         }
     }

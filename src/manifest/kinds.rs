@@ -134,7 +134,9 @@ pub struct PortraitConfig {
     pub decimate: usize,
 }
 
-/// The resolved settings of a kind other than the map; its JSON carries `kind`.
+/// The resolved settings of a kind other than the map; its JSON carries `kind`. One is
+/// built per run and never held in bulk, so its variants are not boxed to one size.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum FigureConfig {

@@ -42,7 +42,6 @@ pub fn chaotic_onset(parts: &[BasinPart]) -> Option<f64> {
         .map(|b| b.attractors.value)
 }
 
-
 /// What the values of one record show along its sweep, in one partition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Findings {

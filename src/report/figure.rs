@@ -5,6 +5,7 @@ use super::{write_files, ReportError, Result};
 use crate::experiment::basin::Partition;
 use crate::experiment::record::{Data, FigureRecord};
 use crate::manifest::{Figure, FigureConfig};
+use crate::record::Recorded;
 use std::path::{Path, PathBuf};
 
 /// The verified record of `fig` under `results_dir`.
@@ -25,8 +26,12 @@ pub fn load(fig: &Figure, results_dir: &Path) -> Result<FigureRecord> {
 }
 
 /// The files of the report, by name.
-pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
+pub fn render(fig: &Figure, rec: &FigureRecord, map: Option<&Recorded>) -> Vec<(String, Vec<u8>)> {
     if let (FigureConfig::Basin(c), Data::Basin(parts)) = (&rec.config, &rec.data) {
+        if c.onset.is_some() {
+            let points = map.map(|m| m.points.as_slice());
+            return super::onset::render(fig, c, parts, &rec.key, points);
+        }
         let mut files = vec![
             (
                 "basins.svg".to_string(),
@@ -87,7 +92,19 @@ pub fn render(fig: &Figure, rec: &FigureRecord) -> Vec<(String, Vec<u8>)> {
     ]
 }
 
+/// The verified record of `fig`'s base map, when an onset map's report draws it and it
+/// is there.
+fn base_map(fig: &Figure, results_dir: &Path) -> Option<Recorded> {
+    let onset = matches!(&fig.config, FigureConfig::Basin(c) if c.onset.is_some());
+    let base = crate::manifest::Manifest::load(fig.base.as_ref().filter(|_| onset)?).ok()?;
+    super::load_record(&base, results_dir).ok()
+}
+
 pub fn report(fig: &Figure, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
     let rec = load(fig, results_dir)?;
-    write_files(&reports_dir.join(&fig.name), render(fig, &rec))
+    let map = base_map(fig, results_dir);
+    write_files(
+        &reports_dir.join(&fig.name),
+        render(fig, &rec, map.as_ref()),
+    )
 }

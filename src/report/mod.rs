@@ -13,6 +13,8 @@ pub mod friction;
 pub mod heading;
 pub mod indicators;
 pub mod markdown;
+pub mod onset;
+pub mod onset_findings;
 pub mod orbit;
 pub mod period;
 pub mod plane;

@@ -1,5 +1,6 @@
 //! Running a manifest of another kind than the map: the same cache, lock, checkpoints,
-//! atomic write and provenance as a map, over the kind's parts (see [`crate::experiment`]).
+//! atomic write, provenance and shards ([`super::figure_shard`]) as a map, over the kind's
+//! parts (see [`crate::experiment`]).
 //!
 //! Each finished part is checkpointed as `results/<key>.partial/<part>.json`, so a killed
 //! run resumes with the parts it had; floats round-trip exactly, so a resumed run writes
@@ -29,13 +30,23 @@ pub enum FigureOutcome {
         resumed: usize,
         seconds: f64,
     },
+    /// Shard `K` of `N` was computed (or was there, verified) under `path`.
+    Shard {
+        path: PathBuf,
+        computed: usize,
+        resumed: usize,
+        cached: bool,
+    },
+    /// A complete set of shards was merged into the record at `path`.
+    Merged { path: PathBuf, shards: usize },
 }
 
+/// A part as a checkpoint and as a message of a shard file: its key and name beside it.
 #[derive(Serialize, Deserialize)]
-struct Stored {
-    key: String,
-    part: String,
-    data: Part,
+pub(super) struct Stored {
+    pub key: String,
+    pub part: String,
+    pub data: Part,
 }
 
 fn checkpoint(dir: &Path, part: &str) -> PathBuf {
@@ -73,9 +84,11 @@ pub fn check_cached(
     Ok(rec)
 }
 
-pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<FigureOutcome> {
+/// Refuse a run of `share` of `fig`'s parts that is estimated too long (unless allowed);
+/// otherwise the estimate in seconds, logged before anything is computed.
+pub(super) fn check_cost(fig: &Figure, share: f64, opts: &Options) -> Result<f64> {
     let threads = rayon::current_num_threads();
-    let steps = experiment::trajectory_steps(&fig.config);
+    let steps = experiment::trajectory_steps(&fig.config) * share;
     let seconds = steps / (super::STEPS_PER_SECOND * threads as f64);
     if seconds > super::LONG_RUN_SECONDS && !opts.allow_long {
         return Err(RunError::TooLong {
@@ -84,6 +97,96 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
             threads,
         });
     }
+    Ok(seconds)
+}
+
+fn log_estimate(seconds: f64, parts: usize, log: &dyn Fn(&str)) {
+    log(&format!(
+        "estimated: at most {seconds:.0} s for {parts} parts on {} threads",
+        rayon::current_num_threads()
+    ));
+}
+
+/// The parts `owned` (indices into [`experiment::parts`]) of `fig`, in that order,
+/// resuming from and saving checkpoints under `partial`; and how many came from
+/// checkpoints.
+pub(super) fn compute_parts(
+    fig: &Figure,
+    key: &str,
+    owned: &[usize],
+    partial: &Path,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> Result<(Vec<Part>, usize)> {
+    if opts.force && partial.exists() {
+        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    }
+    std::fs::create_dir_all(partial).map_err(io(partial))?;
+    let names = experiment::parts(&fig.config);
+    let mut parts: Vec<Option<Part>> = owned
+        .iter()
+        .map(|&k| match load(partial, key, &names[k]) {
+            None => None,
+            Some(Ok(p)) => Some(p),
+            Some(Err(why)) => {
+                log(&format!(
+                    "checkpoint {} is not usable ({why}); recomputing it",
+                    checkpoint(partial, &names[k]).display()
+                ));
+                None
+            }
+        })
+        .collect();
+    let resumed = parts.iter().filter(|p| p.is_some()).count();
+    if resumed > 0 {
+        log(&format!(
+            "resumed {resumed} of {} parts from {}",
+            owned.len(),
+            partial.display()
+        ));
+    }
+    let missing: Vec<usize> = (0..owned.len()).filter(|&i| parts[i].is_none()).collect();
+    let total = missing.len() as u64 * experiment::work(&fig.config);
+    let bar = progress_bar(
+        opts.progress,
+        total,
+        &format!("{} {}", fig.config.kind(), fig.name),
+    );
+    let tick = |n: u64| bar.inc(n);
+    let computed: Vec<(usize, Part)> = missing
+        .par_iter()
+        .map(|&i| {
+            let name = &names[owned[i]];
+            let part = experiment::compute(&fig.config, name, &tick);
+            let stored = Stored {
+                key: key.to_string(),
+                part: name.clone(),
+                data: part,
+            };
+            let path = checkpoint(partial, name);
+            let bytes = serde_json::to_vec(&stored).expect("a part serialises");
+            super::write_atomic(&path, &bytes).map_err(io(&path))?;
+            Ok((i, stored.data))
+        })
+        .collect::<Result<_>>()?;
+    bar.finish_and_clear();
+    for (i, p) in computed {
+        parts[i] = Some(p);
+    }
+    let parts = parts
+        .into_iter()
+        .map(|p| p.expect("every part done"))
+        .collect();
+    Ok((parts, resumed))
+}
+
+/// Write the record of `fig`'s `parts` (all of them, in order) to `path`.
+pub(super) fn write_figure(fig: &Figure, key: &str, parts: &[Part], path: &Path) -> Result<()> {
+    write_with(path, |w| record::write(w, key, &fig.config, parts))
+}
+
+pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<FigureOutcome> {
+    let seconds = check_cost(fig, 1.0, opts)?;
     let key = fig.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
@@ -101,70 +204,34 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
             Err(why) => set_aside(&paths.mcap, &why, log)?,
         }
     }
-    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
-    let partial = &paths.partial;
-    if opts.force && partial.exists() {
-        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    if !opts.force {
+        if let Some(count) = super::shard::complete_set(&opts.results_dir, &key) {
+            log(&format!(
+                "found all {count} shards of {key}; merging them instead of computing"
+            ));
+            match super::figure_shard::merge_locked(fig, opts, log) {
+                Err(RunError::Merge { problems, .. }) => log(&format!(
+                    "the shards cannot be merged ({problems}); computing every part instead"
+                )),
+                Ok(path) => {
+                    return Ok(FigureOutcome::Merged {
+                        path,
+                        shards: count,
+                    });
+                }
+                Err(e) => return Err(e),
+            }
+        }
     }
-    std::fs::create_dir_all(partial).map_err(io(partial))?;
+    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
+    let names = experiment::parts(&fig.config);
+    log_estimate(seconds, names.len(), log);
     let started = std::time::SystemTime::now();
     let start = Instant::now();
-    let names = experiment::parts(&fig.config);
-    let mut parts: Vec<Option<Part>> = names
-        .iter()
-        .map(|name| match load(partial, &key, name) {
-            None => None,
-            Some(Ok(p)) => Some(p),
-            Some(Err(why)) => {
-                log(&format!(
-                    "checkpoint {} is not usable ({why}); recomputing it",
-                    checkpoint(partial, name).display()
-                ));
-                None
-            }
-        })
-        .collect();
-    let resumed = parts.iter().filter(|p| p.is_some()).count();
-    if resumed > 0 {
-        log(&format!(
-            "resumed {resumed} of {} parts from {}",
-            names.len(),
-            partial.display()
-        ));
-    }
-    let missing: Vec<usize> = (0..names.len()).filter(|&k| parts[k].is_none()).collect();
-    let total = missing.len() as u64 * experiment::work(&fig.config);
-    let bar = progress_bar(
-        opts.progress,
-        total,
-        &format!("{} {}", fig.config.kind(), fig.name),
-    );
-    let tick = |n: u64| bar.inc(n);
-    let computed: Vec<(usize, Part)> = missing
-        .par_iter()
-        .map(|&k| {
-            let part = experiment::compute(&fig.config, &names[k], &tick);
-            let stored = Stored {
-                key: key.clone(),
-                part: names[k].clone(),
-                data: part,
-            };
-            let path = checkpoint(partial, &names[k]);
-            let bytes = serde_json::to_vec(&stored).expect("a part serialises");
-            super::write_atomic(&path, &bytes).map_err(io(&path))?;
-            Ok((k, stored.data))
-        })
-        .collect::<Result<_>>()?;
-    bar.finish_and_clear();
-    for (k, p) in computed {
-        parts[k] = Some(p);
-    }
-    let parts: Vec<Part> = parts
-        .into_iter()
-        .map(|p| p.expect("every part done"))
-        .collect();
-    write_with(&paths.mcap, |w| record::write(w, &key, &fig.config, &parts))?;
-    let _ = std::fs::remove_dir_all(partial);
+    let all: Vec<usize> = (0..names.len()).collect();
+    let (parts, resumed) = compute_parts(fig, &key, &all, &paths.partial, opts, log)?;
+    write_figure(fig, &key, &parts, &paths.mcap)?;
+    let _ = std::fs::remove_dir_all(&paths.partial);
     super::note_provenance(
         super::provenance::RunInfo {
             key: &key,
@@ -178,7 +245,7 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
     );
     Ok(FigureOutcome::Computed {
         path: paths.mcap,
-        computed: missing.len(),
+        computed: names.len() - resumed,
         resumed,
         seconds: start.elapsed().as_secs_f64(),
     })

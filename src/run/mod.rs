@@ -9,6 +9,7 @@
 
 pub mod checkpoint;
 pub mod figure;
+pub mod figure_shard;
 mod files;
 pub mod provenance;
 pub mod shard;

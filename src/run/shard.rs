@@ -95,17 +95,17 @@ impl Shard {
         results.join(format!("{}.mcap", self.stem(key)))
     }
 
-    fn partial(&self, results: &Path, key: &str) -> PathBuf {
+    pub(super) fn partial(&self, results: &Path, key: &str) -> PathBuf {
         results.join(format!("{}.partial", self.stem(key)))
     }
 
-    fn lock(&self, results: &Path, key: &str) -> PathBuf {
+    pub(super) fn lock(&self, results: &Path, key: &str) -> PathBuf {
         results.join(format!("{}.lock", self.stem(key)))
     }
 }
 
 /// The shard files of `key` under `results`, by their names.
-fn shard_files(results: &Path, key: &str) -> Vec<(Shard, PathBuf)> {
+pub(super) fn shard_files(results: &Path, key: &str) -> Vec<(Shard, PathBuf)> {
     let prefix = format!("{key}.shard-");
     let mut out: Vec<(Shard, PathBuf)> = std::fs::read_dir(results)
         .into_iter()

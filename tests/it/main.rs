@@ -18,6 +18,7 @@ mod indicators;
 mod kinds;
 mod melnikov;
 mod numerics;
+mod onset;
 mod pipeline;
 mod shard;
 mod step;

@@ -102,7 +102,7 @@ fn forge_record(d: &Dir, path: &str, out: &str, change: impl Fn(&str, &mut serde
 }
 
 /// [`forge_record`] for a record whose header names `library` (a kind's engine).
-fn forge_with(
+pub(crate) fn forge_with(
     d: &Dir,
     path: &str,
     out: &str,
@@ -133,10 +133,13 @@ fn forge_with(
         w.put(leak(&m.channel.topic), m.log_time, &body).unwrap();
     }
     let meta = stickslip::record::read::metadata(&bytes).unwrap();
-    let index = &summary.attachment_indexes[0];
-    let config = mcap::read::attachment(&bytes, index).unwrap().data.to_vec();
+    // A shard file has no attachment.
+    let config = summary
+        .attachment_indexes
+        .first()
+        .map(|index| mcap::read::attachment(&bytes, index).unwrap().data.to_vec());
     let name = stickslip::record::schema::METADATA_NAME;
-    let forged = w.finish(name, meta, Some(config)).unwrap().into_inner();
+    let forged = w.finish(name, meta, config).unwrap().into_inner();
     d.write_bytes(out, &forged);
 }
 

@@ -5,6 +5,7 @@
 use super::{diff_values, sample, Difference};
 use crate::experiment::record::{recorded_parts, FigureRecord};
 use crate::experiment::{self, Part};
+use crate::manifest::kinds::FigureConfig;
 use rayon::prelude::*;
 use serde_json::Value;
 
@@ -24,21 +25,33 @@ pub fn check(
     seed: u64,
     progress: bool,
 ) -> (usize, usize, Vec<Difference>) {
-    let names = experiment::parts(&rec.config);
-    let recorded = recorded_parts(rec);
-    let picks = sample(names.len(), n, seed);
-    let work = picks.len() as u64 * experiment::work(&rec.config);
+    let held: Vec<(usize, Part)> = recorded_parts(rec).into_iter().enumerate().collect();
+    check_parts(&rec.config, &held, n, seed, progress)
+}
+
+/// [`check`] for the parts a file holds, `(index, part)` (a shard holds some of them).
+pub fn check_parts(
+    config: &FigureConfig,
+    held: &[(usize, Part)],
+    n: usize,
+    seed: u64,
+    progress: bool,
+) -> (usize, usize, Vec<Difference>) {
+    let names = experiment::parts(config);
+    let picks = sample(held.len(), n, seed);
+    let work = picks.len() as u64 * experiment::work(config);
     let bar = crate::run::progress_bar(progress, work, "verifying");
     let tick = |k: u64| bar.inc(k);
     let recomputed: Vec<(usize, Part)> = picks
         .par_iter()
-        .map(|&k| (k, experiment::compute(&rec.config, &names[k], &tick)))
+        .map(|&i| (i, experiment::compute(config, &names[held[i].0], &tick)))
         .collect();
     bar.finish_and_clear();
     let mut differences = Vec::new();
-    for (k, part) in recomputed {
+    for (i, part) in recomputed {
+        let k = held[i].0;
         let mut found = Vec::new();
-        let old = recorded.get(k).map(untagged).unwrap_or(Value::Null);
+        let old = untagged(&held[i].1);
         diff_values("", &old, &untagged(&part), &mut found);
         differences.extend(
             found
@@ -55,5 +68,5 @@ pub fn check(
                 }),
         );
     }
-    (picks.len(), names.len(), differences)
+    (picks.len(), held.len(), differences)
 }

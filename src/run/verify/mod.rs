@@ -300,6 +300,22 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
     let (found, sha256) = rayon::join(
         || -> Result<_> {
             match &meta {
+                Some(m) if crate::run::figure_shard::is_figure_shard(m) => {
+                    let shard = crate::run::figure_shard::read_shard(&bytes).map_err(rerr)?;
+                    check_key(path, &shard.key, shard.config.key(), FIGURE_ENGINE)?;
+                    let steps = crate::experiment::trajectory_steps(&shard.config);
+                    let threads = rayon::current_num_threads() as f64;
+                    let total = crate::experiment::parts(&shard.config).len().max(1);
+                    let est = super::Estimate {
+                        seconds: steps / (super::STEPS_PER_SECOND * threads)
+                            * (shard.parts.len() as f64 / total as f64),
+                        ..Default::default()
+                    };
+                    check_cost(path, est, n, shard.parts.len(), "parts")?;
+                    let (checked, total, d) =
+                        kind::check_parts(&shard.config, &shard.parts, n, seed, progress);
+                    Ok((shard.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
+                }
                 Some(m) if m.contains_key("kind") => {
                     let rec = crate::experiment::record::read(&bytes).map_err(rerr)?;
                     check_key(path, &rec.key, rec.config.key(), FIGURE_ENGINE)?;

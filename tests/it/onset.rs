@@ -1,0 +1,467 @@
+//! The onset map: its manifest's errors, the bracket of gamma_f from the values' two
+//! witnesses, a record whose columns disagree with its values, a real column below any
+//! onset, and the committed map against the committed basins-gamma scan.
+
+use crate::basin::kind::basin;
+use crate::common::*;
+use serde_json::json;
+use stickslip::experiment::basin::{BasinPart, Partition};
+use stickslip::experiment::onset::{columns, BELOW_RANGE, BRACKET, NONE_IN_RANGE};
+use stickslip::manifest::basin::BasinConfig;
+use stickslip::manifest::kinds::FigureConfig;
+use stickslip::manifest::study::Experiment;
+
+fn root() -> &'static std::path::Path {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+const ONSET: &str = r#", "onset": { "v_star": [0.11, 0.3], "ratio": { "min": 0.8, "max": 1.2, "n": 3 } }, "uncertainty": { "epsilon_max": 0.03, "budget": 300, "min_uncertain": 5 }"#;
+
+fn config(d: &Dir, extra: &str) -> BasinConfig {
+    d.write("o.json", &basin(extra));
+    let Ok(Experiment::Figure(f)) = Experiment::load(&d.path().join("o.json")) else {
+        panic!("an onset manifest")
+    };
+    let FigureConfig::Basin(c) = f.config else {
+        panic!("a basin config")
+    };
+    c
+}
+
+/// A value whose exponent's interval is `(lo, hi)` and whose grid has S_bb `s_bb` and the
+/// ball test `ball`, in both partitions; `aperiodic` adds an aperiodic attractor.
+fn value(
+    c: &BasinConfig,
+    k: usize,
+    (lo, hi): (f64, f64),
+    s_bb: f64,
+    ball: &str,
+    aperiodic: bool,
+) -> BasinPart {
+    let pt = c.point(k);
+    let fit = |p: &str| {
+        json!({"partition": p, "k": k, "value": pt.gamma, "v_star": pt.v_star, "gamma": pt.gamma,
+               "lines": 1, "trajectories": 10, "unsettled": 0, "epsilons": [], "uncertain": [],
+               "fraction": [], "used": [], "local_slope": [], "fitted": true,
+               "uncertainty_exponent": 0.5 * (lo + hi), "interval_low": lo, "interval_high": hi,
+               "boundary_dimension": 2.0 - 0.5 * (lo + hi)})
+    };
+    let n = c.starts.len();
+    serde_json::from_value(json!({
+        "attractors": {"k": k, "value": pt.gamma, "v_star": pt.v_star, "gamma": pt.gamma,
+            "drawn": true, "starts": n, "unbounded": 0, "unsettled": 0, "grid_unsettled": 0,
+            "entropy_box": 5, "s_b": 0.1, "s_bb": s_bb, "ball_radius": 5, "ball_balls": 10,
+            "ball_s_bb": 0.5, "ball_sigma": 0.01, "ball_test": ball,
+            "well_s_b": 0.1, "well_s_bb": s_bb, "well_ball_s_bb": 0.5, "well_ball_sigma": 0.01,
+            "well_ball_test": ball, "well_grid_starts": [n, 0, 0],
+            "id": [1], "period": [if aperiodic { 0 } else { 1 }], "well": ["right"],
+            "sticks": [true], "grid_starts": [n], "share": [1.0],
+            "point_attractor": [], "point_x": [], "point_v": []},
+        "grid": vec![1; n], "wells": vec![1; n],
+        "uncertainty": fit("attractors"), "well_uncertainty": fit("wells"),
+    }))
+    .expect("a value")
+}
+
+const SMOOTH: (f64, f64) = (0.99, 1.01);
+const FRACTAL: (f64, f64) = (0.80, 0.85);
+
+#[test]
+fn a_column_brackets_its_first_value_that_both_witnesses_call_fractal() {
+    let d = Dir::new();
+    let c = config(&d, ONSET);
+    assert_eq!(c.values(), 6);
+    let parts = vec![
+        // Column 1: smooth, then the exponent alone (S_bb below ln 2, ball smooth), then both.
+        value(&c, 1, SMOOTH, 0.5, "smooth", false),
+        value(&c, 2, FRACTAL, 0.5, "smooth", false),
+        value(&c, 3, FRACTAL, 0.5, "fractal", true),
+        // Column 2: fractal from the first value by the exponent and the log 2 criterion.
+        value(&c, 4, FRACTAL, 0.8, "smooth", false),
+        value(&c, 5, SMOOTH, 0.8, "fractal", false),
+        value(&c, 6, FRACTAL, 0.8, "smooth", false),
+    ];
+    let cols = columns(&c, &parts);
+    assert_eq!(cols.len(), 2);
+    let (one, two) = (&cols[0], &cols[1]);
+    assert_eq!((one.v_star, two.v_star), (0.11, 0.3));
+    let g = |k: usize| c.point(k).gamma;
+    assert_eq!(one.wells.onset, BRACKET);
+    assert_eq!(
+        (one.wells.gamma_f_low, one.wells.gamma_f_high),
+        (g(2), g(3))
+    );
+    assert!((one.wells.ratio_low - 1.0).abs() < 1e-12, "{:?}", one.wells);
+    assert!(
+        (one.wells.ratio_high - 1.2).abs() < 1e-12,
+        "{:?}",
+        one.wells
+    );
+    assert_eq!(one.wells.fractal, [false, false, true]);
+    assert_eq!(
+        one.wells.exponent_from,
+        g(2),
+        "the exponent alone says fractal first"
+    );
+    assert_eq!((one.wells.sbb_from, one.wells.ball_from), (0.0, g(3)));
+    assert!(one.aperiodic && one.gamma_a == g(3), "{one:?}");
+    assert_eq!(two.attractors.onset, BELOW_RANGE);
+    assert_eq!(two.attractors.gamma_f_high, g(4));
+    assert_eq!(two.attractors.fractal, [true, false, true]);
+    assert_eq!(
+        two.attractors.smooth_above, 1,
+        "a smooth value above the onset is counted"
+    );
+    assert!(!two.aperiodic && two.gamma_a == 0.0);
+    // Both partitions read the same witnesses here.
+    assert_eq!(one.wells, one.attractors);
+}
+
+#[test]
+fn a_column_whose_values_all_lie_below_the_onset_reports_no_onset_in_range() {
+    let d = Dir::new();
+    let c = config(&d, ONSET);
+    let parts: Vec<BasinPart> = (1..=6)
+        .map(|k| {
+            value(
+                &c,
+                k,
+                if k == 2 { FRACTAL } else { SMOOTH },
+                0.9,
+                "fractal",
+                false,
+            )
+        })
+        .collect();
+    let cols = columns(&c, &parts);
+    assert_eq!(cols[1].wells.onset, NONE_IN_RANGE);
+    assert_eq!(
+        (cols[1].wells.gamma_f_low, cols[1].wells.gamma_f_high),
+        (0.0, 0.0)
+    );
+    assert_eq!(
+        cols[0].wells.onset, BRACKET,
+        "only the second column is smooth"
+    );
+    // An interval that touches 1 is not below it.
+    let parts: Vec<BasinPart> = (1..=6)
+        .map(|k| value(&c, k, (0.9, 0.99995), 0.9, "fractal", false))
+        .collect();
+    assert!(columns(&c, &parts)
+        .iter()
+        .all(|m| m.wells.onset == NONE_IN_RANGE));
+    assert!(Partition::ALL.len() == 2);
+}
+
+/// A real column, far below the threshold (0.3 to 0.5 of gamma_c at v* = 0.11, where each
+/// well holds one cycle): the map runs, reports "no onset in range", and reruns to the
+/// same bytes.
+#[test]
+fn a_real_column_below_the_threshold_has_no_onset_and_the_report_says_so() {
+    let d = Dir::new();
+    d.write(
+        "o.json",
+        &basin(r#", "onset": { "v_star": [0.11], "ratio": { "min": 0.3, "max": 0.5, "n": 3 } }, "uncertainty": { "epsilon_max": 0.03, "budget": 400, "min_uncertain": 5 }"#),
+    );
+    let o = d.run(&["run", "o.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = d.run(&["report", "o.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = String::from_utf8(d.read("reports/b/onset.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row[0], "0.11");
+    assert_eq!(row[2], NONE_IN_RANGE, "{csv}");
+    let md = String::from_utf8(d.read("reports/b/report.md")).unwrap();
+    assert!(md.contains("no onset in range"), "{md}");
+    for f in [
+        "onset.svg",
+        "onset_values.csv",
+        "uncertainty.csv",
+        "wells.svg",
+    ] {
+        assert!(d.path().join("reports/b").join(f).exists(), "{f}");
+    }
+    let o = d.run(&["verify", "o.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A record whose `/stickslip/onset` says another bracket than its own values give is not
+/// believed: the report refuses it, naming the topic.
+#[test]
+fn a_record_whose_columns_disagree_with_its_values_is_refused() {
+    use stickslip::experiment::{record, Part};
+    let d = Dir::new();
+    let c = config(&d, ONSET);
+    let parts: Vec<BasinPart> = (1..=6)
+        .map(|k| value(&c, k, SMOOTH, 0.5, "smooth", false))
+        .collect();
+    let fc = FigureConfig::Basin(c.clone());
+    let good: Vec<Part> = parts
+        .iter()
+        .cloned()
+        .map(|b| Part::Basin(Box::new(b)))
+        .collect();
+    let bytes = record::write(std::io::Cursor::new(Vec::new()), "k", &fc, &good)
+        .unwrap()
+        .into_inner();
+    let rec = record::read(&bytes).expect("a record of its own values");
+    assert_eq!(rec.config, fc);
+    d.write_bytes("good.mcap", &bytes);
+    // Valid CRCs, the same values, and a first column that claims an onset.
+    crate::verify::forge_with(
+        &d,
+        "good.mcap",
+        "forged.mcap",
+        stickslip::manifest::kinds::FIGURE_ENGINE,
+        |topic, v| {
+            if topic == "/stickslip/onset" && v["column"] == 1 {
+                v["wells"]["onset"] = BRACKET.into();
+            }
+        },
+    );
+    let e = record::read(&d.read("forged.mcap")).expect_err("columns of other values");
+    assert!(e.to_string().contains("/stickslip/onset"), "{e}");
+    // The forgery is the only change: the same rewrite without it reads.
+    crate::verify::forge_with(
+        &d,
+        "good.mcap",
+        "copy.mcap",
+        stickslip::manifest::kinds::FIGURE_ENGINE,
+        |_, _| {},
+    );
+    assert!(record::read(&d.read("copy.mcap")).is_ok());
+}
+
+/// The committed onset map's column at v* = 0.11 against the committed basins-gamma scan
+/// at the same v* (13 values, finer in gamma): both brackets of each partition, from the
+/// same two witnesses, overlap.
+#[test]
+fn the_committed_onset_at_v_011_agrees_with_the_basins_gamma_scan() {
+    let onset = std::fs::read_to_string(root().join("reports/onset/onset.csv")).unwrap();
+    let scan =
+        std::fs::read_to_string(root().join("reports/basins-gamma/uncertainty.csv")).unwrap();
+    let head: Vec<&str> = onset.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = onset
+        .lines()
+        .find(|l| l.starts_with("0.11,"))
+        .expect("a column at v* = 0.11")
+        .split(',')
+        .collect();
+    let col = |name: &str| row[head.iter().position(|h| *h == name).unwrap()];
+    let shead: Vec<&str> = scan.lines().next().unwrap().split(',').collect();
+    let at = |r: &[&str], name: &str| r[shead.iter().position(|h| *h == name).unwrap()].to_string();
+    for (p, prefix) in [("wells", "well"), ("attractors", "attractor")] {
+        // The scan's verdicts by the same two witnesses, in order of gamma.
+        let values: Vec<(f64, bool)> = scan
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|r| r[0] == p)
+            .map(|r| {
+                let hi: f64 = at(&r, "interval_high").parse().unwrap();
+                let s_bb: f64 = at(&r, "s_bb").parse().unwrap();
+                let fractal = hi < 1.0 - stickslip::experiment::onset::AT_ONE
+                    && (s_bb > std::f64::consts::LN_2 || at(&r, "ball_test") == "fractal");
+                (at(&r, "gamma").parse().unwrap(), fractal)
+            })
+            .collect();
+        // The scan's bracket: (last value before its first fractal one, that one], or
+        // above its last value.
+        let first = values.iter().position(|v| v.1);
+        let (s_lo, s_hi) = match first {
+            Some(0) => (0.0, values[0].0),
+            Some(i) => (values[i - 1].0, values[i].0),
+            None => (values.last().unwrap().0, f64::INFINITY),
+        };
+        let kind = col(&format!("{prefix}_onset"));
+        let (o_lo, o_hi) = match kind {
+            NONE_IN_RANGE => (0.0, f64::INFINITY),
+            _ => (
+                col(&format!("{prefix}_gamma_f_low"))
+                    .parse::<f64>()
+                    .unwrap(),
+                col(&format!("{prefix}_gamma_f_high"))
+                    .parse::<f64>()
+                    .unwrap(),
+            ),
+        };
+        assert!(
+            o_lo < s_hi && s_lo < o_hi,
+            "{p}: the onset map's bracket ({o_lo}, {o_hi}] and the scan's ({s_lo}, {s_hi}] do not overlap"
+        );
+    }
+}
+
+#[test]
+fn bad_onset_manifests_are_named_and_write_nothing() {
+    let u = r#", "uncertainty": { "budget": 300 }"#;
+    let cases = [
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.8], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.v_star[0]",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.0], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.v_star[0]",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.2, 0.1], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.v_star[1]",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.v_star",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 1.2, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.ratio.max",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 2 }} }}{u}"#
+            ),
+            "onset.ratio.n",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.0, "max": 1.2, "n": 3 }} }}{u}"#
+            ),
+            "onset.ratio.min",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}, "at": {{ "gamma": 0.5 }}{u}"#
+            ),
+            "at",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}, "draw": [1]{u}"#
+            ),
+            "draw",
+        ),
+        (
+            r#", "onset": { "v_star": [0.11], "ratio": { "min": 0.8, "max": 1.2, "n": 3 } }"#
+                .to_string(),
+            "uncertainty",
+        ),
+        (
+            format!(
+                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3, "m": 1 }} }}{u}"#
+            ),
+            "onset.ratio",
+        ),
+    ];
+    for (extra, field) in cases {
+        let d = Dir::new();
+        d.write("o.json", &basin(&extra));
+        let o = d.run(&["run", "o.json"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{field}: {e}");
+        assert!(e.contains("o.json") && e.contains(field), "{field}: {e}");
+        assert!(
+            !d.path().join("results").exists(),
+            "{field}: nothing written"
+        );
+    }
+}
+
+/// The values of an onset map as shards of its parts: any split merges to the bytes of a
+/// single run, `run` merges a complete set by itself, a shard file is verified by part, and
+/// a shard whose parts are filed under other names is refused with nothing written.
+#[test]
+fn an_onset_map_split_into_shards_merges_to_the_bytes_of_one_run() {
+    let d = Dir::new();
+    let text = basin(
+        r#", "onset": { "v_star": [0.11], "ratio": { "min": 0.3, "max": 0.5, "n": 3 } }, "uncertainty": { "epsilon_max": 0.03, "budget": 300, "min_uncertain": 5 }"#,
+    );
+    d.write("o.json", &text);
+    let key = d.key("o.json");
+    let o = d.run(&["run", "o.json", "--results", "single"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let single = d.read(&format!("single/{key}.mcap"));
+    for k in 1..=2 {
+        let o = d.run(&[
+            "run",
+            "o.json",
+            "--shard",
+            &format!("{k}/2"),
+            "--results",
+            "r2",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = d.run(&["merge", "o.json", "--results", "r2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(d.read(&format!("r2/{key}.mcap")), single, "2 shards");
+    // A complete set is merged by `run` itself, without computing.
+    for k in 1..=3 {
+        let o = d.run(&[
+            "run",
+            "o.json",
+            "--shard",
+            &format!("{k}/3"),
+            "--results",
+            "r3",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = d.run(&["run", "o.json", "--results", "r3"]);
+    assert!(stderr(&o).contains("found all 3 shards"), "{}", stderr(&o));
+    assert_eq!(d.read(&format!("r3/{key}.mcap")), single);
+    // A shard file is verified part by part.
+    let shard = format!("r2/{key}.shard-1-of-2.mcap");
+    let o = d.run(&["verify", &shard]);
+    assert!(o.status.success(), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("verified 2 of the 2 parts"),
+        "{}",
+        stdout(&o)
+    );
+    // Shard 1 of 2 with its two parts' names swapped: valid CRCs, refused by name.
+    crate::verify::forge_with(
+        &d,
+        &shard,
+        "swapped.mcap",
+        stickslip::manifest::kinds::FIGURE_ENGINE,
+        |topic, v| {
+            if topic == "/stickslip/shard_part" {
+                let name = v["part"].as_str().unwrap().to_string();
+                v["part"] = match name.as_str() {
+                    "value-1" => "value-3".into(),
+                    "value-3" => "value-1".into(),
+                    _ => name.into(),
+                };
+            }
+        },
+    );
+    std::fs::create_dir_all(d.path().join("bad")).unwrap();
+    let bad = |name: &str| d.path().join(format!("bad/{key}.{name}.mcap"));
+    std::fs::copy(d.path().join("swapped.mcap"), bad("shard-1-of-2")).unwrap();
+    std::fs::copy(
+        d.path().join(format!("r2/{key}.shard-2-of-2.mcap")),
+        bad("shard-2-of-2"),
+    )
+    .unwrap();
+    let o = d.run(&["merge", "o.json", "--results", "bad"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("shard-1-of-2.mcap damaged"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !d.path().join(format!("bad/{key}.mcap")).exists(),
+        "nothing written"
+    );
+}
