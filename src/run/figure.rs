@@ -100,9 +100,17 @@ pub(super) fn check_cost(fig: &Figure, share: f64, opts: &Options) -> Result<f64
     Ok(seconds)
 }
 
-fn log_estimate(seconds: f64, parts: usize, log: &dyn Fn(&str)) {
+/// The estimate counts every start and the exponent's whole budget to `settle.t_end`; a
+/// start still unsettled runs on to `settle.t_max`, and the last batch of lines may pass the
+/// budget, so a basin near its onset can take a few times as long.
+pub(super) fn log_estimate(seconds: f64, parts: usize, of: usize, log: &dyn Fn(&str)) {
+    let share = if parts == of {
+        format!("{parts} parts")
+    } else {
+        format!("{parts} of the {of} parts")
+    };
     log(&format!(
-        "estimated: at most {seconds:.0} s for {parts} parts on {} threads",
+        "estimated: {seconds:.0} s for {share} on {} threads",
         rayon::current_num_threads()
     ));
 }
@@ -225,7 +233,7 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
     }
     let _ = std::fs::remove_file(tmp_name(&paths.mcap));
     let names = experiment::parts(&fig.config);
-    log_estimate(seconds, names.len(), log);
+    log_estimate(seconds, names.len(), names.len(), log);
     let started = std::time::SystemTime::now();
     let start = Instant::now();
     let all: Vec<usize> = (0..names.len()).collect();

@@ -211,12 +211,7 @@ pub fn run_shard(
             Err(why) => set_aside(&path, &why, log)?,
         }
     }
-    log(&format!(
-        "estimated: at most {seconds:.0} s for {} of the {} parts on {} threads",
-        mine.len(),
-        names.len(),
-        rayon::current_num_threads()
-    ));
+    super::figure::log_estimate(seconds, mine.len(), names.len(), log);
     let start = std::time::SystemTime::now();
     let partial = shard.partial(results, &key);
     let (parts, resumed) = compute_parts(fig, &key, &mine, &partial, opts, log)?;

@@ -1,5 +1,5 @@
 //! A seeded, structure-aware mutation fuzzer for every reader of untrusted input: records
-//! (the map's, a shard's, each kind's) and manifests, kinds and studies. Coverage-guided
+//! (the map's, a shard's, each kind's, a kind's shard's) and manifests, kinds and studies. Coverage-guided
 //! fuzzers (cargo-fuzz, cargo-afl) need a nightly toolchain or an instrumenting compiler this
 //! project does not ask its users for, so the mutations know the formats instead: a record
 //! is rewritten through the official MCAP writer with its JSON messages, its metadata or its
@@ -233,10 +233,18 @@ fn survives(target: &str, n: usize, ext: &str, input: &[u8], f: impl FnOnce()) -
 #[test]
 #[ignore = "fuzzing: make test-slow (FUZZ_SECONDS each, default 30) or make fuzz"]
 fn fuzz_the_record_readers_and_verify() {
-    let corpus: Vec<Vec<u8>> = ["map", "shard", "friction", "orbit", "basin"]
-        .iter()
-        .map(|n| std::fs::read(root().join(format!("tests/fuzz/records/{n}.mcap"))).unwrap())
-        .collect();
+    let corpus: Vec<Vec<u8>> = [
+        "map",
+        "shard",
+        "friction",
+        "orbit",
+        "basin",
+        "onset",
+        "kind-shard",
+    ]
+    .iter()
+    .map(|n| std::fs::read(root().join(format!("tests/fuzz/records/{n}.mcap"))).unwrap())
+    .collect();
     let d = Dir::new();
     let file = d.path().join("input.mcap");
     let mut rng = Rng::seed_from_u64(seed());
@@ -245,7 +253,8 @@ fn fuzz_the_record_readers_and_verify() {
     for bytes in &corpus {
         let read = stickslip::record::read(bytes).is_ok()
             || stickslip::experiment::record::read(bytes).is_ok()
-            || stickslip::record::shard::read_shard(bytes).is_ok();
+            || stickslip::record::shard::read_shard(bytes).is_ok()
+            || stickslip::run::figure_shard::read_shard(bytes).is_ok();
         assert!(read, "a corpus record does not read");
     }
     while start.elapsed() < budget() {
@@ -271,6 +280,7 @@ fn fuzz_the_record_readers_and_verify() {
             let _ = stickslip::record::read(&input);
             let _ = stickslip::experiment::record::read(&input);
             let _ = stickslip::record::shard::read_shard(&input);
+            let _ = stickslip::run::figure_shard::read_shard(&input);
             if verify {
                 let _ = stickslip::run::verify::verify(&file, 2, n as u64, false);
             }
