@@ -54,4 +54,5 @@ pub mod model;
 pub mod record;
 pub mod replay;
 pub mod report;
+pub mod results;
 pub mod run;

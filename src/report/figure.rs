@@ -11,14 +11,14 @@ use std::path::{Path, PathBuf};
 /// The verified record of `fig` under `results_dir`.
 pub fn load(fig: &Figure, results_dir: &Path) -> Result<FigureRecord> {
     let key = fig.key();
-    let path = crate::run::Paths::new(results_dir, &key).mcap;
+    let path = crate::results::Paths::new(results_dir, &key).mcap;
     if !path.exists() {
         return Err(ReportError::NotRun {
             path,
             manifest: fig.path.clone(),
         });
     }
-    crate::run::figure::check_cached(&path, fig, &key).map_err(|source| ReportError::Unusable {
+    crate::results::check_figure(&path, fig, &key).map_err(|source| ReportError::Unusable {
         path: path.clone(),
         manifest: fig.path.clone(),
         source,

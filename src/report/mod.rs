@@ -93,21 +93,21 @@ fn paper_counterpart(manifest: &Manifest, results_dir: &Path) -> Option<Recorded
     let mut config = manifest.config.clone();
     config.integration.method = crate::integrate::Method::Rk4;
     let key = config.key();
-    let path = crate::run::Paths::new(results_dir, &key).mcap;
-    crate::run::check_cached(&path, &config, &key).ok()
+    let path = crate::results::Paths::new(results_dir, &key).mcap;
+    crate::results::check_map(&path, &config, &key).ok()
 }
 
 /// The verified record of `manifest` under `results_dir`.
 pub fn load_record(manifest: &Manifest, results_dir: &Path) -> Result<Recorded> {
     let key = manifest.key();
-    let path = crate::run::Paths::new(results_dir, &key).mcap;
+    let path = crate::results::Paths::new(results_dir, &key).mcap;
     if !path.exists() {
         return Err(ReportError::NotRun {
             path,
             manifest: manifest.path.clone(),
         });
     }
-    crate::run::check_cached(&path, &manifest.config, &key).map_err(|source| {
+    crate::results::check_map(&path, &manifest.config, &key).map_err(|source| {
         ReportError::Unusable {
             path: path.clone(),
             manifest: manifest.path.clone(),
@@ -126,7 +126,7 @@ pub fn write_files(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<Path
             path: parent.clone(),
             source,
         })?;
-        crate::run::write_atomic(&p, &bytes).map_err(|source| ReportError::Io {
+        crate::results::write_atomic(&p, &bytes).map_err(|source| ReportError::Io {
             path: p.clone(),
             source,
         })?;

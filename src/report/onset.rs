@@ -73,7 +73,6 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         .fold(0.0, f64::max);
     let gmax = (1.15 * top_gamma * 10.0).ceil() / 10.0;
     let (w, plot_h, legend_h) = (760.0, 600.0, 96.0);
-    let _ = legend_h;
     let mut o = titled_page(w, plot_h + legend_h, "");
     let subtitle = format!(
         "{} columns x {} values from {} to {} γc; bars: the bracket [last smooth, first fractal] of γf by both witnesses",
@@ -145,6 +144,14 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         }
     }
     o.push_str(&p.finish());
+    legend(&mut o, plot_h, map.is_some());
+    let _ = writeln!(o, "</svg>");
+    o
+}
+
+/// The legend below the plane at height `top`, outside the data: one mark and one line of
+/// text each; `backdrop` says whether the base map's points are drawn.
+fn legend(o: &mut String, top: f64, backdrop: bool) {
     // The legend below the plane, outside the data: one mark and one line of text each.
     let line = |colour: &str, width: f64, y: f64| {
         format!(
@@ -162,15 +169,16 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
             px(y)
         )
     };
-    let (backdrop, shade) = match map {
-        Some(_) => (
+    let (backdrop, shade) = if backdrop {
+        (
             "the base map's chaotic points (wandering trajectories), faint",
             FAINT,
-        ),
-        None => (
+        )
+    } else {
+        (
             "the base map's record is not there: run the base manifest to see its chaotic points",
             STICK_SLIP,
-        ),
+        )
     };
     let entries: [(&dyn Fn(f64) -> String, &str); 5] = [
         (&|y| line(WELL_BAR, 4.0, y), "well partition: γf bracket (open triangle up: no onset in the scan; down: fractal from its first value)"),
@@ -180,7 +188,7 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         (&|y| format!(r#"<circle cx="90" cy="{}" r="3" fill="{shade}"/>"#, px(y)), backdrop),
     ];
     for (n, (mark, text)) in entries.iter().enumerate() {
-        let y = plot_h + 8.0 + 17.0 * n as f64;
+        let y = top + 8.0 + 17.0 * n as f64;
         let _ = writeln!(
             o,
             r#"{}<text x="110" y="{}" font-size="12">{}</text>"#,
@@ -189,8 +197,6 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
             esc(text)
         );
     }
-    let _ = writeln!(o, "</svg>");
-    o
 }
 
 /// Each column's value drawn in `wells.svg`: its first well-fractal value, or its last.

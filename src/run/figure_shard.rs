@@ -11,7 +11,7 @@
 //! A shard file is read as untrusted input: its CRCs, its config (checked like a manifest),
 //! its key against that config, and each part against the name it is filed under.
 
-use super::figure::{check_cached, check_cost, compute_parts, FigureOutcome, Stored};
+use super::parts::{check_cost, compute_parts, log_estimate, FigureOutcome, Stored};
 use super::shard::{shard_files, Shard};
 use super::{io, lock, note_provenance, set_aside, write_with, Options, Paths, Result, RunError};
 use crate::experiment::{self, record, Part};
@@ -20,6 +20,7 @@ use crate::manifest::Figure;
 use crate::record::channels::Channels;
 use crate::record::schema::METADATA_NAME;
 use crate::record::RecordError;
+use crate::results::check_figure as check_cached;
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -211,7 +212,7 @@ pub fn run_shard(
             Err(why) => set_aside(&path, &why, log)?,
         }
     }
-    super::figure::log_estimate(seconds, mine.len(), names.len(), log);
+    log_estimate(seconds, mine.len(), names.len(), log);
     let start = std::time::SystemTime::now();
     let partial = shard.partial(results, &key);
     let (parts, resumed) = compute_parts(fig, &key, &mine, &partial, opts, log)?;

@@ -4,25 +4,10 @@
 
 use super::{io, verify, Options, Result, RunError};
 use crate::record::RecordError;
+pub use crate::results::write_atomic;
+pub(super) use crate::results::{sync_dir, tmp_name};
 use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// Write `bytes` to `path` so that `path` is either absent, unchanged, or complete.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = tmp_name(path);
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        sync_dir(path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
 
 /// `<file>.<why>`, or `<file>.<why>.N` for the first N not taken, so that no earlier file
 /// set aside is overwritten.
@@ -32,21 +17,6 @@ pub(super) fn aside_name(path: &Path, why: &str) -> PathBuf {
         .chain((1..).map(|n| base.with_extension(format!("{why}.{n}"))))
         .find(|p| !p.exists())
         .expect("an unused name exists")
-}
-
-pub(super) fn tmp_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
-
-pub(super) fn sync_dir(path: &Path) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    Ok(())
 }
 
 /// Take the advisory lock `path` (released by the OS even on `kill -9`).

@@ -11,6 +11,7 @@ pub mod checkpoint;
 pub mod figure;
 pub mod figure_shard;
 mod files;
+mod parts;
 pub mod provenance;
 pub mod shard;
 pub mod study;
@@ -180,41 +181,7 @@ pub enum Outcome {
     Merged { path: PathBuf, shards: usize },
 }
 
-/// Paths of a key's files under the results folder.
-pub struct Paths {
-    pub mcap: PathBuf,
-    pub partial: PathBuf,
-    pub lock: PathBuf,
-}
-
-impl Paths {
-    pub fn new(results: &Path, key: &str) -> Paths {
-        Paths {
-            mcap: results.join(format!("{key}.mcap")),
-            partial: results.join(format!("{key}.partial")),
-            lock: results.join(format!("{key}.lock")),
-        }
-    }
-}
-
-/// Check that the file at `path` is a complete record of `config` with `key`.
-pub fn check_cached(
-    path: &Path,
-    config: &Config,
-    key: &str,
-) -> std::result::Result<record::Recorded, RecordError> {
-    let bytes = std::fs::read(path)?;
-    let rec = record::read(&bytes)?;
-    if rec.key != key {
-        return Err(RecordError::Mismatch(format!("it records key {}", rec.key)));
-    }
-    if &rec.config != config {
-        return Err(RecordError::Mismatch(
-            "its recorded config differs from the manifest".into(),
-        ));
-    }
-    Ok(rec)
-}
+pub use crate::results::{check_map as check_cached, Paths};
 
 /// Refuse a run that is estimated too long or its record too large (unless allowed) or
 /// too big in memory, for `points` of the grid of `config`. A shard is held to the size of
