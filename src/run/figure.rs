@@ -4,7 +4,7 @@
 
 pub use super::parts::FigureOutcome;
 use super::parts::{check_cost, compute_parts, log_estimate, write_figure};
-use super::{io, lock, set_aside, tmp_name, Options, Paths, Result, RunError};
+use super::{io, lock, tmp_name, Options, Paths, Result, RunError};
 use crate::experiment;
 use crate::manifest::kinds::FIGURE_ENGINE;
 use crate::manifest::Figure;
@@ -18,18 +18,9 @@ pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<Fi
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
-    if paths.mcap.exists() && !opts.force {
-        let check = check_cached(&paths.mcap, fig, &key);
-        match super::reusable(&paths.mcap, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); no integration",
-                    paths.mcap.display()
-                ));
-                return Ok(FigureOutcome::Cached { path: paths.mcap });
-            }
-            Err(why) => set_aside(&paths.mcap, &why, log)?,
-        }
+    let check = || check_cached(&paths.mcap, fig, &key);
+    if super::reuse(&paths.mcap, check, opts, log, "no integration", false)? {
+        return Ok(FigureOutcome::Cached { path: paths.mcap });
     }
     if !opts.force {
         if let Some(count) = super::shard::complete_set(&opts.results_dir, &key) {

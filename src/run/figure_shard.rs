@@ -13,7 +13,7 @@
 
 use super::parts::{check_cost, compute_parts, log_estimate, FigureOutcome, Stored};
 use super::shard::{shard_files, Shard};
-use super::{io, lock, note_provenance, set_aside, write_with, Options, Paths, Result, RunError};
+use super::{io, lock, note_provenance, write_with, Options, Paths, Result, RunError};
 use crate::experiment::{self, record, Part};
 use crate::manifest::kinds::{recorded_config, FigureConfig, FIGURE_ENGINE};
 use crate::manifest::Figure;
@@ -194,23 +194,14 @@ pub fn run_shard(
     std::fs::create_dir_all(results).map_err(io(results))?;
     let _lock = lock(&shard.lock(results, &key))?;
     let path = shard.file(results, &key);
-    if path.exists() && !opts.force {
-        let check = check_shard(&path, fig, &key, shard);
-        match super::reusable(&path, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); no integration",
-                    path.display()
-                ));
-                return Ok(FigureOutcome::Shard {
-                    path,
-                    computed: 0,
-                    resumed: 0,
-                    cached: true,
-                });
-            }
-            Err(why) => set_aside(&path, &why, log)?,
-        }
+    let check = || check_shard(&path, fig, &key, shard);
+    if super::reuse(&path, check, opts, log, "no integration", false)? {
+        return Ok(FigureOutcome::Shard {
+            path,
+            computed: 0,
+            resumed: 0,
+            cached: true,
+        });
     }
     log_estimate(seconds, mine.len(), names.len(), log);
     let start = std::time::SystemTime::now();
@@ -247,19 +238,10 @@ pub fn merge(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<FigureO
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
-    if paths.mcap.exists() && !opts.force {
-        let check = check_cached(&paths.mcap, fig, &key);
-        match super::reusable(&paths.mcap, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); nothing to merge",
-                    paths.mcap.display()
-                ));
-                return Ok(FigureOutcome::Cached { path: paths.mcap });
-            }
-            Err(why @ super::Unusable::Unverified(_)) => set_aside(&paths.mcap, &why, log)?,
-            Err(super::Unusable::Damaged(_)) => {}
-        }
+    // A damaged merge is merged again over; an unverified one is kept aside.
+    let check = || check_cached(&paths.mcap, fig, &key);
+    if super::reuse(&paths.mcap, check, opts, log, "nothing to merge", true)? {
+        return Ok(FigureOutcome::Cached { path: paths.mcap });
     }
     let shards = shard_files(&opts.results_dir, &key)
         .first()

@@ -79,9 +79,34 @@ pub(super) fn reusable<T, E: std::fmt::Display>(
     Err(Unusable::Unverified(o.failure()))
 }
 
+/// Whether the file at `path` is reused instead of computed again: when it is there, the
+/// run is not forced, and its `check` passes (and, with `--verify`, a sample recomputes to
+/// the same bits), it logs `used <path> (verified); <then>` and is reused. One that fails
+/// is set aside, except that a merge writes over a damaged record (`over_damaged`).
+pub(super) fn reuse<T, E: std::fmt::Display>(
+    path: &Path,
+    check: impl FnOnce() -> std::result::Result<T, E>,
+    opts: &Options,
+    log: &dyn Fn(&str),
+    then: &str,
+    over_damaged: bool,
+) -> Result<bool> {
+    if !path.exists() || opts.force {
+        return Ok(false);
+    }
+    match reusable(path, check(), opts, log) {
+        Ok(()) => {
+            log(&format!("used {} (verified); {then}", path.display()));
+            Ok(true)
+        }
+        Err(Unusable::Damaged(_)) if over_damaged => Ok(false),
+        Err(why) => set_aside(path, &why, log).map(|()| false),
+    }
+}
+
 /// Move a file that cannot be used aside (never delete what a user computed), as
 /// `<file>.damaged` or `<file>.unverified`.
-pub(super) fn set_aside(path: &Path, why: &Unusable, log: &dyn Fn(&str)) -> Result<()> {
+fn set_aside(path: &Path, why: &Unusable, log: &dyn Fn(&str)) -> Result<()> {
     let suffix = match why {
         Unusable::Damaged(_) => "damaged",
         Unusable::Unverified(_) => "unverified",

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use files::{lock, reusable, set_aside, tmp_name, write_with, Unusable};
+use files::{lock, reusable, reuse, tmp_name, write_with};
 pub use files::{write_atomic, VERIFY_SEED};
 
 /// Grid points per checkpoint block: about 64 blocks per grid (so two or more cores stay
@@ -363,18 +363,9 @@ pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Ou
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
 
-    if paths.mcap.exists() && !opts.force {
-        let check = check_cached(&paths.mcap, config, &key);
-        match reusable(&paths.mcap, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); no integration",
-                    paths.mcap.display()
-                ));
-                return Ok(Outcome::Cached { path: paths.mcap });
-            }
-            Err(why) => set_aside(&paths.mcap, &why, log)?,
-        }
+    let check = || check_cached(&paths.mcap, config, &key);
+    if reuse(&paths.mcap, check, opts, log, "no integration", false)? {
+        return Ok(Outcome::Cached { path: paths.mcap });
     }
     if !opts.force {
         if let Some(count) = shard::complete_set(&opts.results_dir, &key) {

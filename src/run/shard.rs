@@ -11,8 +11,8 @@
 
 use super::provenance::RunInfo;
 use super::{
-    check_cached, check_cost, compute, io, lock, note_provenance, set_aside, write_record,
-    write_with, Options, Outcome, Paths, Result, RunError,
+    check_cached, check_cost, compute, io, lock, note_provenance, write_record, write_with,
+    Options, Outcome, Paths, Result, RunError,
 };
 use crate::classify::{Verdict, LANES};
 use crate::manifest::Manifest;
@@ -183,23 +183,14 @@ pub fn run_shard(
     std::fs::create_dir_all(results).map_err(io(results))?;
     let _lock = lock(&shard.lock(results, &key))?;
     let path = shard.file(results, &key);
-    if path.exists() && !opts.force {
-        let check = check_shard(&path, manifest, &key, shard);
-        match super::reusable(&path, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); no integration",
-                    path.display()
-                ));
-                return Ok(Outcome::Shard {
-                    path,
-                    integrated: 0,
-                    resumed: 0,
-                    cached: true,
-                });
-            }
-            Err(why) => set_aside(&path, &why, log)?,
-        }
+    let check = || check_shard(&path, manifest, &key, shard);
+    if super::reuse(&path, check, opts, log, "no integration", false)? {
+        return Ok(Outcome::Shard {
+            path,
+            integrated: 0,
+            resumed: 0,
+            cached: true,
+        });
     }
     let partial = shard.partial(results, &key);
     let start = std::time::SystemTime::now();
@@ -234,20 +225,10 @@ pub fn merge(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
-    if paths.mcap.exists() && !opts.force {
-        let check = check_cached(&paths.mcap, &manifest.config, &key);
-        match super::reusable(&paths.mcap, check, opts, log) {
-            Ok(()) => {
-                log(&format!(
-                    "used {} (verified); nothing to merge",
-                    paths.mcap.display()
-                ));
-                return Ok(Outcome::Cached { path: paths.mcap });
-            }
-            // A damaged merge is merged again over; an unverified one is kept aside.
-            Err(why @ super::Unusable::Unverified(_)) => set_aside(&paths.mcap, &why, log)?,
-            Err(super::Unusable::Damaged(_)) => {}
-        }
+    // A damaged merge is merged again over; an unverified one is kept aside.
+    let check = || check_cached(&paths.mcap, &manifest.config, &key);
+    if super::reuse(&paths.mcap, check, opts, log, "nothing to merge", true)? {
+        return Ok(Outcome::Cached { path: paths.mcap });
     }
     merge_locked(manifest, opts, log)
 }

@@ -394,9 +394,18 @@ fn bad_manifests_of_each_kind_are_refused_with_the_field() {
     }
     // A map-only command names the kind it got.
     let d = setup();
-    let o = d.run(&["merge", "orbit.json"]);
+    let o = d.run(&["melnikov", "orbit.json"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("`kind` = \"orbit\""), "{}", stderr(&o));
+    // A kind's merge without shards names the files it wants and writes nothing.
+    let o = d.run(&["merge", "orbit.json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("there is no shard file"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.files().iter().any(|f| f.ends_with(".mcap")));
 }
 
 /// A portrait's threshold is the verdict's: alpha times the amplitude (condition 4), in its
