@@ -4,9 +4,8 @@
 //! `attractors.csv`, `uncertainty.csv` and `report.md`.
 
 use super::basin_findings::{chaotic_onset, gamma_c, period_text, value_text};
-use super::chart::{range_of, Axes, Chart};
+use super::chart::{self, range_of, Axes, Chart, Mark};
 use super::coord;
-use super::svg::{esc, px, titled_page};
 use crate::basin::UNSETTLED;
 use crate::experiment::basin::{BasinPart, Partition, WELL_LABELS};
 use crate::manifest::basin::BasinConfig;
@@ -74,6 +73,38 @@ fn describe(b: &BasinPart, k: usize) -> String {
     )
 }
 
+/// A value's legend: its first five attractors, how many more, and the unsettled and
+/// unbounded starts when there are any.
+fn legend_marks(
+    c: &BasinConfig,
+    b: &BasinPart,
+    partition: Partition,
+) -> Vec<(Mark<'static>, String)> {
+    let entries = legend(b, partition);
+    let labels = b.labels(partition);
+    let mut marks: Vec<(Mark, String)> = entries
+        .iter()
+        .take(5)
+        .map(|(_, fill, line)| (Mark::Square(fill), line.clone()))
+        .collect();
+    if entries.len() > 5 {
+        marks.push((
+            Mark::Blank,
+            format!("and {} more (attractors.csv)", entries.len() - 5),
+        ));
+    }
+    if labels.contains(&UNSETTLED) {
+        marks.push((
+            Mark::Square(UNSETTLED_SHADE),
+            format!("not settled by t = {}", coord(c.settle.t_max())),
+        ));
+    }
+    if labels.contains(&0) {
+        marks.push((Mark::Square(UNBOUNDED), "left the bounds".into()));
+    }
+    marks
+}
+
 /// The drawn basins of one partition: `basins.svg` by attractor, `wells.svg` by well.
 pub fn basins_svg(
     fig: &Figure,
@@ -84,13 +115,19 @@ pub fn basins_svg(
     let drawn: Vec<&BasinPart> = parts.iter().filter(|b| b.attractors.drawn).collect();
     let cols = drawn.len().clamp(1, 3);
     let rows = drawn.len().div_ceil(cols).max(1);
-    let (pw, ph, legend_h) = (520.0, 440.0, 110.0);
+    let marks: Vec<Vec<(Mark, String)>> = drawn
+        .iter()
+        .map(|b| legend_marks(c, b, partition))
+        .collect();
+    // Room below each panel for the longest legend, an entry a row.
+    let most = marks.iter().map(Vec::len).max().unwrap_or(0);
+    let (pw, ph, legend_h) = (520.0, 440.0, 17.0 * most as f64 + 12.0);
     let (w, h) = (pw * cols as f64, 50.0 + (ph + legend_h) * rows as f64);
     let title = match partition {
         Partition::Attractors => fig.title.clone(),
         Partition::Wells => format!("{}: the well each start ends in", fig.title),
     };
-    let mut o = titled_page(w, h, &title);
+    let mut o = chart::page(w, h, &title);
     let s = &c.starts;
     for (n, b) in drawn.iter().enumerate() {
         let (x0, y0) = (
@@ -137,49 +174,13 @@ pub fn basins_svg(
             .collect();
         ch.dots(&pts, "#000", 2.5);
         o.push_str(&ch.finish());
-        let mut y = y0 + ph + 4.0;
-        for (_, fill, line) in entries.iter().take(5) {
-            let _ = writeln!(
-                o,
-                r##"<rect x="{}" y="{}" width="10" height="10" fill="{fill}" stroke="#333"/><text x="{}" y="{}" font-size="12">{}</text>"##,
-                px(x0 + 70.0),
-                px(y),
-                px(x0 + 86.0),
-                px(y + 9.5),
-                esc(line)
-            );
-            y += 16.0;
-        }
-        if entries.len() > 5 {
-            let _ = writeln!(
-                o,
-                r#"<text x="{}" y="{}" font-size="12">and {} more (attractors.csv)</text>"#,
-                px(x0 + 86.0),
-                px(y + 9.5),
-                entries.len() - 5
-            );
-            y += 16.0;
-        }
-        if labels.contains(&UNSETTLED) {
-            let _ = writeln!(
-                o,
-                r##"<rect x="{}" y="{}" width="10" height="10" fill="{UNSETTLED_SHADE}" stroke="#333"/><text x="{}" y="{}" font-size="12">not settled by t = {}</text>"##,
-                px(x0 + 70.0),
-                px(y),
-                px(x0 + 86.0),
-                px(y + 9.5),
-                coord(c.settle.t_max())
-            );
-            y += 16.0;
-        }
-        if labels.contains(&0) {
-            let _ = writeln!(
-                o,
-                r##"<rect x="{}" y="{}" width="10" height="10" fill="{UNBOUNDED}" stroke="#333"/><text x="{}" y="{}" font-size="12">left the bounds</text>"##,
-                px(x0 + 70.0),
-                px(y),
-                px(x0 + 86.0),
-                px(y + 9.5)
+        // One entry a row: each names an attractor in full.
+        for (n, mark) in marks[n].iter().enumerate() {
+            chart::legend(
+                &mut o,
+                (x0 + 60.0, y0 + ph + 17.0 * n as f64),
+                pw - 80.0,
+                std::slice::from_ref(mark),
             );
         }
     }
@@ -187,13 +188,37 @@ pub fn basins_svg(
     o
 }
 
+/// The colours of the two partitions' exponents.
+const ATTRACTORS: &str = "#1f4fd6";
+const WELLS: &str = "#e6550d";
+
 pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String {
     let s = c
         .sweep
         .as_ref()
         .expect("an exponent figure is drawn for a sweep");
-    let (w, h) = (720.0, 520.0);
-    let mut o = titled_page(w, h, &format!("{}: uncertainty exponent", fig.title));
+    let (w, chart_h) = (720.0, 480.0);
+    let entries = [
+        (
+            Mark::Line(ATTRACTORS, 1.5),
+            "by attractor, with its 95% interval".to_string(),
+        ),
+        (
+            Mark::Line(WELLS, 1.5),
+            "by well, with its 95% interval".to_string(),
+        ),
+        (Mark::Line("#999", 1.0), "1: a smooth boundary".to_string()),
+        (
+            Mark::Line("#d62728", 1.5),
+            "γc, the Melnikov threshold".to_string(),
+        ),
+        (
+            Mark::Line("#333", 1.5),
+            "the first aperiodic attractor".to_string(),
+        ),
+    ];
+    let h = 40.0 + chart_h + chart::legend_height(w - 80.0, &entries);
+    let mut o = chart::page(w, h, &format!("{}: uncertainty exponent", fig.title));
     let fits = |p: Partition| -> Vec<_> {
         parts
             .iter()
@@ -209,24 +234,19 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
             .chain([0.0, 1.2]),
     );
     let axes = Axes {
-        x: (s.min, s.max),
+        // Padded, so that the first and last values' marks are drawn whole.
+        x: chart::padded(s.min, s.max),
         y,
         x_label: s.parameter.as_str(),
         y_label: "uncertainty exponent",
     };
-    let mut ch = Chart::new(
-        (0.0, 40.0),
-        (w, h - 40.0),
-        &axes,
-        "blue: by attractor, orange: by well, with 95% intervals (1: smooth); red: γc, black: first aperiodic attractor",
-        "uncertainty",
-    );
+    let mut ch = Chart::new((0.0, 40.0), (w, chart_h), &axes, "", "uncertainty");
     ch.line(&[(s.min, 1.0), (s.max, 1.0)], "#999", 1.0);
     // The wells' points a little to the right, so that equal intervals do not hide.
     let shift = 0.006 * (s.max - s.min);
     for (p, stroke, dx) in [
-        (Partition::Attractors, "#1f4fd6", 0.0),
-        (Partition::Wells, "#e6550d", shift),
+        (Partition::Attractors, ATTRACTORS, 0.0),
+        (Partition::Wells, WELLS, shift),
     ] {
         let fits = fits(p);
         for u in &fits {
@@ -253,6 +273,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         ch.mark_x(v, "#333", "");
     }
     o.push_str(&ch.finish());
+    chart::legend(&mut o, (60.0, 40.0 + chart_h - 4.0), w - 80.0, &entries);
     let _ = writeln!(o, "</svg>");
     o
 }

@@ -1,14 +1,80 @@
-//! A panel with two linear axes of any range, for the figures of the kinds beside the map
-//! (friction law, orbit diagrams, portraits). Written as SVG text like the map's figure,
-//! for the same reason: the bytes depend on nothing but the data (no fonts are measured).
+//! The one layout engine of every figure: a page, panels with two linear axes (the
+//! (v*, gamma) plane of the maps is one, see `plane.rs`), their ticks and labels, and
+//! legends. Written as plain SVG text rather than through a plotting crate: the bytes must
+//! not depend on the fonts or the platform of the machine (the reports are compared byte
+//! for byte in CI), and the figures need only marks, lines and text.
+//!
+//! No font is measured, so a text's width is estimated from its length, generously, and a
+//! text estimated wider than its room is set in a smaller font, so that a title never runs
+//! off its picture. Legends are laid out in rows below a panel, never over its data.
 
-use super::svg::{esc, px, tick_step};
+use super::coord;
 use std::fmt::Write;
 
-const LEFT: f64 = 62.0;
-const RIGHT: f64 = 14.0;
+/// The room around a panel's data area, in pixels (the top grows by [`SUBTITLE_ROOM`]
+/// when the panel has a subtitle).
+const LEFT: f64 = 66.0;
+const RIGHT: f64 = 20.0;
 const TOP: f64 = 34.0;
-const BOTTOM: f64 = 44.0;
+const BOTTOM: f64 = 46.0;
+const SUBTITLE_ROOM: f64 = 18.0;
+
+const TITLE_SIZE: f64 = 14.0;
+const SUBTITLE_SIZE: f64 = 10.0;
+const LABEL_SIZE: f64 = 13.0;
+const TICK_SIZE: f64 = 11.0;
+const LEGEND_SIZE: f64 = 12.0;
+/// The height of one row of a legend.
+const LEGEND_ROW: f64 = 17.0;
+
+/// Round to 0.01 px so the text stays short and stable.
+pub fn px(x: f64) -> String {
+    coord((x * 100.0).round() / 100.0)
+}
+
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Tick spacing giving about 6 to 12 ticks over a span.
+pub fn tick_step(span: f64) -> f64 {
+    let raw = span / 8.0;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * p)
+}
+
+/// The width `s` takes at font size `size`, estimated on the wide side (0.58 em per
+/// character; sans-serif averages about 0.5).
+pub fn text_width(s: &str, size: f64) -> f64 {
+    0.58 * size * s.chars().count() as f64
+}
+
+/// A `<text>` at `(x, y)` of font size `size`, or smaller when at that size it is
+/// estimated wider than `room` pixels; `attrs` are further attributes (anchor, colour,
+/// transform).
+pub fn text(x: f64, y: f64, size: f64, room: f64, attrs: &str, s: &str) -> String {
+    let wide = text_width(s, size);
+    let size = if wide > room {
+        // Down to whole tenths of a pixel, so the text stays short and stable.
+        (size * room.max(1.0) / wide * 10.0).floor() / 10.0
+    } else {
+        size
+    };
+    format!(
+        r#"<text x="{}" y="{}" font-size="{}"{}{attrs}>{}</text>"#,
+        px(x),
+        px(y),
+        coord(size.max(1.0)),
+        if attrs.is_empty() { "" } else { " " },
+        esc(s)
+    )
+}
 
 /// Values `lo..=hi` padded by 4% each side (or by 1 around a single value), for a range
 /// that does not clip its extremes.
@@ -33,16 +99,144 @@ pub fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
     padded(lo, hi)
 }
 
-/// One panel at `(x, y)` of `w` x `h` pixels inside a page.
-pub struct Chart {
-    w: f64,
-    h: f64,
-    x: (f64, f64),
-    y: (f64, f64),
-    clip: String,
-    o: String,
+/// The opening of a white `w` x `h` page with `title` centred on top; close it with
+/// `</svg>`.
+pub fn page(w: f64, h: f64, title: &str) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    if !title.is_empty() {
+        let _ = writeln!(
+            o,
+            "{}",
+            text(
+                w / 2.0,
+                28.0,
+                16.0,
+                w - 16.0,
+                r#"text-anchor="middle""#,
+                title
+            )
+        );
+    }
+    o
 }
 
+/// A line of grey small print at `(x, y)`, fitted into `room` pixels: a figure's caption.
+pub fn caption(x: f64, y: f64, room: f64, s: &str) -> String {
+    text(x, y, TICK_SIZE, room, r##"fill="#444""##, s)
+}
+
+/// The mark of a legend entry.
+#[derive(Debug, Clone, Copy)]
+pub enum Mark<'a> {
+    /// A filled dot.
+    Dot(&'a str),
+    /// An open ring.
+    Ring(&'a str),
+    /// A filled square with a dark edge: a cell's colour.
+    Square(&'a str),
+    /// A short line of the given width.
+    Line(&'a str, f64),
+    /// A filled diamond.
+    Diamond(&'a str),
+    /// No mark: a line of the legend that goes on from the one above.
+    Blank,
+}
+
+impl Mark<'_> {
+    /// The mark centred at `(x, y)`.
+    fn draw(self, x: f64, y: f64) -> String {
+        match self {
+            Mark::Dot(fill) => format!(
+                r#"<circle cx="{}" cy="{}" r="3" fill="{fill}"/>"#,
+                px(x),
+                px(y)
+            ),
+            Mark::Ring(stroke) => format!(
+                r#"<circle cx="{}" cy="{}" r="3" fill="none" stroke="{stroke}"/>"#,
+                px(x),
+                px(y)
+            ),
+            Mark::Square(fill) => format!(
+                r##"<rect x="{}" y="{}" width="10" height="10" fill="{fill}" stroke="#333"/>"##,
+                px(x - 5.0),
+                px(y - 5.0)
+            ),
+            Mark::Line(stroke, width) => format!(
+                r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{stroke}" stroke-width="{}"/>"#,
+                px(x - 9.0),
+                px(y),
+                px(x + 9.0),
+                px(y),
+                coord(width)
+            ),
+            Mark::Diamond(fill) => format!(
+                r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="{fill}"/>"#,
+                px(x),
+                px(y - 5.0),
+                px(x + 5.0),
+                px(y),
+                px(x),
+                px(y + 5.0),
+                px(x - 5.0),
+                px(y)
+            ),
+            Mark::Blank => String::new(),
+        }
+    }
+}
+
+/// Where each entry of a legend goes in a band `width` wide: `(row, x offset)`, entries
+/// side by side while they fit, a new row when the next does not.
+fn legend_layout(width: f64, entries: &[(Mark, String)]) -> Vec<(usize, f64)> {
+    let mut out = Vec::with_capacity(entries.len());
+    let (mut row, mut x) = (0, 0.0);
+    for (_, label) in entries {
+        let w = 24.0 + text_width(label, LEGEND_SIZE) + 14.0;
+        if x > 0.0 && x + w > width {
+            row += 1;
+            x = 0.0;
+        }
+        out.push((row, x));
+        x += w;
+    }
+    out
+}
+
+/// The height a legend of `entries` takes in a band `width` wide.
+pub fn legend_height(width: f64, entries: &[(Mark, String)]) -> f64 {
+    legend_layout(width, entries)
+        .last()
+        .map_or(0.0, |&(row, _)| (row + 1) as f64 * LEGEND_ROW + 6.0)
+}
+
+/// A legend in a band `width` wide whose top left is `(x, y)`: a mark and a label per entry,
+/// in rows. Returns the height it took (as [`legend_height`]).
+pub fn legend(o: &mut String, (x, y): (f64, f64), width: f64, entries: &[(Mark, String)]) -> f64 {
+    for (&(row, dx), (mark, label)) in legend_layout(width, entries).iter().zip(entries) {
+        let cy = y + 9.0 + row as f64 * LEGEND_ROW;
+        let _ = writeln!(
+            o,
+            "{}{}",
+            mark.draw(x + dx + 10.0, cy),
+            text(
+                x + dx + 24.0,
+                cy + 4.0,
+                LEGEND_SIZE,
+                width - dx - 24.0,
+                "",
+                label
+            )
+        );
+    }
+    legend_height(width, entries)
+}
+
+/// A panel's axes: the ranges and their labels.
 pub struct Axes<'a> {
     pub x: (f64, f64),
     pub y: (f64, f64),
@@ -50,11 +244,41 @@ pub struct Axes<'a> {
     pub y_label: &'a str,
 }
 
+/// One panel at `(x, y)` of `w` x `h` pixels inside a page: a frame, ticks, labels, a title
+/// (and a subtitle), and marks drawn in data coordinates, clipped to the data area.
+pub struct Chart {
+    w: f64,
+    h: f64,
+    top: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+    clip: String,
+    o: String,
+}
+
 impl Chart {
-    pub fn new(at: (f64, f64), (w, h): (f64, f64), axes: &Axes, title: &str, clip: &str) -> Chart {
+    /// A panel with a title; `clip` names its clip path (unique within the page).
+    pub fn new(at: (f64, f64), size: (f64, f64), axes: &Axes, title: &str, clip: &str) -> Chart {
+        Chart::titled(at, size, axes, (title, ""), clip)
+    }
+
+    /// A panel with a title and a subtitle (none when empty).
+    pub fn titled(
+        at: (f64, f64),
+        (w, h): (f64, f64),
+        axes: &Axes,
+        (title, subtitle): (&str, &str),
+        clip: &str,
+    ) -> Chart {
+        let top = if subtitle.is_empty() {
+            TOP
+        } else {
+            TOP + SUBTITLE_ROOM
+        };
         let mut c = Chart {
             w,
             h,
+            top,
             x: axes.x,
             y: axes.y,
             clip: clip.into(),
@@ -67,21 +291,37 @@ impl Chart {
             px(at.0),
             px(at.1)
         );
+        if !title.is_empty() {
+            let mid = r#"text-anchor="middle""#;
+            let _ = writeln!(
+                c.o,
+                "{}",
+                text(w / 2.0, 22.0, TITLE_SIZE, w - 12.0, mid, title)
+            );
+        }
+        if !subtitle.is_empty() {
+            let _ = writeln!(
+                c.o,
+                "{}",
+                text(
+                    w / 2.0,
+                    40.0,
+                    SUBTITLE_SIZE,
+                    w - 12.0,
+                    r##"text-anchor="middle" fill="#444""##,
+                    subtitle
+                )
+            );
+        }
         let _ = writeln!(
             c.o,
-            r#"<text x="{}" y="20" text-anchor="middle" font-size="13">{}</text>"#,
-            px(LEFT + pw / 2.0),
-            esc(title)
-        );
-        let _ = writeln!(
-            c.o,
-            r#"<defs><clipPath id="{clip}"><rect x="{LEFT}" y="{TOP}" width="{}" height="{}"/></clipPath></defs>"#,
+            r#"<defs><clipPath id="{clip}"><rect x="{LEFT}" y="{top}" width="{}" height="{}"/></clipPath></defs>"#,
             px(pw),
             px(ph)
         );
         let _ = writeln!(
             c.o,
-            r##"<rect x="{LEFT}" y="{TOP}" width="{}" height="{}" fill="none" stroke="#000"/>"##,
+            r##"<rect x="{LEFT}" y="{top}" width="{}" height="{}" fill="none" stroke="#000"/>"##,
             px(pw),
             px(ph)
         );
@@ -89,12 +329,19 @@ impl Chart {
         c
     }
 
-    fn pw(&self) -> f64 {
+    /// The width of the data area.
+    pub fn pw(&self) -> f64 {
         self.w - LEFT - RIGHT
     }
 
-    fn ph(&self) -> f64 {
-        self.h - TOP - BOTTOM
+    /// The height of the data area.
+    pub fn ph(&self) -> f64 {
+        self.h - self.top - BOTTOM
+    }
+
+    /// The data area: left, top, right, bottom, in the panel's pixels.
+    pub fn area(&self) -> (f64, f64, f64, f64) {
+        (LEFT, self.top, LEFT + self.pw(), self.top + self.ph())
     }
 
     pub fn sx(&self, x: f64) -> f64 {
@@ -102,26 +349,37 @@ impl Chart {
     }
 
     pub fn sy(&self, y: f64) -> f64 {
-        TOP + self.ph() - (y - self.y.0) / (self.y.1 - self.y.0) * self.ph()
+        self.top + self.ph() - (y - self.y.0) / (self.y.1 - self.y.0) * self.ph()
+    }
+
+    /// The clip path that keeps a mark inside the data area.
+    pub fn clip(&self) -> &str {
+        &self.clip
+    }
+
+    /// The text being written, for marks of a figure's own.
+    pub fn out(&mut self) -> &mut String {
+        &mut self.o
     }
 
     fn ticks(&mut self, x_label: &str, y_label: &str) {
         let (pw, ph) = (self.pw(), self.ph());
-        let base = TOP + ph;
+        let base = self.top + ph;
         for vertical in [false, true] {
             let (lo, hi) = if vertical { self.y } else { self.x };
             let step = tick_step(hi - lo);
-            let first = (lo / step).ceil() as i64;
-            let last = (hi / step).floor() as i64;
+            // Within a rounding error of either end, a tick is drawn at it.
+            let first = (lo / step - 1e-9).ceil() as i64;
+            let last = (hi / step + 1e-9).floor() as i64;
             for n in first..=last {
                 // Multiples of the step, so that 0 reads 0 and not -0.
                 let val = n as f64 * step + 0.0;
-                let label = super::coord(val);
+                let label = coord(val);
                 if vertical {
                     let y = px(self.sy(val));
                     let _ = writeln!(
                         self.o,
-                        r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/><text x="{}" y="{}" text-anchor="end" font-size="11">{label}</text>"##,
+                        r##"<line x1="{}" y1="{y}" x2="{LEFT}" y2="{y}" stroke="#000"/><text x="{}" y="{}" text-anchor="end" font-size="{TICK_SIZE}">{label}</text>"##,
                         px(LEFT - 4.0),
                         px(LEFT - 6.0),
                         px(self.sy(val) + 4.0)
@@ -130,7 +388,7 @@ impl Chart {
                     let x = px(self.sx(val));
                     let _ = writeln!(
                         self.o,
-                        r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/><text x="{x}" y="{}" text-anchor="middle" font-size="11">{label}</text>"##,
+                        r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000"/><text x="{x}" y="{}" text-anchor="middle" font-size="{TICK_SIZE}">{label}</text>"##,
                         px(base),
                         px(base + 4.0),
                         px(base + 16.0)
@@ -140,16 +398,31 @@ impl Chart {
         }
         let _ = writeln!(
             self.o,
-            r#"<text x="{}" y="{}" text-anchor="middle" font-size="13">{}</text>"#,
-            px(LEFT + pw / 2.0),
-            px(self.h - 8.0),
-            esc(x_label)
+            "{}",
+            text(
+                LEFT + pw / 2.0,
+                self.h - 10.0,
+                LABEL_SIZE,
+                pw,
+                r#"text-anchor="middle""#,
+                x_label
+            )
         );
-        let mid = px(TOP + ph / 2.0);
+        let mid = self.top + ph / 2.0;
         let _ = writeln!(
             self.o,
-            r#"<text x="16" y="{mid}" text-anchor="middle" font-size="13" transform="rotate(-90 16 {mid})">{}</text>"#,
-            esc(y_label)
+            "{}",
+            text(
+                18.0,
+                mid,
+                LABEL_SIZE,
+                ph,
+                &format!(
+                    r#"text-anchor="middle" transform="rotate(-90 18 {})""#,
+                    px(mid)
+                ),
+                y_label
+            )
         );
     }
 
@@ -174,11 +447,12 @@ impl Chart {
 
     /// One dot of radius `r` per point.
     pub fn dots(&mut self, points: &[(f64, f64)], fill: &str, r: f64) {
-        let _ = writeln!(
-            self.o,
-            r#"<g clip-path="url(#{})" fill="{fill}">"#,
-            self.clip
-        );
+        self.circles(points, &format!(r#"fill="{fill}""#), r);
+    }
+
+    /// One circle of radius `r` per point, in a group with the attributes `style`.
+    pub fn circles(&mut self, points: &[(f64, f64)], style: &str, r: f64) {
+        let _ = writeln!(self.o, r#"<g clip-path="url(#{})" {style}>"#, self.clip);
         for &(x, y) in points
             .iter()
             .filter(|(x, y)| x.is_finite() && y.is_finite())
@@ -194,21 +468,39 @@ impl Chart {
         let _ = writeln!(self.o, "</g>");
     }
 
+    /// One rectangle of half-sizes `(hw, hh)` pixels per point, centred on it, in a group
+    /// with the attributes `style`.
+    pub fn rects(&mut self, points: &[(f64, f64)], style: &str, (hw, hh): (f64, f64)) {
+        let _ = writeln!(self.o, r#"<g clip-path="url(#{})" {style}>"#, self.clip);
+        for &(x, y) in points {
+            let _ = writeln!(
+                self.o,
+                r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
+                px(self.sx(x) - hw),
+                px(self.sy(y) - hh),
+                px(2.0 * hw),
+                px(2.0 * hh)
+            );
+        }
+        let _ = writeln!(self.o, "</g>");
+    }
+
     /// A dashed vertical line at `x` with a label at its top.
     pub fn mark_x(&mut self, x: f64, stroke: &str, label: &str) {
         let sx = px(self.sx(x));
         let _ = writeln!(
             self.o,
-            r#"<line clip-path="url(#{})" x1="{sx}" y1="{TOP}" x2="{sx}" y2="{}" stroke="{stroke}" stroke-width="1.5" stroke-dasharray="5,3"/><text x="{}" y="{}" font-size="11" fill="{stroke}">{}</text>"#,
+            r#"<line clip-path="url(#{})" x1="{sx}" y1="{}" x2="{sx}" y2="{}" stroke="{stroke}" stroke-width="1.5" stroke-dasharray="5,3"/><text x="{}" y="{}" font-size="{TICK_SIZE}" fill="{stroke}">{}</text>"#,
             self.clip,
-            px(TOP + self.ph()),
+            px(self.top),
+            px(self.top + self.ph()),
             px(self.sx(x) + 4.0),
-            px(TOP + 13.0),
+            px(self.top + 13.0),
             esc(label)
         );
     }
 
-    /// Cells of a `cols` x `rows` raster over the plot area, `(col, row, shade)` with row 0
+    /// Cells of a `cols` x `rows` raster over the data area, `(col, row, shade)` with row 0
     /// at the bottom; cells of one shade share a path of unit squares.
     pub fn cells(
         &mut self,
@@ -219,8 +511,9 @@ impl Chart {
     ) {
         let _ = writeln!(
             self.o,
-            r#"<g clip-path="url(#{})"><g transform="translate({LEFT} {TOP}) scale({} {})">"#,
+            r#"<g clip-path="url(#{})"><g transform="translate({LEFT} {}) scale({} {})">"#,
             self.clip,
+            px(self.top),
             px(self.pw() / cols as f64),
             px(self.ph() / rows as f64)
         );
@@ -236,10 +529,10 @@ impl Chart {
         let _ = writeln!(self.o, "</g></g>");
     }
 
-    /// A band of cells just above the plot area, one per column, `colours[k]` for column `k`.
+    /// A band of cells just above the data area, one per column, `colours[k]` for column `k`.
     pub fn strip(&mut self, colours: &[&str], label: &str) {
         let n = colours.len().max(1) as f64;
-        let y = TOP - 10.0;
+        let y = self.top - 10.0;
         let _ = writeln!(
             self.o,
             r#"<g transform="translate({LEFT} {}) scale({} 8)">"#,
@@ -261,10 +554,15 @@ impl Chart {
         }
         let _ = writeln!(
             self.o,
-            r#"</g><text x="{}" y="{}" text-anchor="end" font-size="10">{}</text>"#,
-            px(LEFT - 4.0),
-            px(y + 8.0),
-            esc(label)
+            "</g>{}",
+            text(
+                LEFT - 4.0,
+                y + 8.0,
+                10.0,
+                LEFT - 6.0,
+                r#"text-anchor="end""#,
+                label
+            )
         );
     }
 

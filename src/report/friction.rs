@@ -1,9 +1,8 @@
 //! The report of a `friction` manifest: the paper's Fig. 2, the sampled law as CSV, and
 //! where the law turns.
 
-use super::chart::{range_of, Axes, Chart};
+use super::chart::{self, range_of, Axes, Chart};
 use super::coord;
-use super::svg::{px, titled_page};
 use crate::experiment::friction::{law, turning_speed, FrictionMsg};
 use crate::manifest::kinds::FrictionConfig;
 use crate::manifest::Figure;
@@ -13,7 +12,7 @@ const CURVE: &str = "#1f4fd6";
 
 pub fn svg(fig: &Figure, c: &FrictionConfig, f: &FrictionMsg) -> String {
     let (w, h) = (640.0, 540.0);
-    let mut o = titled_page(w, h, &fig.title);
+    let mut o = chart::page(w, h, &fig.title);
     let t_range = range_of(f.t.iter().copied().chain([f.jump_min, f.jump_max]));
     let axes = Axes {
         x: (c.y.min, c.y.max),
@@ -47,9 +46,13 @@ pub fn svg(fig: &Figure, c: &FrictionConfig, f: &FrictionMsg) -> String {
     o.push_str(&ch.finish());
     let _ = writeln!(
         o,
-        r##"<text x="{}" y="{}" font-size="11" fill="#444">the segment at y = 0 is the set [−T0, T0] a sticking mass can get; red dots: dT/dy = 0</text>"##,
-        px(20.0),
-        px(h - 8.0)
+        "{}",
+        chart::caption(
+            20.0,
+            h - 8.0,
+            w - 40.0,
+            "the segment at y = 0 is the set [−T0, T0] a sticking mass can get; red dots: dT/dy = 0"
+        )
     );
     let _ = writeln!(o, "</svg>");
     o

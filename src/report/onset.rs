@@ -3,9 +3,9 @@
 //! partition, and gamma_a), the tables of [`super::onset_findings`], and each column's
 //! basins by well.
 
+use super::chart::{px, Mark};
 use super::onset_findings::{markdown, onset_csv, values_csv, OnsetFindings};
-use super::plane::{esc, px, Plane, MELNIKOV, STICK_SLIP};
-use super::svg::titled_page;
+use super::plane::{Plane, STICK_SLIP};
 use crate::experiment::basin::{BasinPart, Partition};
 use crate::experiment::onset::{self, Bracket};
 use crate::manifest::basin::BasinConfig;
@@ -25,7 +25,7 @@ const OFFSET: f64 = 5.0;
 fn beyond(p: &mut Plane, x: f64, y: f64, up: bool, colour: &str) {
     let s = if up { -1.0 } else { 1.0 };
     let _ = writeln!(
-        p.o,
+        p.out(),
         r#"<path d="M{} {} L{} {} L{} {} Z" fill="white" stroke="{colour}" stroke-width="1.5"/>"#,
         px(x),
         px(y + s * 10.0),
@@ -40,13 +40,14 @@ fn bar(p: &mut Plane, v: f64, b: &Bracket, dx: f64, colour: &str, bottom: f64, t
     let x = p.sx(v) + dx;
     match b.onset.as_str() {
         onset::BRACKET => {
+            let (low, high) = (p.sy(b.gamma_f_low), p.sy(b.gamma_f_high));
             let _ = writeln!(
-                p.o,
+                p.out(),
                 r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{colour}" stroke-width="4"/>"#,
                 px(x),
-                px(p.sy(b.gamma_f_low)),
+                px(low),
                 px(x),
-                px(p.sy(b.gamma_f_high))
+                px(high)
             );
         }
         onset::BELOW_RANGE => {
@@ -72,8 +73,7 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         .map(|col| o_cfg.ratio.max * col.gamma_c)
         .fold(0.0, f64::max);
     let gmax = (1.15 * top_gamma * 10.0).ceil() / 10.0;
-    let (w, plot_h, legend_h) = (760.0, 600.0, 96.0);
-    let mut o = titled_page(w, plot_h + legend_h, "");
+    let (w, plot_h) = (760.0, 600.0);
     let subtitle = format!(
         "{} columns x {} values from {} to {} γc; bars: the bracket [last smooth, first fractal] of γf by both witnesses",
         f.columns.len(),
@@ -95,12 +95,12 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
     }
     p.melnikov(m);
     // Every scanned value, as a small grey tick.
-    let _ = writeln!(p.o, r##"<g stroke="#888" stroke-width="1">"##);
+    let _ = writeln!(p.out(), r##"<g stroke="#888" stroke-width="1">"##);
     for col in &f.columns {
         for &g in &col.gamma {
             let (x, y) = (p.sx(col.v_star), p.sy(g));
             let _ = writeln!(
-                p.o,
+                p.out(),
                 r#"<line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
                 px(x - 2.0),
                 px(y),
@@ -109,7 +109,7 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
             );
         }
     }
-    let _ = writeln!(p.o, "</g>");
+    let _ = writeln!(p.out(), "</g>");
     for col in &f.columns {
         let (bottom, top) = (
             col.gamma.first().copied().unwrap_or(0.0),
@@ -130,7 +130,7 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         if col.aperiodic {
             let (x, y) = (p.sx(col.v_star), p.sy(col.gamma_a));
             let _ = writeln!(
-                p.o,
+                p.out(),
                 r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="black"/>"#,
                 px(x),
                 px(y - 5.0),
@@ -143,60 +143,33 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
             );
         }
     }
-    o.push_str(&p.finish());
-    legend(&mut o, plot_h, map.is_some());
-    let _ = writeln!(o, "</svg>");
-    o
+    p.page(&legend(map.is_some()))
 }
 
-/// The legend below the plane at height `top`, outside the data: one mark and one line of
-/// text each; `backdrop` says whether the base map's points are drawn.
-fn legend(o: &mut String, top: f64, backdrop: bool) {
-    // The legend below the plane, outside the data: one mark and one line of text each.
-    let line = |colour: &str, width: f64, y: f64| {
-        format!(
-            r#"<line x1="80" y1="{}" x2="100" y2="{}" stroke="{colour}" stroke-width="{width}"/>"#,
-            px(y),
-            px(y)
-        )
-    };
-    let diamond = |y: f64| {
-        format!(
-            r#"<path d="M90 {} L95 {} L90 {} L85 {} Z" fill="black"/>"#,
-            px(y - 5.0),
-            px(y),
-            px(y + 5.0),
-            px(y)
-        )
-    };
-    let (backdrop, shade) = if backdrop {
+/// The legend's entries (the page adds the Melnikov curve's); `backdrop` says whether the
+/// base map's points are drawn.
+fn legend(backdrop: bool) -> Vec<(Mark<'static>, String)> {
+    let backdrop = if backdrop {
         (
+            Mark::Dot(FAINT),
             "the base map's chaotic points (wandering trajectories), faint",
-            FAINT,
         )
     } else {
         (
+            Mark::Dot(STICK_SLIP),
             "the base map's record is not there: run the base manifest to see its chaotic points",
-            STICK_SLIP,
         )
     };
-    let entries: [(&dyn Fn(f64) -> String, &str); 5] = [
-        (&|y| line(WELL_BAR, 4.0, y), "well partition: γf bracket (open triangle up: no onset in the scan; down: fractal from its first value)"),
-        (&|y| line(ATTRACTOR_BAR, 4.0, y), "attractor partition: γf bracket"),
-        (&diamond, "γa: the first aperiodic attractor of the column"),
-        (&|y| line(MELNIKOV, 2.0, y), "Melnikov threshold γc(v*); grey ticks: the scanned values"),
-        (&|y| format!(r#"<circle cx="90" cy="{}" r="3" fill="{shade}"/>"#, px(y)), backdrop),
-    ];
-    for (n, (mark, text)) in entries.iter().enumerate() {
-        let y = top + 8.0 + 17.0 * n as f64;
-        let _ = writeln!(
-            o,
-            r#"{}<text x="110" y="{}" font-size="12">{}</text>"#,
-            mark(y),
-            px(y + 4.0),
-            esc(text)
-        );
-    }
+    [
+        (Mark::Line(WELL_BAR, 4.0), "well partition: γf bracket (open triangle up: no onset in the scan; down: fractal from its first value)"),
+        (Mark::Line(ATTRACTOR_BAR, 4.0), "attractor partition: γf bracket"),
+        (Mark::Diamond("black"), "γa: the first aperiodic attractor of the column"),
+        (Mark::Line("#888", 1.0), "the scanned values of γ"),
+        backdrop,
+    ]
+    .into_iter()
+    .map(|(m, s)| (m, s.to_string()))
+    .collect()
 }
 
 /// Each column's value drawn in `wells.svg`: its first well-fractal value, or its last.

@@ -2,9 +2,9 @@
 //! (section points per cell, shaded), the wandering verdict of the sweep from the initial
 //! state as a strip, and the Melnikov threshold marked on a gamma sweep.
 
-use super::chart::{range_of, Axes, Chart};
+use super::chart::{self, range_of, Axes, Chart};
 use super::coord;
-use super::svg::{titled_page, SLIP_SLIP, STICK_SLIP};
+use super::svg::{SLIP_SLIP, STICK_SLIP};
 use crate::classify::Class;
 use crate::experiment::orbit::{OrbitMsg, Sweep};
 use crate::manifest::kinds::{OrbitConfig, Parameter};
@@ -70,7 +70,7 @@ pub fn gamma_c(c: &OrbitConfig) -> Option<f64> {
 pub fn svg(fig: &Figure, c: &OrbitConfig, values: &[OrbitMsg]) -> String {
     let (w, ph) = (1000.0, 300.0);
     let h = 50.0 + 3.0 * ph + 30.0;
-    let mut o = titled_page(w, h, &fig.title);
+    let mut o = chart::page(w, h, &fig.title);
     let x_range = range_of(values.iter().flat_map(|m| m.x.iter().copied()));
     let n = c.sweep.n;
     let axes = Axes {
@@ -128,8 +128,13 @@ pub fn svg(fig: &Figure, c: &OrbitConfig, values: &[OrbitMsg]) -> String {
     }
     let _ = writeln!(
         o,
-        r##"<text x="20" y="{}" font-size="11" fill="#444">shade: 1, 2-3, 4-7, 8+ section points per cell; strip: chaotic stick-slip (blue), chaotic slip-slip (orange), regular (light grey), left the bounds (red)</text>"##,
-        super::svg::px(h - 10.0)
+        "{}",
+        chart::caption(
+            20.0,
+            h - 10.0,
+            w - 40.0,
+            "shade: 1, 2-3, 4-7, 8+ section points per cell; strip: chaotic stick-slip (blue), chaotic slip-slip (orange), regular (light grey), left the bounds (red)"
+        )
     );
     let _ = writeln!(o, "</svg>");
     o

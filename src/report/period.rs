@@ -2,6 +2,7 @@
 //! Melnikov curve) and the report's section (points per period, and how the periods sit
 //! against the wandering verdict).
 
+use super::chart::Mark;
 use super::plane::Plane;
 use crate::classify::Class;
 use crate::record::schema::PointMsg;
@@ -80,12 +81,13 @@ pub fn svg(title: &str, rec: &Recorded) -> String {
             fill,
             cell,
         );
-        legend.push((fill, format!("{} ({})", label(period), regular + chaotic)));
+        legend.push((
+            Mark::Square(fill),
+            format!("{} ({})", label(period), regular + chaotic),
+        ));
     }
     p.melnikov(&cfg.model);
-    let entries: Vec<(&str, String)> = legend.iter().map(|(f, l)| (*f, l.clone())).collect();
-    p.legend(&entries);
-    p.finish()
+    p.page(&legend)
 }
 
 /// The report's section on periods.

@@ -2,9 +2,10 @@
 //! observed window, the separation of the two trajectories against the wandering
 //! threshold, and the Poincaré section, as one SVG with a row of panels per point.
 
-use super::chart::{range_of, Axes, Chart};
+use super::chart::{self, range_of, Axes, Chart};
+use super::chart::{esc, px};
 use super::coord;
-use super::svg::{esc, px, titled_page, STICK_SLIP};
+use super::svg::STICK_SLIP;
 use crate::classify::Class;
 use crate::experiment::portrait::Portrait;
 use crate::manifest::kinds::PortraitConfig;
@@ -44,7 +45,7 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
     let (pw, ph, head) = (300.0, 240.0, 22.0);
     let w = 4.0 * pw;
     let h = 40.0 + points.len() as f64 * (ph + head) + 24.0;
-    let mut o = titled_page(w, h, &fig.title);
+    let mut o = chart::page(w, h, &fig.title);
     let t0 = c.dynamics.integration.t_transient;
     for (n, p) in points.iter().enumerate() {
         let y0 = 40.0 + n as f64 * (ph + head);
@@ -139,8 +140,13 @@ pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
     }
     let _ = writeln!(
         o,
-        r##"<text x="14" y="{}" font-size="11" fill="#444">blue: reference trajectory; orange: |x − x̃| of the neighbour started δ·A away; red: the wandering threshold αA (chaotic once the separation crosses it after the transient)</text>"##,
-        px(h - 8.0)
+        "{}",
+        chart::caption(
+            14.0,
+            h - 8.0,
+            w - 28.0,
+            "blue: reference trajectory; orange: |x − x̃| of the neighbour started δ·A away; red: the wandering threshold αA (chaotic once the separation crosses it after the transient)"
+        )
     );
     let _ = writeln!(o, "</svg>");
     o

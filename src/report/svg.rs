@@ -1,12 +1,10 @@
-//! The figure: chaotic points as dots over the (v_star, gamma) plane with the Melnikov
-//! threshold and the cusp, scaled like the paper's Fig. 3.
-//!
-//! Written as plain SVG text rather than through a plotting crate: the bytes must not
-//! depend on the fonts or the platform of the machine (the report is compared byte for
-//! byte in CI), and the figure needs only dots, a polyline and text.
+//! The map figures: chaotic points as dots over the (v_star, gamma) plane with the
+//! Melnikov threshold and the cusp, scaled like the paper's Fig. 3; the points whose
+//! verdict changes between two maps; a study's and the indicators' small multiples.
 
-pub(super) use super::plane::{esc, px, tick_step, SLIP_SLIP, STICK_SLIP};
+use super::chart::{self, Mark};
 use super::plane::{Plane, MELNIKOV};
+pub(super) use super::plane::{SLIP_SLIP, STICK_SLIP};
 use super::summary;
 use crate::classify::Class;
 use crate::manifest::Manifest;
@@ -59,17 +57,16 @@ pub fn figure(manifest: &Manifest, rec: &Recorded) -> String {
     } else {
         ""
     };
-    p.legend(&[
+    p.page(&[
         (
-            STICK_SLIP,
+            Mark::Dot(STICK_SLIP),
             format!("stick-slip chaos{proxy}: {}", s.stick_slip),
         ),
         (
-            SLIP_SLIP,
+            Mark::Dot(SLIP_SLIP),
             format!("slip-slip chaos{proxy}: {}", s.slip_slip),
         ),
-    ]);
-    p.finish()
+    ])
 }
 
 /// The points whose verdict differs between two maps of the same grid: `rec` against
@@ -100,31 +97,16 @@ pub fn changes(rec: &Recorded, other: &Recorded, other_name: &str) -> String {
     p.dots(gained.into_iter(), STICK_SLIP, r);
     p.dots(lost.into_iter(), SLIP_SLIP, r);
     p.melnikov(&cfg.model);
-    p.legend(&[
+    p.page(&[
         (
-            STICK_SLIP,
+            Mark::Dot(STICK_SLIP),
             format!("chaotic only with {}", cfg.integration.method),
         ),
-        (SLIP_SLIP, format!("chaotic only in {other_name}")),
-    ]);
-    p.finish()
-}
-
-/// The opening of a page of panels: a white `w` x `h` sheet with `title` centred on top.
-pub(super) fn titled_page(w: f64, h: f64, title: &str) -> String {
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(o, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let _ = writeln!(
-        o,
-        r#"<text x="{}" y="28" text-anchor="middle" font-size="16">{}</text>"#,
-        px(w / 2.0),
-        esc(title)
-    );
-    o
+        (
+            Mark::Dot(SLIP_SLIP),
+            format!("chaotic only in {other_name}"),
+        ),
+    ])
 }
 
 /// A study's small multiples: one panel per variant in the Fig. 3 style, the first
@@ -138,8 +120,19 @@ pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
         _ => 3,
     };
     let rows = panels.len().div_ceil(cols);
-    let (w, h) = (PW * cols as f64, 50.0 + PH * rows as f64 + 40.0);
-    let mut o = titled_page(w, h, title);
+    let entries = [
+        (
+            Mark::Dot(STICK_SLIP),
+            "chaotic (in the first panel too)".into(),
+        ),
+        (Mark::Dot(SLIP_SLIP), "chaotic here only".into()),
+        (Mark::Ring("#000"), "chaotic in the first panel only".into()),
+        (Mark::Line(MELNIKOV, 2.0), "Melnikov threshold".into()),
+    ];
+    let plots_h = 50.0 + PH * rows as f64;
+    let w = PW * cols as f64;
+    let h = plots_h + chart::legend_height(w - 40.0, &entries) + 4.0;
+    let mut o = chart::page(w, h, title);
     let base = panels.first().map(|(_, r)| *r);
     for (n, (label, rec)) in panels.iter().enumerate() {
         let g = rec.config.grid();
@@ -198,20 +191,7 @@ pub fn small_multiples(title: &str, panels: &[(&str, &Recorded)]) -> String {
         p.melnikov(&rec.config.model);
         o.push_str(&p.finish());
     }
-    let ly = h - 18.0;
-    let _ = writeln!(
-        o,
-        r##"<circle cx="20" cy="{}" r="3" fill="{STICK_SLIP}"/><text x="30" y="{}">chaotic (in the first panel too)</text><circle cx="270" cy="{}" r="3" fill="{SLIP_SLIP}"/><text x="280" y="{}">chaotic here only</text><circle cx="420" cy="{}" r="3" fill="none" stroke="#000"/><text x="430" y="{}">chaotic in the first panel only</text><line x1="660" y1="{}" x2="675" y2="{}" stroke="{MELNIKOV}" stroke-width="2"/><text x="682" y="{}">Melnikov threshold</text>"##,
-        px(ly - 4.0),
-        px(ly),
-        px(ly - 4.0),
-        px(ly),
-        px(ly - 4.0),
-        px(ly),
-        px(ly - 4.0),
-        px(ly - 4.0),
-        px(ly)
-    );
+    chart::legend(&mut o, (20.0, plots_h), w - 40.0, &entries);
     let _ = writeln!(o, "</svg>");
     o
 }
@@ -222,8 +202,17 @@ pub fn indicator_maps(title: &str, rec: &Recorded, panels: &[(&str, Vec<bool>)])
     const PW: f64 = 420.0;
     const PH: f64 = 380.0;
     let g = rec.config.grid();
-    let (w, h) = (PW * panels.len() as f64, 50.0 + PH + 40.0);
-    let mut o = titled_page(w, h, title);
+    let first = panels[0].0;
+    let entries = [
+        (Mark::Dot(STICK_SLIP), format!("chaotic (by {first} too)")),
+        (Mark::Dot(SLIP_SLIP), "chaotic here only".into()),
+        (Mark::Ring("#000"), format!("chaotic by {first} only")),
+        (Mark::Line(MELNIKOV, 2.0), "Melnikov threshold".into()),
+    ];
+    let plots_h = 50.0 + PH;
+    let w = PW * panels.len() as f64;
+    let h = plots_h + chart::legend_height(w - 40.0, &entries) + 4.0;
+    let mut o = chart::page(w, h, title);
     let base = &panels[0].1;
     for (n, (label, chaotic)) in panels.iter().enumerate() {
         let count = chaotic.iter().filter(|&&c| c).count();
@@ -257,18 +246,7 @@ pub fn indicator_maps(title: &str, rec: &Recorded, panels: &[(&str, Vec<bool>)])
         p.melnikov(&rec.config.model);
         o.push_str(&p.finish());
     }
-    let ly = h - 18.0;
-    let first = esc(panels[0].0);
-    let _ = writeln!(
-        o,
-        r##"<circle cx="20" cy="{}" r="3" fill="{STICK_SLIP}"/><text x="30" y="{}">chaotic (by {first} too)</text><circle cx="260" cy="{}" r="3" fill="{SLIP_SLIP}"/><text x="270" y="{}">chaotic here only</text><circle cx="420" cy="{}" r="3" fill="none" stroke="#000"/><text x="430" y="{}">chaotic by {first} only</text>"##,
-        px(ly - 4.0),
-        px(ly),
-        px(ly - 4.0),
-        px(ly),
-        px(ly - 4.0),
-        px(ly)
-    );
+    chart::legend(&mut o, (20.0, plots_h), w - 40.0, &entries);
     let _ = writeln!(o, "</svg>");
     o
 }

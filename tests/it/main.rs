@@ -11,6 +11,7 @@ mod cache;
 mod definitions;
 mod errors;
 mod event;
+mod figures;
 mod fingerprint;
 mod fuzz;
 mod golden;
