@@ -94,6 +94,10 @@ const consoleErrors = [];
 const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 try {
   const page = await browser.newPage();
+  // The viewer's bundle takes seconds to load on an idle machine and more on a busy one:
+  // the page's navigation waits as long as the panels may.
+  page.setDefaultNavigationTimeout(timeoutMs);
+  page.setDefaultTimeout(timeoutMs);
   page.on("console", (m) => {
     if (m.type() === "error") consoleErrors.push(m.text());
   });
