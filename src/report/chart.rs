@@ -149,7 +149,7 @@ pub enum Mark<'a> {
 
 impl Mark<'_> {
     /// The mark centred at `(x, y)`.
-    fn draw(self, x: f64, y: f64) -> String {
+    pub fn draw(self, x: f64, y: f64) -> String {
         match self {
             Mark::Dot(fill) => format!(
                 r#"<circle cx="{}" cy="{}" r="3" fill="{fill}"/>"#,

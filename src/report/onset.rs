@@ -129,18 +129,7 @@ pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[Point
         );
         if col.aperiodic {
             let (x, y) = (p.sx(col.v_star), p.sy(col.gamma_a));
-            let _ = writeln!(
-                p.out(),
-                r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="black"/>"#,
-                px(x),
-                px(y - 5.0),
-                px(x + 5.0),
-                px(y),
-                px(x),
-                px(y + 5.0),
-                px(x - 5.0),
-                px(y)
-            );
+            let _ = writeln!(p.out(), "{}", Mark::Diamond("black").draw(x, y));
         }
     }
     p.page(&legend(map.is_some()))

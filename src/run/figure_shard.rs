@@ -12,7 +12,7 @@
 //! its key against that config, and each part against the name it is filed under.
 
 use super::parts::{check_cost, compute_parts, log_estimate, FigureOutcome, Stored};
-use super::shard::{shard_files, Shard};
+use super::shard::{gather, shard_files, Shard};
 use super::{io, lock, note_provenance, write_with, Options, Paths, Result, RunError};
 use crate::experiment::{self, record, Part};
 use crate::manifest::kinds::{recorded_config, FigureConfig, FIGURE_ENGINE};
@@ -254,57 +254,9 @@ pub(super) fn merge_locked(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> 
     let key = fig.key();
     let start = std::time::SystemTime::now();
     let results = &opts.results_dir;
-    let files = shard_files(results, &key);
-    let mut problems = Vec::new();
-    let mut splits: Vec<usize> = files.iter().map(|(s, _)| s.n).collect();
-    splits.dedup();
-    if files.is_empty() {
-        problems.push(format!(
-            "there is no shard file {}/{key}.shard-K-of-N.mcap; run `stickslip run {} --shard K/N` for each K first",
-            results.display(),
-            fig.path.display()
-        ));
-    }
-    if splits.len() > 1 {
-        problems.push(format!(
-            "shards of {} different splits are present; keep one split",
-            splits.len()
-        ));
-    }
-    let n = splits.first().copied().unwrap_or(0);
-    let names = experiment::parts(&fig.config);
-    let mut parts: Vec<Option<Part>> = vec![None; names.len()];
-    if splits.len() == 1 {
-        for k in 1..=n {
-            let shard = Shard { k, n };
-            let path = shard.file(results, &key);
-            if !path.exists() {
-                problems.push(format!("shard {k}/{n} is missing ({})", path.display()));
-                continue;
-            }
-            match check_shard(&path, fig, &key, shard) {
-                Ok(s) => {
-                    if let Err(why) = super::reusable(&path, Ok::<_, String>(()), opts, log) {
-                        problems.push(format!("{} did not verify: {why}", path.display()));
-                    }
-                    for (i, p) in s.parts {
-                        parts[i] = Some(p);
-                    }
-                }
-                Err(why) => problems.push(format!("{} {why}", path.display())),
-            }
-        }
-    }
-    if !problems.is_empty() {
-        return Err(RunError::Merge {
-            key,
-            problems: problems.join("; "),
-        });
-    }
-    let parts: Vec<Part> = parts
-        .into_iter()
-        .map(|p| p.expect("every part is in exactly one shard"))
-        .collect();
+    let read = |path: &Path, shard| check_shard(path, fig, &key, shard).map(|s| s.parts);
+    let slots = experiment::parts(&fig.config).len();
+    let (parts, n) = gather(&fig.path, &key, slots, opts, log, read)?;
     // The parts came from files: the record they make must read back to them, before it
     // is put where a run would reuse it.
     let mut bytes = Vec::new();

@@ -134,6 +134,77 @@ pub(super) fn complete_set(results: &Path, key: &str) -> Option<usize> {
     (all && files.iter().all(|(s, _)| s.n == n)).then_some(n)
 }
 
+/// The items of every shard file of `key`, one slot each of `slots`, and the split N: each
+/// file is read and checked by `read` (its items with their slots) and, with `--verify`,
+/// recomputed in part. Refused, naming every problem at once, when there is no shard, when
+/// shards of more than one split are there, or when one is missing, damaged or unverified.
+pub(super) fn gather<T>(
+    manifest: &Path,
+    key: &str,
+    slots: usize,
+    opts: &Options,
+    log: &dyn Fn(&str),
+    read: impl Fn(&Path, Shard) -> std::result::Result<Vec<(usize, T)>, String>,
+) -> Result<(Vec<T>, usize)> {
+    let results = &opts.results_dir;
+    let files = shard_files(results, key);
+    let mut problems = Vec::new();
+    let mut splits: Vec<usize> = files.iter().map(|(s, _)| s.n).collect();
+    splits.dedup();
+    if files.is_empty() {
+        problems.push(format!(
+            "there is no shard file {}/{key}.shard-K-of-N.mcap; run `stickslip run {} --shard K/N` for each K first",
+            results.display(),
+            manifest.display()
+        ));
+    }
+    if splits.len() > 1 {
+        problems.push(format!(
+            "shards of {} different splits (N = {}) are present; keep one split",
+            splits.len(),
+            splits
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let n = splits.first().copied().unwrap_or(0);
+    let mut items: Vec<Option<T>> = (0..slots).map(|_| None).collect();
+    if splits.len() == 1 {
+        for k in 1..=n {
+            let shard = Shard { k, n };
+            let path = shard.file(results, key);
+            if !path.exists() {
+                problems.push(format!("shard {k}/{n} is missing ({})", path.display()));
+                continue;
+            }
+            match read(&path, shard) {
+                Ok(found) => {
+                    if let Err(why) = super::reusable(&path, Ok::<_, String>(()), opts, log) {
+                        problems.push(format!("{} did not verify: {why}", path.display()));
+                    }
+                    for (i, item) in found {
+                        items[i] = Some(item);
+                    }
+                }
+                Err(why) => problems.push(format!("{} {why}", path.display())),
+            }
+        }
+    }
+    if !problems.is_empty() {
+        return Err(RunError::Merge {
+            key: key.to_string(),
+            problems: problems.join("; "),
+        });
+    }
+    let items = items
+        .into_iter()
+        .map(|v| v.expect("every slot is in exactly one shard"))
+        .collect();
+    Ok((items, n))
+}
+
 /// The verdicts in the shard file at `path`, if it is whole and is shard `shard` of
 /// this manifest; otherwise why not.
 fn check_shard(
@@ -242,61 +313,9 @@ pub(super) fn merge_locked(
     let key = manifest.key();
     let start = std::time::SystemTime::now();
     let results = &opts.results_dir;
-    let files = shard_files(results, &key);
-    let mut problems = Vec::new();
-    let mut splits: Vec<usize> = files.iter().map(|(s, _)| s.n).collect();
-    splits.dedup();
-    if files.is_empty() {
-        problems.push(format!(
-            "there is no shard file {}/{key}.shard-K-of-N.mcap; run `stickslip run {} --shard K/N` for each K first",
-            results.display(),
-            manifest.path.display()
-        ));
-    }
-    if splits.len() > 1 {
-        problems.push(format!(
-            "shards of {} different splits (N = {}) are present; keep one split",
-            splits.len(),
-            splits
-                .iter()
-                .map(|n| n.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
-    }
-    let n = splits.first().copied().unwrap_or(0);
-    let mut verdicts: Vec<Option<Verdict>> = vec![None; manifest.config.grid().len()];
-    if splits.len() == 1 {
-        for k in 1..=n {
-            let shard = Shard { k, n };
-            let path = shard.file(results, &key);
-            if !path.exists() {
-                problems.push(format!("shard {k}/{n} is missing ({})", path.display()));
-                continue;
-            }
-            match check_shard(&path, manifest, &key, shard) {
-                Ok(vs) => {
-                    if let Err(why) = super::reusable(&path, Ok::<_, String>(()), opts, log) {
-                        problems.push(format!("{} did not verify: {why}", path.display()));
-                    }
-                    for (id, v) in vs {
-                        verdicts[id] = Some(v);
-                    }
-                }
-                Err(why) => problems.push(format!("{} {why}", path.display())),
-            }
-        }
-    }
-    if !problems.is_empty() {
-        return Err(RunError::Merge {
-            key,
-            problems: problems.join("; "),
-        });
-    }
-    let verdicts: Vec<Verdict> = verdicts
-        .into_iter()
-        .map(|v| v.expect("every point is in exactly one shard"))
-        .collect();
+    let read = |path: &Path, shard| check_shard(path, manifest, &key, shard);
+    let slots = manifest.config.grid().len();
+    let (verdicts, n) = gather(&manifest.path, &key, slots, opts, log, read)?;
     let path = Paths::new(results, &key).mcap;
     write_record(&manifest.config, &key, &verdicts, &path)?;
     let mut inputs = vec![manifest.path.clone()];
