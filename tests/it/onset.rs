@@ -295,70 +295,39 @@ fn the_committed_onset_at_v_011_agrees_with_the_basins_gamma_scan() {
 #[test]
 fn bad_onset_manifests_are_named_and_write_nothing() {
     let u = r#", "uncertainty": { "budget": 300 }"#;
+    // An `onset` block of these columns and ratio, then `rest`.
+    let onset = |v_star: &str, ratio: &str, rest: &str| {
+        format!(r#", "onset": {{ "v_star": [{v_star}], "ratio": {{ {ratio} }} }}{rest}"#)
+    };
+    let ratio = r#""min": 0.8, "max": 1.2, "n": 3"#;
     let cases = [
+        (onset("0.8", ratio, u), "onset.v_star[0]"),
+        (onset("0.0", ratio, u), "onset.v_star[0]"),
+        (onset("0.2, 0.1", ratio, u), "onset.v_star[1]"),
+        (onset("", ratio, u), "onset.v_star"),
         (
-            format!(
-                r#", "onset": {{ "v_star": [0.8], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
-            "onset.v_star[0]",
-        ),
-        (
-            format!(
-                r#", "onset": {{ "v_star": [0.0], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
-            "onset.v_star[0]",
-        ),
-        (
-            format!(
-                r#", "onset": {{ "v_star": [0.2, 0.1], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
-            "onset.v_star[1]",
-        ),
-        (
-            format!(
-                r#", "onset": {{ "v_star": [], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
-            "onset.v_star",
-        ),
-        (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 1.2, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
+            onset("0.11", r#""min": 1.2, "max": 1.2, "n": 3"#, u),
             "onset.ratio.max",
         ),
         (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 2 }} }}{u}"#
-            ),
+            onset("0.11", r#""min": 0.8, "max": 1.2, "n": 2"#, u),
             "onset.ratio.n",
         ),
         (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.0, "max": 1.2, "n": 3 }} }}{u}"#
-            ),
+            onset("0.11", r#""min": 0.0, "max": 1.2, "n": 3"#, u),
             "onset.ratio.min",
         ),
         (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}, "at": {{ "gamma": 0.5 }}{u}"#
-            ),
+            onset("0.11", ratio, &format!(r#", "at": {{ "gamma": 0.5 }}{u}"#)),
             "at",
         ),
         (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3 }} }}, "draw": [1]{u}"#
-            ),
+            onset("0.11", ratio, &format!(r#", "draw": [1]{u}"#)),
             "draw",
         ),
+        (onset("0.11", ratio, ""), "uncertainty"),
         (
-            r#", "onset": { "v_star": [0.11], "ratio": { "min": 0.8, "max": 1.2, "n": 3 } }"#
-                .to_string(),
-            "uncertainty",
-        ),
-        (
-            format!(
-                r#", "onset": {{ "v_star": [0.11], "ratio": {{ "min": 0.8, "max": 1.2, "n": 3, "m": 1 }} }}{u}"#
-            ),
+            onset("0.11", r#""min": 0.8, "max": 1.2, "n": 3, "m": 1"#, u),
             "onset.ratio",
         ),
     ];
