@@ -479,3 +479,42 @@ fn the_turning_point_is_a_stationary_point_of_the_sampled_law() {
     assert!(slope.abs() < 1e-9, "slope {slope}");
     assert!(m.friction(y) < m.friction(y + 0.1) && m.friction(y) < m.friction(y - 0.1));
 }
+
+/// Every kind the manifest loader knows (the registry `KINDS`) has its branch in the
+/// figure schema, and `make figures` runs a manifest of it, so a new kind cannot be left
+/// out of either.
+#[test]
+fn every_kind_has_a_schema_branch_and_a_manifest_that_make_figures_runs() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let schema = std::fs::read_to_string(root.join("experiments/figure.schema.json")).unwrap();
+    let make = std::process::Command::new("make")
+        .args(["-n", "figures"])
+        .current_dir(root)
+        .output()
+        .expect("make");
+    let figures = String::from_utf8(make.stdout).unwrap();
+    let manifests: Vec<(String, String)> = std::fs::read_dir(root.join("experiments"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .map(|p| {
+            let name = format!("experiments/{}", p.file_name().unwrap().to_string_lossy());
+            (name, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect();
+    for kind in &stickslip::manifest::kinds::KINDS[1..] {
+        assert!(
+            schema.contains(&format!("\"const\": \"{kind}\"")),
+            "figure.schema.json has no branch for {kind}"
+        );
+        let of_kind: Vec<&String> = manifests
+            .iter()
+            .filter(|(_, text)| text.contains(&format!("\"kind\": \"{kind}\"")))
+            .map(|(name, _)| name)
+            .collect();
+        assert!(
+            of_kind.iter().any(|m| figures.contains(m.as_str())),
+            "make figures runs no manifest of kind {kind} (of {of_kind:?})"
+        );
+    }
+}
