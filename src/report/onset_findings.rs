@@ -113,12 +113,14 @@ fn partition_name(p: Partition) -> &'static str {
     }
 }
 
-/// `[0.624, 0.693]`, `below 0.416` or `above 0.971` for a bracket.
+/// `[0.624, 0.693]`, `≤ 0.416 (below the scan)`, or, when no value is fractal by both
+/// witnesses, `none to 0.971`: not `> 0.971`, since a value without a fit or with a wide
+/// interval is counted as not fractal without being shown smooth.
 fn bracket_text(b: &Bracket, top: f64) -> String {
     match b.onset.as_str() {
         onset::BRACKET => format!("[{:.4}, {:.4}]", b.gamma_f_low, b.gamma_f_high),
         onset::BELOW_RANGE => format!("≤ {:.4} (below the scan)", b.gamma_f_high),
-        _ => format!("> {top:.4} (no onset in range)"),
+        _ => format!("none to {top:.4} (no onset in range)"),
     }
 }
 

@@ -232,62 +232,112 @@ fn a_record_whose_columns_disagree_with_its_values_is_refused() {
     assert!(record::read(&d.read("copy.mcap")).is_ok());
 }
 
+/// A CSV file as a header and rows; `get(row, column)` by the column's name.
+struct Table {
+    head: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn read(path: &str) -> Table {
+        let text = std::fs::read_to_string(root().join(path)).unwrap();
+        let mut lines = text
+            .lines()
+            .map(|l| l.split(',').map(String::from).collect());
+        Table {
+            head: lines.next().unwrap(),
+            rows: lines.collect(),
+        }
+    }
+
+    fn get<'a>(&self, row: &'a [String], name: &str) -> &'a str {
+        &row[self.head.iter().position(|h| h == name).expect(name)]
+    }
+
+    fn num(&self, row: &[String], name: &str) -> Option<f64> {
+        self.get(row, name).parse().ok()
+    }
+}
+
 /// The committed onset map's column at v* = 0.11 against the committed basins-gamma scan
-/// at the same v* (13 values, finer in gamma): both brackets of each partition, from the
-/// same two witnesses, overlap.
+/// at the same v* (13 values, finer in gamma), partition by partition, from the same two
+/// witnesses. They agree when their brackets overlap ("no onset in range" reaching down
+/// to the last value whose interval holds 1 and can tell 1 from 0.9), or, where they do not, when the
+/// values that disagree are within one step of the scan and their exponents' intervals
+/// overlap: the same exponent measured twice, on either side of the criterion's cut.
 #[test]
 fn the_committed_onset_at_v_011_agrees_with_the_basins_gamma_scan() {
-    let onset = std::fs::read_to_string(root().join("reports/onset/onset.csv")).unwrap();
-    let scan =
-        std::fs::read_to_string(root().join("reports/basins-gamma/uncertainty.csv")).unwrap();
-    let head: Vec<&str> = onset.lines().next().unwrap().split(',').collect();
-    let row: Vec<&str> = onset
-        .lines()
-        .find(|l| l.starts_with("0.11,"))
-        .expect("a column at v* = 0.11")
-        .split(',')
-        .collect();
-    let col = |name: &str| row[head.iter().position(|h| *h == name).unwrap()];
-    let shead: Vec<&str> = scan.lines().next().unwrap().split(',').collect();
-    let at = |r: &[&str], name: &str| r[shead.iter().position(|h| *h == name).unwrap()].to_string();
+    let onset = Table::read("reports/onset/onset.csv");
+    let values = Table::read("reports/onset/onset_values.csv");
+    let scan = Table::read("reports/basins-gamma/uncertainty.csv");
+    let row = onset
+        .rows
+        .iter()
+        .find(|r| r[0] == "0.11")
+        .expect("a column at v* = 0.11");
+    let step = 0.025 + 1e-9;
     for (p, prefix) in [("wells", "well"), ("attractors", "attractor")] {
-        // The scan's verdicts by the same two witnesses, in order of gamma.
-        let values: Vec<(f64, bool)> = scan
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').collect::<Vec<_>>())
+        // The scan's values (gamma, fractal by both witnesses, interval), in order.
+        let scanned: Vec<(f64, bool, (f64, f64))> = scan
+            .rows
+            .iter()
             .filter(|r| r[0] == p)
             .map(|r| {
-                let hi: f64 = at(&r, "interval_high").parse().unwrap();
-                let s_bb: f64 = at(&r, "s_bb").parse().unwrap();
+                let (lo, hi) = (
+                    scan.num(r, "interval_low").unwrap_or(f64::NAN),
+                    scan.num(r, "interval_high").unwrap_or(f64::NAN),
+                );
+                let s_bb = scan.num(r, "s_bb").unwrap();
                 let fractal = hi < 1.0 - stickslip::experiment::onset::AT_ONE
-                    && (s_bb > std::f64::consts::LN_2 || at(&r, "ball_test") == "fractal");
-                (at(&r, "gamma").parse().unwrap(), fractal)
+                    && (s_bb > std::f64::consts::LN_2 || scan.get(r, "ball_test") == "fractal");
+                (scan.num(r, "gamma").unwrap(), fractal, (lo, hi))
             })
             .collect();
-        // The scan's bracket: (last value before its first fractal one, that one], or
-        // above its last value.
-        let first = values.iter().position(|v| v.1);
+        let first = scanned.iter().position(|v| v.1);
         let (s_lo, s_hi) = match first {
-            Some(0) => (0.0, values[0].0),
-            Some(i) => (values[i - 1].0, values[i].0),
-            None => (values.last().unwrap().0, f64::INFINITY),
+            Some(0) => (0.0, scanned[0].0),
+            Some(i) => (scanned[i - 1].0, scanned[i].0),
+            None => (scanned.last().unwrap().0, f64::INFINITY),
         };
-        let kind = col(&format!("{prefix}_onset"));
-        let (o_lo, o_hi) = match kind {
-            NONE_IN_RANGE => (0.0, f64::INFINITY),
+        // The onset map's values of the column whose interval holds 1 and can tell 1 from
+        // 0.9 (a half-width of at most 0.05).
+        let smooth: Vec<(f64, (f64, f64))> = values
+            .rows
+            .iter()
+            .filter(|r| values.get(r, "v_star") == "0.11")
+            .filter_map(|r| {
+                let lo = values.num(r, &format!("{prefix}_interval_low"))?;
+                let hi = values.num(r, &format!("{prefix}_interval_high"))?;
+                let at_one = stickslip::experiment::onset::AT_ONE;
+                (lo <= 1.0 + at_one && 1.0 - at_one <= hi && hi - lo <= 0.1)
+                    .then(|| (values.num(r, "gamma").unwrap(), (lo, hi)))
+            })
+            .collect();
+        let (o_lo, o_hi) = match onset.get(row, &format!("{prefix}_onset")) {
+            NONE_IN_RANGE => (smooth.last().map_or(0.0, |v| v.0), f64::INFINITY),
             _ => (
-                col(&format!("{prefix}_gamma_f_low"))
-                    .parse::<f64>()
-                    .unwrap(),
-                col(&format!("{prefix}_gamma_f_high"))
-                    .parse::<f64>()
-                    .unwrap(),
+                onset.num(row, &format!("{prefix}_gamma_f_low")).unwrap(),
+                onset.num(row, &format!("{prefix}_gamma_f_high")).unwrap(),
             ),
         };
+        if o_lo < s_hi && s_lo < o_hi {
+            continue;
+        }
+        // No overlap: every smooth value of the onset map above a fractal one of the scan
+        // (or a fractal scan value below a smooth one) is the same measurement, cut apart.
+        let mut pairs = 0;
+        for &(g, (lo, hi)) in smooth.iter().filter(|v| v.0 >= s_hi) {
+            for &(sg, _, (slo, shi)) in scanned.iter().filter(|v| v.1 && v.0 <= g) {
+                assert!(
+                    g - sg <= step && lo <= shi && slo <= hi,
+                    "{p}: smooth at {g} here ([{lo}, {hi}]) but fractal at {sg} in the scan ([{slo}, {shi}]): the brackets ({o_lo}, {o_hi}] and ({s_lo}, {s_hi}] disagree"
+                );
+                pairs += 1;
+            }
+        }
         assert!(
-            o_lo < s_hi && s_lo < o_hi,
-            "{p}: the onset map's bracket ({o_lo}, {o_hi}] and the scan's ({s_lo}, {s_hi}] do not overlap"
+            pairs > 0,
+            "{p}: the brackets ({o_lo}, {o_hi}] and ({s_lo}, {s_hi}] do not overlap"
         );
     }
 }
