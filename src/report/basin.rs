@@ -6,6 +6,7 @@
 use super::basin_findings::{chaotic_onset, gamma_c, period_text, value_text};
 use super::chart::{self, range_of, Axes, Chart, Mark};
 use super::coord;
+use super::plane::MELNIKOV;
 use crate::basin::UNSETTLED;
 use crate::experiment::basin::{BasinPart, Partition, WELL_LABELS};
 use crate::manifest::basin::BasinConfig;
@@ -209,7 +210,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         ),
         (Mark::Line("#999", 1.0), "1: a smooth boundary".to_string()),
         (
-            Mark::Line("#d62728", 1.5),
+            Mark::Line(MELNIKOV, 1.5),
             "γc, the Melnikov threshold".to_string(),
         ),
         (
@@ -267,7 +268,7 @@ pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> St
         ch.dots(&pts, stroke, 3.5);
     }
     if let Some(g) = gamma_c(c) {
-        ch.mark_x(g, "#d62728", &format!("γc = {g:.3}"));
+        ch.mark_x(g, MELNIKOV, &format!("γc = {g:.3}"));
     }
     if let Some(v) = chaotic_onset(parts) {
         ch.mark_x(v, "#333", "");

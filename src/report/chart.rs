@@ -352,11 +352,6 @@ impl Chart {
         self.top + self.ph() - (y - self.y.0) / (self.y.1 - self.y.0) * self.ph()
     }
 
-    /// The clip path that keeps a mark inside the data area.
-    pub fn clip(&self) -> &str {
-        &self.clip
-    }
-
     /// The text being written, for marks of a figure's own.
     pub fn out(&mut self) -> &mut String {
         &mut self.o
