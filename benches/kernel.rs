@@ -10,7 +10,7 @@
 //! Timings on a shared 2-core machine spread by 10-15% from run to run, so every figure is
 //! the median of several runs, and the ratios compare medians taken in the same sitting.
 //! Set `STICKSLIP_BENCH_SKIP_BASELINE=1` to skip the (about a minute long) full-grid
-//! baseline.
+//! baseline, and `STICKSLIP_BENCH_KERNEL_ONLY=1` to print the kernel table alone.
 
 #[path = "../tests/it/common/reference.rs"]
 mod reference;
@@ -74,44 +74,216 @@ fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
     t[runs / 2]
 }
 
+/// Counts the floating-point operations (add, sub, mul) of the kernel's own RK4 step, by
+/// running [`rk4`] (the one generic step every path compiles) on a number type that counts.
+mod count {
+    use std::cell::Cell;
+    use std::ops::{Add, Mul, Sub};
+    use stickslip::integrate::rk4::CoulombOf;
+    use stickslip::model::Model;
+    use stickslip::real::Real;
+
+    thread_local!(static OPS: Cell<usize> = const { Cell::new(0) });
+
+    #[derive(Clone, Copy)]
+    pub struct Counted(pub f64);
+
+    fn tick() {
+        OPS.with(|c| c.set(c.get() + 1));
+    }
+
+    macro_rules! counted {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl $tr for Counted {
+                type Output = Counted;
+                fn $f(self, o: Counted) -> Counted {
+                    tick();
+                    Counted(self.0 $op o.0)
+                }
+            }
+        };
+    }
+    counted!(Add, add, +);
+    counted!(Sub, sub, -);
+    counted!(Mul, mul, *);
+
+    impl Real for Counted {
+        fn splat(v: f64) -> Counted {
+            Counted(v)
+        }
+    }
+
+    /// Paper mode's rule (`T0 sgn(y)`: two compares and two selects, not counted as flops)
+    /// or the exact stick's fixed slip mode.
+    pub struct Rule(pub Option<f64>);
+
+    impl CoulombOf<Counted> for Rule {
+        fn of(&self, m: &Model, y: Counted) -> Counted {
+            Counted(self.0.unwrap_or_else(|| m.coulomb(y.0)))
+        }
+    }
+
+    /// Operations of one RK4 step of one trajectory.
+    pub fn rk4_ops(rule: Rule) -> usize {
+        OPS.with(|c| c.set(0));
+        let m = Model::FIG3;
+        let c = Counted;
+        std::hint::black_box(stickslip::integrate::rk4::rk4(
+            &m,
+            &rule,
+            c(0.1),
+            c(0.5),
+            c(1.0),
+            c(0.2),
+            0.003,
+            [1.0, 0.9, 0.8],
+        ));
+        OPS.with(|c| c.get())
+    }
+}
+
+/// The machine's peak rate of independent vector multiplies and adds (half of each, as
+/// in the RK4 step, and no FMA, which the kernel does not use), per core, measured: on
+/// AMD's Zen cores two pipes multiply and two add, so this is 4 vector operations a cycle
+/// when the loop keeps enough chains in flight (6 of each on AVX2 against a latency of 3
+/// cycles; 12 on AVX-512, whose 32 registers allow it).
+mod peak {
+    use std::hint::black_box;
+
+    /// `$k` multiply chains and `$k` add chains in registers, `n` rounds, in the intrinsics
+    /// of one instruction set (`$v`: its vector type; `$set`, `$mul`, `$add`: its intrinsics).
+    macro_rules! chains {
+        ($name:ident, $feat:literal, $k:literal, $v:ty, $set:ident, $mul:ident, $add:ident, $red:expr) => {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = $feat)]
+            fn $name(n: usize) -> f64 {
+                use std::arch::x86_64::*;
+                let (f, d) = ($set(black_box(0.999_999_9)), $set(black_box(1e-9)));
+                let mut p: [$v; $k] = [$set(1.0); $k];
+                let mut s: [$v; $k] = [$set(0.0); $k];
+                for _ in 0..n {
+                    for i in 0..$k {
+                        p[i] = $mul(p[i], f);
+                        s[i] = $add(s[i], d);
+                    }
+                }
+                let all = p.iter().chain(&s).fold($set(0.0), |a, &b| $add(a, b));
+                $red(all)
+            }
+        };
+    }
+    chains!(
+        avx512,
+        "avx512f",
+        12,
+        __m512d,
+        _mm512_set1_pd,
+        _mm512_mul_pd,
+        _mm512_add_pd,
+        |v| _mm512_reduce_add_pd(v)
+    );
+    chains!(
+        avx2,
+        "avx2",
+        6,
+        __m256d,
+        _mm256_set1_pd,
+        _mm256_mul_pd,
+        _mm256_add_pd,
+        |v| _mm_cvtsd_f64(_mm256_castpd256_pd128(v))
+    );
+    chains!(
+        sse2,
+        "sse2",
+        6,
+        __m128d,
+        _mm_set1_pd,
+        _mm_mul_pd,
+        _mm_add_pd,
+        |v| _mm_cvtsd_f64(v)
+    );
+
+    /// Flop/s of the loop on `path` (one core; the best of 5 runs).
+    pub fn flops(path: stickslip::integrate::simd::SimdPath) -> f64 {
+        use stickslip::integrate::simd::SimdPath;
+        let n = 50_000_000;
+        // SAFETY: called only for a path the CPU supports (`SimdPath::supported`); SSE2 is
+        // in every x86_64 CPU.
+        let (flops_per_round, run): (usize, fn(usize) -> f64) = match path {
+            SimdPath::Avx512 => (2 * 12 * 8, |n| unsafe { avx512(n) }),
+            SimdPath::Avx2 => (2 * 6 * 4, |n| unsafe { avx2(n) }),
+            SimdPath::Baseline => (2 * 6 * 2, |n| unsafe { sse2(n) }),
+        };
+        let best = (0..5)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                black_box(run(black_box(n)));
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        (n * flops_per_round) as f64 / best
+    }
+}
+
 /// Trajectory-steps per second on one core: the kernel on each SIMD path the CPU has
-/// (forced, as `STICKSLIP_SIMD` does), and the scalar baseline, on one batch of regular
-/// points (no early stop: every lane runs both passes in full).
+/// (forced, as `STICKSLIP_SIMD` does), paper mode and the exact stick, on one batch of
+/// regular points (no early stop: every lane runs both passes in full), against the
+/// scalar baseline; the RK4 step's operations counted from the kernel; and what share of
+/// the path's measured peak those operations reach.
 fn kernel() {
     let m = with(&fig3(), 100, 30.0);
-    let problem = m.config.problem();
     let grid = m.config.grid();
     let pts: Vec<Point> = (0..LANES)
         .map(|l| grid.point(grid.id(50 + l % 50, 30)))
         .collect();
+    let paper = m.config.problem();
+    let exact = paper
+        .clone()
+        .with_method(stickslip::integrate::Method::Rk4Event);
+    let ops_paper = count::rk4_ops(count::Rule(None));
+    let ops_exact = count::rk4_ops(count::Rule(Some(0.3)));
     // The baseline does three integrations for a regular point; its rate is counted in the
     // same two-integration steps, so the two rates compare the work of a verdict.
-    let steps = (2 * problem.time.n_steps * LANES) as f64;
+    let steps = (2 * paper.time.n_steps * LANES) as f64;
     println!("== kernel, one core ({LANES} regular points, t_end 30, median of 15 runs)");
-    println!("| path | trajectory-steps/s | x baseline |");
-    println!("|---|---|---|");
+    println!(
+        "RK4 step, counted from the kernel: {ops_paper} flops (add, sub, mul) in paper mode, \
+         {ops_exact} under a fixed slip mode, plus the Coulomb selects and the per-step checks"
+    );
+    println!("| path | method | trajectory-steps/s | x baseline | Gflop/s of the step | peak Gflop/s (measured) | share of peak |");
+    println!("|---|---|---|---|---|---|---|");
     let base = steps
         / median_seconds(7, || {
             for &pt in &pts {
-                black_box(reference::reference_verdict(&problem, black_box(pt)));
+                black_box(reference::reference_verdict(&paper, black_box(pt)));
             }
         });
-    let mut ws = Workspace::new(&problem.time);
+    let mut ws = Workspace::new(&paper.time);
     for name in SimdPath::NAMES {
         let path = SimdPath::parse(name).expect("a path name");
         if !path.supported() {
-            println!("| {name} | (not on this CPU) | |");
+            println!("| {name} | | (not on this CPU) | | | | |");
             continue;
         }
+        let peak = peak::flops(path);
         simd::force(path).expect("a supported path");
-        let rate = steps
-            / median_seconds(15, || {
-                black_box(classify_batch(&problem, black_box(&pts), &mut ws));
-            });
-        println!("| {name} | {rate:.3e} | {:.1} |", rate / base);
+        for (method, problem, ops) in [("rk4", &paper, ops_paper), ("rk4-event", &exact, ops_exact)]
+        {
+            let rate = steps
+                / median_seconds(15, || {
+                    black_box(classify_batch(problem, black_box(&pts), &mut ws));
+                });
+            let gflops = rate * ops as f64 / 1e9;
+            println!(
+                "| {name} | {method} | {rate:.3e} | {:.1} | {gflops:.1} | {:.1} | {:.0}% |",
+                rate / base,
+                peak / 1e9,
+                100.0 * gflops * 1e9 / peak
+            );
+        }
     }
     simd::force(SimdPath::best()).expect("the best path");
-    println!("| scalar baseline | {base:.3e} | 1.0 |");
+    println!("| scalar baseline | rk4 | {base:.3e} | 1.0 | | | |");
 }
 
 fn time_run(m: &Manifest) -> f64 {
@@ -293,5 +465,7 @@ fn end_to_end() {
 
 fn main() {
     kernel();
-    end_to_end();
+    if std::env::var_os("STICKSLIP_BENCH_KERNEL_ONLY").is_none() {
+        end_to_end();
+    }
 }

@@ -19,6 +19,7 @@ use std::collections::{BTreeMap, BTreeSet};
 pub const ENGINE_FILES: &[&str] = &[
     "src/manifest",
     "src/model.rs",
+    "src/real.rs",
     "src/attractor.rs",
     "src/integrate",
     "src/indicators",

@@ -191,6 +191,17 @@ impl Workspace {
     }
 }
 
+/// `1.0` for true, `0.0` for false: the lanes' flags, kept in f64 lanes and raised with
+/// `max` (see the pass-2 comparison in [`passes`]).
+#[inline(always)]
+fn flag(b: bool) -> f64 {
+    if b {
+        1.0
+    } else {
+        0.0
+    }
+}
+
 #[inline(always)]
 pub(crate) fn out_of_bounds(x: f64, v: f64) -> bool {
     // `&`, not `&&`: both compares in every lane, with no branch to split the vector.
@@ -297,11 +308,7 @@ fn passes<S: Lanes<LANES>>(
     let mut bad = [0.0f64; LANES];
     for k in 0..=n {
         for l in 0..LANES {
-            bad[l] = if out_of_bounds(x[l], v[l]) {
-                1.0
-            } else {
-                bad[l]
-            };
+            bad[l] = bad[l].max(flag(out_of_bounds(x[l], v[l])));
         }
         if k >= k1 {
             window.push(x);
@@ -350,19 +357,25 @@ fn passes<S: Lanes<LANES>>(
         // stepped while its batch-mates run on, and that must not change its verdict.
         for l in 0..LANES {
             let blew_up = (k_star[l] == NOT_YET) & out_of_bounds(x[l], v[l]);
-            bad2[l] = if blew_up { 1.0 } else { bad2[l] };
+            bad2[l] = bad2[l].max(flag(blew_up));
         }
         if k >= k1 {
             let r = &window[k - k1];
+            // Each update is a `max` with a value that leaves a closed lane as it was
+            // (`max_sep >= 0`, `k_star >= NOT_YET`), not a store under a condition: the
+            // compiler makes a conditional store, or a select of the old value, into a
+            // masked store, which AVX2 machines run far slower than a blend (it took
+            // about a fifth of the AVX2 kernel, perf annotate).
             for l in 0..LANES {
                 let sep = (x[l] - r[l]).abs();
                 let open = k_star[l] == NOT_YET;
-                if open {
-                    max_sep[l] = max_sep[l].max(sep);
-                }
-                if open && sep > thr[l] {
-                    k_star[l] = k as f64;
-                }
+                max_sep[l] = max_sep[l].max(if open { sep } else { 0.0 });
+                let crossed = if open & (sep > thr[l]) {
+                    k as f64
+                } else {
+                    NOT_YET
+                };
+                k_star[l] = k_star[l].max(crossed);
             }
             if (k - k1) % STOP_CHECK == 0
                 && (0..LANES).all(|l| k_star[l] != NOT_YET || bad2[l] != 0.0)

@@ -51,6 +51,7 @@ pub mod integrate;
 pub mod manifest;
 pub mod melnikov;
 pub mod model;
+pub mod real;
 pub mod record;
 pub mod replay;
 pub mod report;

@@ -5,6 +5,7 @@
 //! The per-point parameters (belt speed and forcing amplitude) are kept apart from the
 //! shared ones so that a batch of grid points can share one [`Model`].
 
+use crate::real::Real;
 use serde::{Deserialize, Serialize};
 
 /// Parameters shared by every point of a map.
@@ -64,8 +65,8 @@ impl Model {
     /// `T(y)` with its Coulomb part given: `coulomb - alpha y + beta y^3`. The event
     /// integrator fixes the Coulomb part by the slip mode instead of by the sign of `y`.
     #[inline(always)]
-    pub fn friction_with(&self, coulomb: f64, y: f64) -> f64 {
-        coulomb - self.alpha * y + self.beta * y * y * y
+    pub fn friction_with<R: Real>(&self, coulomb: R, y: R) -> R {
+        coulomb - R::splat(self.alpha) * y + R::splat(self.beta) * y * y * y
     }
 
     /// Acceleration `v'` at position `x`, velocity `v`, for one grid point
@@ -76,10 +77,11 @@ impl Model {
     }
 
     /// [`Model::accel`] with the Coulomb part of friction given (see [`Model::friction_with`]).
+    /// Generic over [`Real`] so that one formula serves a trajectory and a group of lanes.
     #[inline(always)]
-    pub fn accel_with(&self, coulomb: f64, x: f64, v: f64, v_star: f64, gamma: f64, c: f64) -> f64 {
-        self.a * x - self.b * x * x * x
-            + self.epsilon * (gamma * c - self.friction_with(coulomb, v - v_star))
+    pub fn accel_with<R: Real>(&self, coulomb: R, x: R, v: R, v_star: R, gamma: R, c: R) -> R {
+        R::splat(self.a) * x - R::splat(self.b) * x * x * x
+            + R::splat(self.epsilon) * (gamma * c - self.friction_with(coulomb, v - v_star))
     }
 
     /// Every force but friction, `F = a x - b x^3 + eps gamma cos(omega t)` (docs/numerics.md §6):

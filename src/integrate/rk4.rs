@@ -3,6 +3,7 @@
 
 use super::{Batch, Lanes};
 use crate::model::Model;
+use crate::real::{Real, Wide};
 
 /// How a step takes the Coulomb part `T0 sgn(y)` of friction.
 pub trait Coulomb: Copy {
@@ -46,26 +47,93 @@ pub fn rk4_step<C: Coulomb>(
     h: f64,
     c: [f64; 3],
 ) -> (f64, f64) {
-    let h2 = 0.5 * h;
+    rk4(m, &coulomb, v_star, gamma, x, v, h, c)
+}
+
+/// The Coulomb part of friction for a value of `y`: a [`Coulomb`] rule for one trajectory,
+/// a group of rules for a group of lanes (`make bench` gives it a counting number type,
+/// to count the step's operations).
+pub trait CoulombOf<R> {
+    fn of(&self, m: &Model, y: R) -> R;
+}
+
+impl<C: Coulomb> CoulombOf<f64> for C {
+    #[inline(always)]
+    fn of(&self, m: &Model, y: f64) -> f64 {
+        self.term(m, y)
+    }
+}
+
+/// The rules of `N` lanes, one per lane.
+struct Group<'a, C, const N: usize>(&'a [C]);
+
+impl<C: Coulomb, const N: usize> CoulombOf<Wide<N>> for Group<'_, C, N> {
+    #[inline(always)]
+    fn of(&self, m: &Model, y: Wide<N>) -> Wide<N> {
+        let mut out = [0.0; N];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.0[j].term(m, y.0[j]);
+        }
+        Wide(out)
+    }
+}
+
+/// `v'` at one stage; a function, not a closure, so that it is always inlined into the
+/// kernel and compiled with the kernel's instruction set.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn stage<R: Real>(
+    m: &Model,
+    coulomb: &impl CoulombOf<R>,
+    v_star: R,
+    gamma: R,
+    x: R,
+    v: R,
+    c: f64,
+) -> R {
+    m.accel_with(coulomb.of(m, v - v_star), x, v, v_star, gamma, R::splat(c))
+}
+
+/// The RK4 step itself, over one trajectory (`f64`) or a group of lanes ([`Wide`]). This is
+/// the only copy of the step: [`rk4_step`] and [`step_lanes`] both call it.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn rk4<R: Real>(
+    m: &Model,
+    coulomb: &impl CoulombOf<R>,
+    v_star: R,
+    gamma: R,
+    x: R,
+    v: R,
+    h: f64,
+    c: [f64; 3],
+) -> (R, R) {
+    let h2 = R::splat(0.5 * h);
     let k1x = v;
-    let f =
-        |x: f64, v: f64, c: f64| m.accel_with(coulomb.term(m, v - v_star), x, v, v_star, gamma, c);
-    let k1v = f(x, v, c[0]);
+    let k1v = stage(m, coulomb, v_star, gamma, x, v, c[0]);
     let k2x = v + h2 * k1v;
-    let k2v = f(x + h2 * k1x, k2x, c[1]);
+    let k2v = stage(m, coulomb, v_star, gamma, x + h2 * k1x, k2x, c[1]);
     let k3x = v + h2 * k2v;
-    let k3v = f(x + h2 * k2x, k3x, c[1]);
-    let k4x = v + h * k3v;
-    let k4v = f(x + h * k3x, k4x, c[2]);
-    let h6 = h / 6.0;
+    let k3v = stage(m, coulomb, v_star, gamma, x + h2 * k2x, k3x, c[1]);
+    let k4x = v + R::splat(h) * k3v;
+    let k4v = stage(m, coulomb, v_star, gamma, x + R::splat(h) * k3x, k4x, c[2]);
+    let (h6, two) = (R::splat(h / 6.0), R::splat(2.0));
     (
-        x + h6 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
-        v + h6 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+        x + h6 * (k1x + two * k2x + two * k3x + k4x),
+        v + h6 * (k1v + two * k2v + two * k3v + k4v),
     )
 }
 
 /// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing
-/// amplitude `gamma[l]` and Coulomb rule `coulomb[l]`.
+/// Lanes stepped as one [`Wide`] group by [`step_lanes`]. Measured on an AMD EPYC (Zen 4)
+/// over Fig. 3's grid: groups of 4 beat the per-lane loop that the compiler vectorises
+/// itself, and beat groups of 8 and 16, on both AVX2 and AVX-512 (`make bench`,
+/// docs/performance.md).
+pub const GROUP: usize = 4;
+
+/// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing
+/// amplitude `gamma[l]` and Coulomb rule `coulomb[l]`. Lanes go through [`rk4`] in groups
+/// of [`GROUP`] (a remainder one by one), with the same bits as [`rk4_step`] lane by lane.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn step_lanes<const L: usize, C: Coulomb>(
@@ -78,7 +146,22 @@ pub fn step_lanes<const L: usize, C: Coulomb>(
     h: f64,
     c: [f64; 3],
 ) {
-    for l in 0..L {
+    let grouped = L - L % GROUP;
+    for g in (0..grouped).step_by(GROUP) {
+        let (nx, nv) = rk4(
+            m,
+            &Group::<C, GROUP>(&coulomb[g..g + GROUP]),
+            Wide::load(v_star, g),
+            Wide::load(gamma, g),
+            Wide::load(x, g),
+            Wide::load(v, g),
+            h,
+            c,
+        );
+        nx.store(x, g);
+        nv.store(v, g);
+    }
+    for l in grouped..L {
         let (nx, nv) = rk4_step(m, coulomb[l], v_star[l], gamma[l], x[l], v[l], h, c);
         x[l] = nx;
         v[l] = nv;

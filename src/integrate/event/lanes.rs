@@ -7,9 +7,25 @@ use crate::integrate::rk4::{step_lanes, tangent_lanes};
 use crate::integrate::{Batch, Lanes};
 use crate::model::Point;
 
+/// A tangent vector's lanes at the start of a step and where the step writes them.
+type Tangent<'a, const L: usize> = (
+    &'a [f64; L],
+    &'a [f64; L],
+    &'a mut [f64; L],
+    &'a mut [f64; L],
+);
+
 /// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`.
+///
+/// The modes are kept as three arrays of `f64` (side, and where and when the stick began)
+/// and the per-step check ([`EventLanes::settle`]) works on `f64` lanes only, with selects
+/// and no store under a condition: the check then compiles to vector code on AVX2 as on
+/// AVX-512. With modes as an array of structs and `bool` event flags it compiled to a
+/// scalar loop with a branch per lane, and the exact stick cost about 1.5 times paper mode.
 pub struct EventLanes<const L: usize> {
-    mode: [Mode; L],
+    side: [f64; L],
+    x_e: [f64; L],
+    t_e: [f64; L],
     coulomb: [Fixed; L],
     zeno: [bool; L],
     stick_time: [f64; L],
@@ -28,8 +44,16 @@ impl<const L: usize> EventLanes<L> {
         )
     }
 
+    fn mode(&self, l: usize) -> Mode {
+        Mode {
+            side: self.side[l],
+            x_e: self.x_e[l],
+            t_e: self.t_e[l],
+        }
+    }
+
     fn set_mode(&mut self, b: &Batch<L>, l: usize, mode: Mode) {
-        self.mode[l] = mode;
+        (self.side[l], self.x_e[l], self.t_e[l]) = (mode.side, mode.x_e, mode.t_e);
         self.coulomb[l] = Fixed(mode.side * b.model.t0);
     }
 
@@ -46,7 +70,7 @@ impl<const L: usize> EventLanes<L> {
         tangent: Option<&mut (f64, f64)>,
     ) -> (f64, f64) {
         let p = Self::params(b, l);
-        let mut mode = self.mode[l];
+        let mut mode = self.mode(l);
         let mut log = StepLog::default();
         match step(
             &p,
@@ -78,7 +102,7 @@ impl<const L: usize> EventLanes<L> {
 
 impl<const L: usize> EventLanes<L> {
     /// After the RK4 step of every lane: put the sticking lanes on the belt, count their
-    /// stick time (when `stats`), and flag the lanes whose step holds an event.
+    /// stick time (when `stats`), and flag (`1.0`) the lanes whose step holds an event.
     #[inline(always)]
     fn settle(
         &mut self,
@@ -87,14 +111,25 @@ impl<const L: usize> EventLanes<L> {
         x: &mut [f64; L],
         v: &mut [f64; L],
         stats: bool,
-    ) -> [bool; L] {
+    ) -> [f64; L] {
         let m = b.model;
         let (h, t, c) = (b.time.h, b.time.t(k), b.forcing.stage(k));
         let limit = m.static_limit();
-        let stats = stats && k >= self.stats_from;
-        let mut event = [false; L];
+        let count = if stats && k >= self.stats_from {
+            h
+        } else {
+            0.0
+        };
+        let mut event = [0.0; L];
+        // New arrays, not `x[l] = if .. { .. } else { x[l] }`: the compiler turns a select
+        // of the old value back into a masked store.
+        let (mut nx, mut nv) = ([0.0; L], [0.0; L]);
         for l in 0..L {
-            let md = &self.mode[l];
+            let md = Mode {
+                side: self.side[l],
+                x_e: self.x_e[l],
+                t_e: self.t_e[l],
+            };
             let stick = md.side == 0.0;
             let vs = b.v_star[l];
             let x_mid = md.stuck_x(vs, t + 0.5 * h);
@@ -104,21 +139,51 @@ impl<const L: usize> EventLanes<L> {
             let leaves = (g_mid > 0.0) | (g_end > 0.0);
             let crosses = md.side * (v[l] - vs) <= 0.0;
             let e = if stick { leaves } else { crosses };
-            // Selects, not branches: which lanes stick changes from step to step, and a
-            // branch per lane mispredicts there.
-            x[l] = if stick { x_end } else { x[l] };
-            v[l] = if stick { vs } else { v[l] };
-            self.stick_time[l] += if stick & stats & !e { h } else { 0.0 };
-            event[l] = e;
+            nx[l] = if stick { x_end } else { x[l] };
+            nv[l] = if stick { vs } else { v[l] };
+            self.stick_time[l] += if stick & !e { count } else { 0.0 };
+            event[l] = if e { 1.0 } else { 0.0 };
         }
+        (*x, *v) = (nx, nv);
         event
+    }
+
+    /// Hand every flagged lane of step `k` to the exact step, from `(x0, v0)` (and the
+    /// tangent `(dx0, dv0)` when given).
+    #[inline(always)]
+    fn resolve_events(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        event: &[f64; L],
+        (x0, v0): (&[f64; L], &[f64; L]),
+        (x, v): (&mut [f64; L], &mut [f64; L]),
+        mut tangent: Option<Tangent<'_, L>>,
+    ) {
+        // An OR of compares, which vectorises (a `max` or a sum of f64 flags would be folded
+        // one lane at a time, as the order of those operations is fixed).
+        if !event.iter().fold(false, |a, &e| a | (e != 0.0)) {
+            return;
+        }
+        for l in (0..L).filter(|&l| event[l] != 0.0) {
+            match tangent.as_mut() {
+                None => (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), None),
+                Some((dx0, dv0, dx, dv)) => {
+                    let mut d = (dx0[l], dv0[l]);
+                    (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), Some(&mut d));
+                    (dx[l], dv[l]) = d;
+                }
+            }
+        }
     }
 }
 
 impl<const L: usize> Lanes<L> for EventLanes<L> {
     fn start(b: &Batch<L>, x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
         let mut lanes = EventLanes {
-            mode: [Mode::slip(1.0); L],
+            side: [1.0; L],
+            x_e: [0.0; L],
+            t_e: [0.0; L],
             coulomb: [Fixed(0.0); L],
             zeno: [false; L],
             stick_time: [0.0; L],
@@ -147,11 +212,7 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
             c,
         );
         let event = self.settle(b, k, x, v, true);
-        if event.iter().any(|&e| e) {
-            for l in (0..L).filter(|&l| event[l]) {
-                (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), None);
-            }
-        }
+        self.resolve_events(b, k, &event, (&x0, &v0), (x, v), None);
     }
 
     #[inline(always)]
@@ -175,18 +236,12 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
         );
         for l in 0..L {
             // In stick the tangent is carried unchanged (dv is 0 there).
-            if self.mode[l].side == 0.0 {
+            if self.side[l] == 0.0 {
                 (dx[l], dv[l]) = (dx0[l], dv0[l]);
             }
         }
         let event = self.settle(b, k, x, v, false);
-        if event.iter().any(|&e| e) {
-            for l in (0..L).filter(|&l| event[l]) {
-                let mut d = (dx0[l], dv0[l]);
-                (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), Some(&mut d));
-                (dx[l], dv[l]) = d;
-            }
-        }
+        self.resolve_events(b, k, &event, (&x0, &v0), (x, v), Some((&dx0, &dv0, dx, dv)));
     }
 
     fn peek(
@@ -200,7 +255,7 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
         let (mut px, mut pv) = (*x, *v);
         let dt = ts - b.time.t(k);
         for l in 0..L {
-            let mut mode = self.mode[l];
+            let mut mode = self.mode(l);
             let mut log = StepLog::default();
             (px[l], pv[l]) = advance(
                 &Self::params(b, l),
