@@ -10,7 +10,7 @@ STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json experiments/onset.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins onset test test-slow fuzz bench mutants lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins onset test test-slow fuzz bench bench-c mutants lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -90,6 +90,11 @@ viewer-check: build
 bench:
 	$(CARGO) bench --locked --bench kernel
 
+# Fig. 3 in paper mode by a plain C + OpenMP program of the same contract, timed against
+# `stickslip run` alternately (needs gcc; about 5 minutes on 2 cores).
+bench-c: build
+	bash benches/c/compare.sh
+
 # The basins of attraction and the uncertainty exponent at v* = 0.11: one basin at
 # gamma = 0.74 and the scan across the Melnikov threshold (a few minutes on 2 cores).
 BASINS := basin-gamma basins-gamma
@@ -112,7 +117,7 @@ onset: fig3-event
 # an earlier sitting caught (cargo-mutants --iterate, from mutants.out/). NEXTEST=1 runs the
 # tests with cargo-nextest (cargo install cargo-nextest --locked) and stops them at the first
 # failure, so that a caught mutant costs its build and a second or two of tests.
-MUTATED ?= src/indicators/*.rs src/classify.rs src/melnikov.rs src/integrate/*.rs src/integrate/event/*.rs
+MUTATED ?= src/indicators/*.rs src/classify.rs src/melnikov.rs src/real.rs src/integrate/*.rs src/integrate/event/*.rs
 MUTANT_TESTS ?=
 mutants:
 	cargo mutants --profile mutants $(foreach f,$(wildcard $(MUTATED)),--file '$(f)') \
