@@ -124,11 +124,9 @@ pub fn rk4<R: Real>(
     )
 }
 
-/// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing
 /// Lanes stepped as one [`Wide`] group by [`step_lanes`]. Measured on an AMD EPYC (Zen 4)
 /// over Fig. 3's grid: groups of 4 beat the per-lane loop that the compiler vectorises
-/// itself, and beat groups of 8 and 16, on both AVX2 and AVX-512 (`make bench`,
-/// docs/performance.md).
+/// itself, and groups of 8 and 16, on AVX2 and on AVX-512 (docs/performance.md).
 pub const GROUP: usize = 4;
 
 /// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing

@@ -1,5 +1,5 @@
 //! The RK4 step of paper mode: its order, its energy drift, the time grid it runs on, and
-//! the tangent step as the derivative of the step.
+//! the tangent step as the derivative of the step, and the lanes in groups against the scalar step.
 
 use stickslip::integrate::{rk4_step, rk4_step_tangent, BySign, Coulomb, Fixed, Forcing, TimeGrid};
 use stickslip::model::{Model, Point};
@@ -161,6 +161,45 @@ fn the_tangent_step_is_the_derivative_of_the_step() {
         for e in [(1.0, 0.0), (0.0, 1.0), (0.6, -0.8)] {
             assert_tangent_is_derivative(&m, BySign, p, (x, v), e, h, c);
             assert_tangent_is_derivative(&m, Fixed(side), p, (x, v), e, h, c);
+        }
+    }
+}
+
+/// `step_lanes` takes lanes in groups of `GROUP` and a remainder one by one; every lane must
+/// be the bits of `rk4_step` with that lane's own rule, wherever it falls.
+#[test]
+fn lanes_in_groups_and_the_remainder_are_the_bits_of_the_scalar_step() {
+    use stickslip::integrate::rk4::GROUP;
+    use stickslip::integrate::step_lanes;
+    const L: usize = 2 * GROUP + 3;
+    let m = Model::FIG3;
+    let f = Forcing::new(m.omega, &TimeGrid::new(0.003, 1.0, 0.0));
+    let lane = |l: usize| l as f64 / L as f64;
+    let v_star: [f64; L] = std::array::from_fn(|l| 0.05 + 0.5 * lane(l));
+    let gamma: [f64; L] = std::array::from_fn(|l| 0.2 + lane(l));
+    let x0: [f64; L] = std::array::from_fn(|l| -1.2 + 2.0 * lane(l));
+    // Some lanes start on the belt (y = 0), where sgn gives 0.
+    let v0: [f64; L] = std::array::from_fn(|l| if l % 4 == 1 { v_star[l] } else { 0.7 - lane(l) });
+    let fixed: [Fixed; L] = std::array::from_fn(|l| Fixed([0.3, -0.3, 0.0][l % 3]));
+    for k in [0, 7] {
+        let c = f.stage(k);
+        let (mut x, mut v) = (x0, v0);
+        step_lanes(&m, &[BySign; L], &v_star, &gamma, &mut x, &mut v, 0.003, c);
+        let (mut xf, mut vf) = (x0, v0);
+        step_lanes(&m, &fixed, &v_star, &gamma, &mut xf, &mut vf, 0.003, c);
+        for l in 0..L {
+            let want = rk4_step(&m, BySign, v_star[l], gamma[l], x0[l], v0[l], 0.003, c);
+            assert_eq!(
+                (x[l].to_bits(), v[l].to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "paper mode, lane {l}"
+            );
+            let want = rk4_step(&m, fixed[l], v_star[l], gamma[l], x0[l], v0[l], 0.003, c);
+            assert_eq!(
+                (xf[l].to_bits(), vf[l].to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "slip mode, lane {l}"
+            );
         }
     }
 }
