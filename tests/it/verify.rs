@@ -335,7 +335,7 @@ fn every_kind_verifies_by_part_and_a_forged_part_is_named() {
 #[test]
 fn run_and_report_verify_a_cached_file_before_they_reuse_it() {
     let d = Dir::new();
-    d.write("m.json", &small_manifest(40, 40, 30.0));
+    d.write("m.json", &small_manifest(40, 40, 10.0));
     assert!(d.run(&["run", "m.json"]).status.success());
     let file = format!("results/{}.mcap", d.key("m.json"));
     let honest = d.read(&file);
