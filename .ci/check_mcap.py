@@ -9,13 +9,30 @@ from mcap.reader import make_reader
 
 EXPECTED = {"/stickslip/point", "/stickslip/map", "/stickslip/melnikov",
             "/stickslip/trajectory", "/stickslip/poincare", "/stickslip/section",
-            "/stickslip/trajectory_x", "/stickslip/section_x", "/stickslip/melnikov_x"}
+            "/stickslip/samples", "/stickslip/samples_x", "/stickslip/section_x", "/stickslip/melnikov_x"}
+PLOTS = {"/stickslip/samples", "/stickslip/samples_x"}
 KIND_TOPICS = {
     "friction": {"/stickslip/friction", "/stickslip/friction_x"},
     "orbit": {"/stickslip/orbit", "/stickslip/orbit_melnikov", "/stickslip/melnikov_line"},
     "portrait": {"/stickslip/portrait", "/stickslip/section", "/stickslip/trajectory",
-                 "/stickslip/section_x", "/stickslip/trajectory_x", "/stickslip/portraits"},
+                 "/stickslip/section_x", "/stickslip/portraits"} | PLOTS,
 }
+
+
+def check_plots(by_topic):
+    """At each sample time, the plots' two messages hold every recorded point's trajectory
+    message of that time, in point order."""
+    at = {}
+    for t in by_topic["/stickslip/trajectory"]:
+        at.setdefault(t["k"], []).append(t)
+    ys, xs = by_topic["/stickslip/samples"], by_topic["/stickslip/samples_x"]
+    assert [y["k"] for y in ys] == [x["k"] for x in xs] == sorted(at), "one message per sample time"
+    for y, x in zip(ys, xs):
+        group = sorted(at[y["k"]], key=lambda t: t["point"])
+        assert y["observed"] == x["observed"] == group[0]["observed"]
+        fields = ("point", "separation", "threshold", "x", "v", "v_neighbour")
+        assert y["points"] == [{f: t[f] for f in fields} for t in group], f"k = {y['k']}"
+        assert x["points"] == [{f: t[f] for f in ("point", "x", "x_neighbour")} for t in group]
 
 
 def check_kind(path, kind, config, key, messages, summary):
@@ -48,8 +65,7 @@ def check_kind(path, kind, config, key, messages, summary):
         assert sorted(s["point"] for s in by_topic["/stickslip/section"]) == list(range(len(points)))
         assert {t["point"] for t in by_topic["/stickslip/trajectory"]} == set(range(len(points)))
         assert by_topic["/stickslip/portraits"] == [{"points": points}], "one table of the summaries"
-        assert [(t["point"], t["x"]) for t in by_topic["/stickslip/trajectory"]] == [
-            (t["point"], t["x"]) for t in by_topic["/stickslip/trajectory_x"]], "x axis beside y"
+        check_plots(by_topic)
     counts = {t: len(v) for t, v in by_topic.items()}
     print(f"python mcap: {path}: {kind} record, key {key[:12]}..., {sum(counts.values())} messages:",
           ", ".join(f"{t} {n}" for t, n in sorted(counts.items())))
@@ -84,7 +100,7 @@ def main(path):
         attachments = [a.name for a in reader.iter_attachments()]
         assert attachments == ["manifest.json"], attachments
 
-        counts, last, recorded, traced = {}, {}, set(), set()
+        counts, last, recorded, traced, by_topic = {}, {}, set(), set(), {}
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             t = channel.topic
             counts[t] = counts.get(t, 0) + 1
@@ -93,6 +109,8 @@ def main(path):
             body = json.loads(message.data)
             if t == "/stickslip/point" and body["recorded"]:
                 recorded.add(body["point"])
+            if t == "/stickslip/trajectory" or t in PLOTS:
+                by_topic.setdefault(t, []).append(body)
             if t == "/stickslip/trajectory":
                 traced.add(body["point"])
                 assert abs(message.log_time - body["t"] * 1e9) <= 1, "log time is simulation time"
@@ -102,6 +120,7 @@ def main(path):
         assert counts["/stickslip/point"] == n_points, counts
         assert counts["/stickslip/map"] == 1 and counts["/stickslip/melnikov"] == 1, counts
         assert traced == recorded and recorded, "trajectories exactly for the recorded points"
+        check_plots(by_topic)
         print(f"python mcap: {path}: key {key[:12]}..., {sum(counts.values())} messages:",
               ", ".join(f"{t} {n}" for t, n in sorted(counts.items())))
 

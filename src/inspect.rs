@@ -165,7 +165,7 @@ pub fn point_summary(path: &Path, node: (usize, usize), out: &mut dyn Write) -> 
         serde_json::to_string_pretty(p).expect("point serialises")
     )?;
     if p.recorded {
-        let (t, s) = record::read::point_trace(&bytes, id as u64).map_err(|source| {
+        let trace = record::read::point_trace(&bytes, id as u64).map_err(|source| {
             InspectError::Record {
                 path: path.into(),
                 source,
@@ -174,8 +174,8 @@ pub fn point_summary(path: &Path, node: (usize, usize), out: &mut dyn Write) -> 
         writeln!(
             out,
             "recorded: {} trajectory samples, {} Poincaré points (use --csv)",
-            t.len(),
-            s.len()
+            trace.samples.len(),
+            trace.strobes.len()
         )?;
     } else {
         writeln!(out, "recorded: no trajectory for this point")?;
@@ -198,11 +198,12 @@ pub fn point_csv(
             j: node.1,
         });
     }
-    let (traj, strobes) =
+    let trace =
         record::read::point_trace(&bytes, id as u64).map_err(|source| InspectError::Record {
             path: path.into(),
             source,
         })?;
+    let (traj, strobes) = (trace.samples, trace.strobes);
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(out);

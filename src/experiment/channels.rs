@@ -13,7 +13,7 @@ use super::portrait::PortraitMsg;
 use crate::manifest::kinds::FigureConfig;
 use crate::record::jsonschema::{channels as map_channels, grid_schema};
 use crate::record::schema::{
-    GridMsg, TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
+    GridMsg, TOPIC_SAMPLES, TOPIC_SAMPLES_X, TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -187,18 +187,19 @@ pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value
                 "properties": {"points": {"type": "array", "items": summary}},
                 "required": ["points"]
             });
-            let (tn, ts) = map_schema(TOPIC_TRAJECTORY);
-            let (sn, ss) = map_schema(TOPIC_SECTION);
-            let (txn, txs) = map_schema(TOPIC_TRAJECTORY_X);
-            let (sxn, sxs) = map_schema(TOPIC_SECTION_X);
-            vec![
-                (TOPIC_PORTRAIT, "stickslip.Portrait", portrait_schema()),
-                (TOPIC_SECTION, sn, ss),
-                (TOPIC_TRAJECTORY, tn, ts),
-                (TOPIC_SECTION_X, sxn, sxs),
-                (TOPIC_TRAJECTORY_X, txn, txs),
-                (TOPIC_PORTRAITS, "stickslip.Portraits", portraits),
-            ]
+            let mut out = vec![(TOPIC_PORTRAIT, "stickslip.Portrait", portrait_schema())];
+            for topic in [
+                TOPIC_SECTION,
+                TOPIC_TRAJECTORY,
+                TOPIC_SAMPLES,
+                TOPIC_SECTION_X,
+                TOPIC_SAMPLES_X,
+            ] {
+                let (name, schema) = map_schema(topic);
+                out.push((topic, name, schema));
+            }
+            out.push((TOPIC_PORTRAITS, "stickslip.Portraits", portraits));
+            out
         }
         FigureConfig::Basin(c) => {
             let mut out = Vec::new();

@@ -16,17 +16,17 @@ use crate::manifest::kinds::{FigureConfig, OrbitConfig, FIGURE_ENGINE};
 use crate::record::channels::{to_json, Channels};
 use crate::record::read::{parse, Meta};
 use crate::record::schema::{
-    GridMsg, SectionMsg, TrajectoryMsg, METADATA_NAME, TOPIC_SECTION, TOPIC_SECTION_X,
-    TOPIC_TRAJECTORY, TOPIC_TRAJECTORY_X,
+    GridMsg, SectionMsg, TrajectoryMsg, METADATA_NAME, TOPIC_SAMPLES, TOPIC_SAMPLES_X,
+    TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY,
 };
-use crate::record::write::{section_x_msg, trajectory_x_msg};
+use crate::record::write::{samples_msgs, section_x_msg};
 use crate::record::{RecordError, Result};
 use base64::Engine as _;
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 /// The version of the layout of a kind's record.
-pub const FIGURE_FORMAT_VERSION: &str = "3";
+pub const FIGURE_FORMAT_VERSION: &str = "4";
 
 /// What a report gets back from a verified record.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,10 +209,14 @@ fn messages(config: &FigureConfig, parts: &[Part]) -> Result<Messages> {
         }
     }
     samples.sort_by_key(|(t, point, _)| (*t, *point));
-    for (t, _, s) in samples {
-        out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
-        let x = trajectory_x_msg(s);
-        out.push((TOPIC_TRAJECTORY_X, t, to_json(TOPIC_TRAJECTORY_X, &x)?));
+    for at in samples.chunk_by(|a, b| a.0 == b.0) {
+        let t = at[0].0;
+        for (_, _, s) in at {
+            out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
+        }
+        let (y, x) = samples_msgs(&at.iter().map(|(_, _, s)| *s).collect::<Vec<_>>());
+        out.push((TOPIC_SAMPLES, t, to_json(TOPIC_SAMPLES, &y)?));
+        out.push((TOPIC_SAMPLES_X, t, to_json(TOPIC_SAMPLES_X, &x)?));
     }
     Ok(out)
 }

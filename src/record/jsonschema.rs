@@ -142,14 +142,40 @@ fn channels_with(point: Value) -> Vec<(&'static str, &'static str, Value)> {
             ("gamma_c_at_cusp", num()),
         ],
     );
-    let trajectory_x = object(
-        "stickslip.TrajectoryX",
+    let samples = object(
+        "stickslip.Samples",
         &[
-            ("point", int()),
+            ("k", int()),
+            ("t", num()),
+            ("observed", boolean()),
+            (
+                "points",
+                array(object(
+                    "stickslip.SamplePoint",
+                    &[
+                        ("point", int()),
+                        ("separation", num()),
+                        ("threshold", num()),
+                        ("x", num()),
+                        ("v", num()),
+                        ("v_neighbour", num()),
+                    ],
+                )),
+            ),
+        ],
+    );
+    let samples_x = object(
+        "stickslip.SamplesX",
+        &[
             ("k", int()),
             ("observed", boolean()),
-            ("x", num()),
-            ("x_neighbour", num()),
+            (
+                "points",
+                array(object(
+                    "stickslip.SamplePointX",
+                    &[("point", int()), ("x", num()), ("x_neighbour", num())],
+                )),
+            ),
         ],
     );
     let section_x = object(
@@ -174,7 +200,8 @@ fn channels_with(point: Value) -> Vec<(&'static str, &'static str, Value)> {
         (TOPIC_TRAJECTORY, "stickslip.Trajectory", trajectory),
         (TOPIC_POINCARE, "stickslip.Poincare", poincare),
         (TOPIC_SECTION, "stickslip.Section", section),
-        (TOPIC_TRAJECTORY_X, "stickslip.TrajectoryX", trajectory_x),
+        (TOPIC_SAMPLES, "stickslip.Samples", samples),
+        (TOPIC_SAMPLES_X, "stickslip.SamplesX", samples_x),
         (TOPIC_SECTION_X, "stickslip.SectionX", section_x),
         (TOPIC_MELNIKOV_X, "stickslip.MelnikovX", melnikov_x),
     ]

@@ -186,10 +186,12 @@ pub fn read_traced(
         for (topic, n) in part.counts {
             *counts.entry(topic).or_insert(0) += n;
         }
-        for (id, (samples, strobes)) in part.traces.out {
+        for (id, part) in part.traces.out {
             let t: &mut Trace = traces.entry(id).or_default();
-            t.0.extend(samples);
-            t.1.extend(strobes);
+            t.samples.extend(part.samples);
+            t.strobes.extend(part.strobes);
+            t.plotted.extend(part.plotted);
+            t.plotted_x.extend(part.plotted_x);
         }
     }
     points.sort_by_key(|p| p.point);
@@ -299,8 +301,8 @@ pub fn parse<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result
     })
 }
 
-/// The recorded trajectory samples and strobes of one point, in time order.
-pub fn point_trace(bytes: &[u8], point: u64) -> Result<(Vec<TrajectoryMsg>, Vec<PoincareMsg>)> {
+/// The recorded messages of one point, in time order.
+pub fn point_trace(bytes: &[u8], point: u64) -> Result<Trace> {
     Ok(point_traces(bytes, &BTreeSet::from([point]))?
         .remove(&point)
         .unwrap_or_default())
@@ -333,7 +335,36 @@ impl<'a> Traces<'a> {
     }
 
     fn visit(&mut self, topic: &str, data: &[u8]) -> Result<()> {
-        if self.points.is_empty() || (topic != TOPIC_TRAJECTORY && topic != TOPIC_POINCARE) {
+        if self.points.is_empty() {
+            return Ok(());
+        }
+        if topic == TOPIC_SAMPLES {
+            let m: SamplesMsg = parse(topic, data)?;
+            for p in m
+                .points
+                .into_iter()
+                .filter(|p| self.points.contains(&p.point))
+            {
+                self.out.entry(p.point).or_default().plotted.push((m.k, p));
+            }
+            return Ok(());
+        }
+        if topic == TOPIC_SAMPLES_X {
+            let m: SamplesXMsg = parse(topic, data)?;
+            for p in m
+                .points
+                .into_iter()
+                .filter(|p| self.points.contains(&p.point))
+            {
+                self.out
+                    .entry(p.point)
+                    .or_default()
+                    .plotted_x
+                    .push((m.k, p));
+            }
+            return Ok(());
+        }
+        if topic != TOPIC_TRAJECTORY && topic != TOPIC_POINCARE {
             return Ok(());
         }
         let id_of = |data: &[u8]| -> Option<u64> {
@@ -348,17 +379,25 @@ impl<'a> Traces<'a> {
         if topic == TOPIC_TRAJECTORY {
             let t: TrajectoryMsg = parse(TOPIC_TRAJECTORY, data)?;
             if self.points.contains(&t.point) {
-                self.out.entry(t.point).or_default().0.push(t);
+                self.out.entry(t.point).or_default().samples.push(t);
             }
         } else {
             let s: PoincareMsg = parse(TOPIC_POINCARE, data)?;
             if self.points.contains(&s.point) {
-                self.out.entry(s.point).or_default().1.push(s);
+                self.out.entry(s.point).or_default().strobes.push(s);
             }
         }
         Ok(())
     }
 }
 
-/// A recorded point's trajectory samples and stroboscopic samples, in record order.
-pub type Trace = (Vec<TrajectoryMsg>, Vec<PoincareMsg>);
+/// A recorded point's messages, in record order: its trajectory samples, its stroboscopic
+/// samples, and its entries in the plots' messages (`/stickslip/samples` and
+/// `/stickslip/samples_x`, each with its sample index `k`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    pub samples: Vec<TrajectoryMsg>,
+    pub strobes: Vec<PoincareMsg>,
+    pub plotted: Vec<(u64, SamplePoint)>,
+    pub plotted_x: Vec<(u64, SamplePointX)>,
+}

@@ -15,9 +15,10 @@ pub const TOPIC_POINCARE: &str = "/stickslip/poincare";
 pub const TOPIC_MAP: &str = "/stickslip/map";
 pub const TOPIC_MELNIKOV: &str = "/stickslip/melnikov";
 pub const TOPIC_SECTION: &str = "/stickslip/section";
-/// The x axes of the XY plots of the trajectory, section and Melnikov topics, each on a
-/// topic of its own, message for message beside its topic (see [`TrajectoryXMsg`]).
-pub const TOPIC_TRAJECTORY_X: &str = "/stickslip/trajectory_x";
+pub const TOPIC_SAMPLES: &str = "/stickslip/samples";
+/// The x axes of the XY plots of the samples, section and Melnikov topics, each on a topic
+/// of its own, message for message beside its topic (see [`SamplesXMsg`]).
+pub const TOPIC_SAMPLES_X: &str = "/stickslip/samples_x";
 pub const TOPIC_SECTION_X: &str = "/stickslip/section_x";
 pub const TOPIC_MELNIKOV_X: &str = "/stickslip/melnikov_x";
 
@@ -26,7 +27,7 @@ pub const METADATA_NAME: &str = "stickslip";
 /// Name of the attachment that carries the resolved config.
 pub const ATTACHMENT_NAME: &str = "manifest.json";
 /// Version of the layout of topics and messages in a file.
-pub const FORMAT_VERSION: &str = "4";
+pub const FORMAT_VERSION: &str = "5";
 
 /// Which chaos a point shows: "stick-slip" or "slip-slip" for a chaotic point (whether its
 /// reference sticks in the observed window), "none" otherwise.
@@ -176,22 +177,56 @@ pub struct MelnikovMsg {
     pub gamma_c_at_cusp: f64,
 }
 
-/// The x values of one `/stickslip/trajectory` message (`/stickslip/trajectory_x`, same
-/// log time). An XY plot needs its x path on another topic than its y paths: Lichtblick
-/// 1.28 feeds a preloaded topic to the x axis or to the series, never to both, and then
-/// draws nothing; Foxglove 1.48 pairs the n-th x message with the n-th y message, so the
-/// two topics carry the same messages in the same order.
+/// Every recorded point's sample at one time (`/stickslip/samples`, one message per sample
+/// time, at that log time): what the layouts plot. A viewer preloads a plotted topic whole
+/// before it picks the point (`points[:]{point==$point}`), and the 2001 messages of this
+/// topic load in seconds where the 300150 of `/stickslip/trajectory` (one per point and
+/// sample) take a minute or more. A point whose trajectory left the bounds is absent from
+/// the times after it left.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TrajectoryXMsg {
+pub struct SamplesMsg {
+    /// Sample index: `t = k h`.
+    pub k: u64,
+    pub t: f64,
+    /// Whether `t` lies in the observed window (after the transient).
+    pub observed: bool,
+    pub points: Vec<SamplePoint>,
+}
+
+/// One point of a [`SamplesMsg`]: the fields of its `/stickslip/trajectory` message that
+/// the plots read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SamplePoint {
     pub point: u64,
+    pub separation: f64,
+    pub threshold: f64,
+    pub x: f64,
+    pub v: f64,
+    pub v_neighbour: f64,
+}
+
+/// The x values of one [`SamplesMsg`] (`/stickslip/samples_x`, same log time), for the
+/// phase portraits. An XY plot needs its x path on another topic than its y paths:
+/// Lichtblick 1.28 feeds a preloaded topic to the x axis or to the series, never to both,
+/// and then draws nothing; Foxglove 1.48 pairs the n-th x message with the n-th y message,
+/// so the two topics carry the same times and points in the same order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SamplesXMsg {
     pub k: u64,
     pub observed: bool,
+    pub points: Vec<SamplePointX>,
+}
+
+/// One point of a [`SamplesXMsg`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SamplePointX {
+    pub point: u64,
     pub x: f64,
     pub x_neighbour: f64,
 }
 
 /// The x values of one `/stickslip/section` message (`/stickslip/section_x`; see
-/// [`TrajectoryXMsg`]).
+/// [`SamplesXMsg`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SectionXMsg {
     pub point: u64,
@@ -199,7 +234,7 @@ pub struct SectionXMsg {
     pub x_neighbour: Vec<f64>,
 }
 
-/// The x values of `/stickslip/melnikov` (`/stickslip/melnikov_x`; see [`TrajectoryXMsg`]).
+/// The x values of `/stickslip/melnikov` (`/stickslip/melnikov_x`; see [`SamplesXMsg`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MelnikovXMsg {
     pub v_star: Vec<f64>,

@@ -180,15 +180,41 @@ pub fn poincare_msg(point: u64, (i, j): (u64, u64), s: &Strobe) -> PoincareMsg {
     }
 }
 
-/// The x axis of a trajectory message's plots (`/stickslip/trajectory_x`).
-pub fn trajectory_x_msg(t: &TrajectoryMsg) -> TrajectoryXMsg {
-    TrajectoryXMsg {
-        point: t.point,
-        k: t.k,
-        observed: t.observed,
-        x: t.x,
-        x_neighbour: t.x_neighbour,
-    }
+/// The plots' messages of one sample time (`/stickslip/samples` and `/stickslip/samples_x`)
+/// from the trajectory messages of the recorded points at that time, in point order.
+pub fn samples_msgs(at: &[&TrajectoryMsg]) -> (SamplesMsg, SamplesXMsg) {
+    let (k, t, observed) = at
+        .first()
+        .map_or((0, 0.0, false), |s| (s.k, s.t, s.observed));
+    let y = SamplesMsg {
+        k,
+        t,
+        observed,
+        points: at
+            .iter()
+            .map(|s| SamplePoint {
+                point: s.point,
+                separation: s.separation,
+                threshold: s.threshold,
+                x: s.x,
+                v: s.v,
+                v_neighbour: s.v_neighbour,
+            })
+            .collect(),
+    };
+    let x = SamplesXMsg {
+        k,
+        observed,
+        points: at
+            .iter()
+            .map(|s| SamplePointX {
+                point: s.point,
+                x: s.x,
+                x_neighbour: s.x_neighbour,
+            })
+            .collect(),
+    };
+    (y, x)
 }
 
 fn melnikov_msg(config: &Config) -> MelnikovMsg {
@@ -221,6 +247,7 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
         let (i, j) = grid.ij(id);
         (i as u64, j as u64)
     };
+    let threshold = |id: usize| alpha * data.verdicts[id].amplitude;
     for (id, tr) in data.traces {
         let msg = section_msg(*id as u64, ij(*id), &tr.strobes);
         out.put_json(TOPIC_SECTION, 0, &msg)?;
@@ -235,7 +262,7 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
     out.put_json(TOPIC_MELNIKOV_X, 0, &melnikov_x)?;
     out.put_json(TOPIC_MAP, 0, &map_msg(config, data, &recorded))?;
 
-    // Trajectories (each with its x axis) and strobes of all recorded points, merged by
+    // Trajectories, strobes and the plots' samples of all recorded points, merged by
     // log time so that time never runs backwards within a channel; ties go by point id.
     let mut order: Vec<(u64, u8, u32, u32)> = Vec::new();
     for (n, (_, tr)) in data.traces.iter().enumerate() {
@@ -252,26 +279,45 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
                 .map(|(s, x)| (nanos(x.t), 1, n as u32, s as u32)),
         );
     }
+    // One message of the plots per sample time, after that time's trajectory messages.
+    let sample_times = data.traces.iter().map(|(_, tr)| tr.samples.len()).max();
+    for s in 0..sample_times.unwrap_or(0) {
+        let first = data.traces.iter().find(|(_, tr)| tr.samples.len() > s);
+        if let Some((_, tr)) = first {
+            order.push((nanos(tr.samples[s].t), 2, 0, s as u32));
+        }
+    }
     order.sort_unstable();
     let encode = |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<Encoded> {
         let (id, tr) = &data.traces[n as usize];
         let (i, j) = ij(*id);
         if kind == 0 {
-            let threshold = alpha * data.verdicts[*id].amplitude;
             let msg = trajectory_msg(
                 *id as u64,
                 (i, j),
                 &tr.samples[s as usize],
-                threshold,
+                threshold(*id),
                 tg.k_transient,
             );
+            Ok(vec![(
+                TOPIC_TRAJECTORY,
+                log_time,
+                to_json(TOPIC_TRAJECTORY, &msg)?,
+            )])
+        } else if kind == 2 {
+            let at: Vec<TrajectoryMsg> = data
+                .traces
+                .iter()
+                .filter(|(_, tr)| tr.samples.len() > s as usize)
+                .map(|(id, tr)| {
+                    let sample = &tr.samples[s as usize];
+                    trajectory_msg(*id as u64, ij(*id), sample, threshold(*id), tg.k_transient)
+                })
+                .collect();
+            let (y, x) = samples_msgs(&at.iter().collect::<Vec<_>>());
             Ok(vec![
-                (TOPIC_TRAJECTORY, log_time, to_json(TOPIC_TRAJECTORY, &msg)?),
-                (
-                    TOPIC_TRAJECTORY_X,
-                    log_time,
-                    to_json(TOPIC_TRAJECTORY_X, &trajectory_x_msg(&msg))?,
-                ),
+                (TOPIC_SAMPLES, log_time, to_json(TOPIC_SAMPLES, &y)?),
+                (TOPIC_SAMPLES_X, log_time, to_json(TOPIC_SAMPLES_X, &x)?),
             ])
         } else {
             let msg = poincare_msg(*id as u64, (i, j), &tr.strobes[s as usize]);

@@ -188,6 +188,28 @@ fn a_changed_trajectory_sample_of_a_recorded_point_is_named() {
         "{}",
         stderr(&o)
     );
+
+    // What the viewers plot of it: its entry in one message of each plot topic.
+    for (topic, field) in [
+        ("/stickslip/samples", "separation"),
+        ("/stickslip/samples_x", "x_neighbour"),
+    ] {
+        forge_record(&d, &file, "plotted.mcap", |t, v| {
+            if t == topic && v["k"] == k {
+                for p in v["points"].as_array_mut().unwrap() {
+                    if p["point"] == id {
+                        let x = p[field].as_f64().unwrap();
+                        p[field] = serde_json::json!(f64::from_bits(x.to_bits() ^ 1));
+                    }
+                }
+            }
+        });
+        let o = d.run(&["verify", "plotted.mcap", "--sample", "400"]);
+        assert_eq!(o.status.code(), Some(1), "{topic}: {}", stdout(&o));
+        let series = topic.trim_start_matches("/stickslip/");
+        let want = format!("point {node} (id {id}): `{series} k={k}: {field}`");
+        assert!(stdout(&o).contains(&want), "{want} in {}", stdout(&o));
+    }
 }
 
 #[test]

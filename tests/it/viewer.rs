@@ -119,7 +119,8 @@ fn the_fig3_record_is_valid_for_viewers() {
             TOPIC_TRAJECTORY,
             TOPIC_POINCARE,
             TOPIC_SECTION,
-            TOPIC_TRAJECTORY_X,
+            TOPIC_SAMPLES,
+            TOPIC_SAMPLES_X,
             TOPIC_SECTION_X,
             TOPIC_MELNIKOV_X,
         ])
@@ -133,8 +134,9 @@ fn the_fig3_record_is_valid_for_viewers() {
     let mut grid: Option<MapMsg> = None;
     let mut points = Vec::new();
     // Each XY plot's x axis beside its y values, message for message, per topic.
-    let mut trajectory_x = Vec::new();
-    let mut trajectory_y = Vec::new();
+    let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
+    let mut samples_y: Vec<(u64, SamplesMsg)> = Vec::new();
+    let mut samples_x: Vec<(u64, SamplesXMsg)> = Vec::new();
     let mut section_x = Vec::new();
     let mut section_y = Vec::new();
     let mut melnikov = (Vec::new(), Vec::new());
@@ -171,12 +173,10 @@ fn the_fig3_record_is_valid_for_viewers() {
                     "log time is simulation time"
                 );
                 traced.insert(s.point);
-                trajectory_y.push((m.log_time, s.point, s.k, s.observed, s.x, s.x_neighbour));
+                trajectories.entry(s.point).or_default().push(s);
             }
-            TOPIC_TRAJECTORY_X => {
-                let s: TrajectoryXMsg = serde_json::from_value(v).unwrap();
-                trajectory_x.push((m.log_time, s.point, s.k, s.observed, s.x, s.x_neighbour));
-            }
+            TOPIC_SAMPLES => samples_y.push((m.log_time, serde_json::from_value(v).unwrap())),
+            TOPIC_SAMPLES_X => samples_x.push((m.log_time, serde_json::from_value(v).unwrap())),
             TOPIC_SECTION_X => {
                 let s: SectionXMsg = serde_json::from_value(v).unwrap();
                 section_x.push((s.point, s.x, s.x_neighbour));
@@ -215,11 +215,46 @@ fn the_fig3_record_is_valid_for_viewers() {
     assert_eq!(counts[TOPIC_MELNIKOV], 1);
     assert_eq!(recorded, traced);
     assert_eq!(recorded, sections, "one section message per recorded point");
-    assert_eq!(trajectory_x.len(), counts[TOPIC_TRAJECTORY]);
-    assert!(
-        trajectory_x == trajectory_y,
-        "trajectory_x pairs with trajectory"
+    // The plots' messages: at each sample time, every recorded point's trajectory message
+    // of that time, in point order, and the x axis beside them message for message.
+    let mut at: BTreeMap<u64, Vec<&TrajectoryMsg>> = BTreeMap::new();
+    for s in trajectories.values().flatten() {
+        at.entry((s.t * 1e9).round() as u64).or_default().push(s);
+    }
+    assert_eq!(
+        samples_y.len(),
+        at.len(),
+        "one samples message per sample time"
     );
+    assert_eq!(samples_x.len(), at.len());
+    for (((t, y), (tx, x)), (t_at, group)) in samples_y.iter().zip(&samples_x).zip(&at) {
+        assert_eq!((t, tx), (t_at, t_at));
+        assert_eq!(
+            (y.k, y.t, y.observed),
+            (group[0].k, group[0].t, group[0].observed)
+        );
+        assert_eq!((x.k, x.observed), (y.k, y.observed));
+        let want: Vec<_> = group
+            .iter()
+            .map(|s| (s.point, s.separation, s.threshold, s.x, s.v, s.v_neighbour))
+            .collect();
+        let got: Vec<_> = y
+            .points
+            .iter()
+            .map(|p| (p.point, p.separation, p.threshold, p.x, p.v, p.v_neighbour))
+            .collect();
+        assert_eq!(got, want, "t = {}", y.t);
+        let want_x: Vec<_> = group
+            .iter()
+            .map(|s| (s.point, s.x, s.x_neighbour))
+            .collect();
+        let got_x: Vec<_> = x
+            .points
+            .iter()
+            .map(|p| (p.point, p.x, p.x_neighbour))
+            .collect();
+        assert_eq!(got_x, want_x, "t = {}", y.t);
+    }
     assert!(section_x == section_y, "section_x pairs with section");
     assert!(!melnikov.0.is_empty() && melnikov.0 == melnikov.1);
     // 10 x 10 sub-grid, 3 listed points (2 of them on it? (10,60) and (80,20) are), up to 50 edge points.

@@ -37,7 +37,7 @@ fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
 /// The recorded points `(id, amplitude, recorded trace)` replayed with this binary, their
 /// trajectory and stroboscopic samples compared message by message with the file's.
 fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Vec<Difference> {
-    use crate::record::write::{poincare_msg, trajectory_msg};
+    use crate::record::write::{poincare_msg, samples_msgs, trajectory_msg};
     use rayon::prelude::*;
     let grid = config.grid();
     let problem = config.problem();
@@ -54,8 +54,7 @@ fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Ve
         })
         .collect();
     let mut out = Vec::new();
-    for ((id, amplitude, tr), (_, _, (old_samples, old_strobes))) in traces.into_iter().zip(points)
-    {
+    for ((id, amplitude, tr), (_, _, old)) in traces.into_iter().zip(points) {
         let (i, j) = grid.ij(id);
         let ij = (i as u64, j as u64);
         let samples: Vec<_> = tr
@@ -68,23 +67,53 @@ fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Ve
             .iter()
             .map(|s| poincare_msg(id as u64, ij, s))
             .collect();
+        // What the viewers plot of the point, from its replayed trajectory.
+        let (plotted, plotted_x): (Vec<_>, Vec<_>) = samples
+            .iter()
+            .map(|m| {
+                let (mut y, mut x) = samples_msgs(&[m]);
+                ((m.k, y.points.remove(0)), (m.k, x.points.remove(0)))
+            })
+            .unzip();
         let name = unit(id, (i, j));
         out.extend(compare_series(
             &name,
             "trajectory",
-            old_samples,
+            "k",
+            &old.samples,
             &samples,
             |m| m.k,
         ));
         out.extend(compare_series(
             &name,
             "poincare",
-            old_strobes,
+            "m",
+            &old.strobes,
             &strobes,
             |m| m.m,
         ));
+        let (a, b) = (flat(&old.plotted), flat(&plotted));
+        out.extend(compare_series(&name, "samples", "k", &a, &b, |m| m.k));
+        let (a, b) = (flat(&old.plotted_x), flat(&plotted_x));
+        out.extend(compare_series(&name, "samples_x", "k", &a, &b, |m| m.k));
     }
     out
+}
+
+/// A point's entry in a message of the plots with its sample index, as one object, so that
+/// a difference is named by the entry's field (`samples k=120: separation`).
+#[derive(serde::Serialize)]
+struct Flat<'a, T> {
+    k: u64,
+    #[serde(flatten)]
+    entry: &'a T,
+}
+
+fn flat<T>(entries: &[(u64, T)]) -> Vec<Flat<'_, T>> {
+    entries
+        .iter()
+        .map(|(k, entry)| Flat { k: *k, entry })
+        .collect()
 }
 
 /// Every field of every message in which a recorded series of one point differs from its
@@ -93,6 +122,7 @@ fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Ve
 fn compare_series<T: serde::Serialize>(
     unit: &str,
     series: &str,
+    index_name: &str,
     recorded: &[T],
     replayed: &[T],
     index: impl Fn(&T) -> u64,
@@ -109,11 +139,7 @@ fn compare_series<T: serde::Serialize>(
         .iter()
         .zip(replayed)
         .flat_map(|(a, b)| {
-            let at = format!(
-                "{series} {}={}",
-                if series == "trajectory" { "k" } else { "m" },
-                index(a)
-            );
+            let at = format!("{series} {index_name}={}", index(a));
             diff_fields(unit, &at, a, b)
         })
         .collect()
