@@ -226,14 +226,10 @@ fn survives(target: &str, n: usize, ext: &str, input: &[u8], f: impl FnOnce()) -
     false
 }
 
-/// Every record reader, and `verify` of two units where the config is the corpus's own (a
-/// changed config is read and checked, never integrated; a kind's record is verified one
-/// time in 32, as its parts take a second or more): each mutated record must be read or
-/// refused, never panic.
-#[test]
-#[ignore = "fuzzing: make test-slow (FUZZ_SECONDS each, default 30) or make fuzz"]
-fn fuzz_the_record_readers_and_verify() {
-    let corpus: Vec<Vec<u8>> = [
+/// The records the fuzzer mutates (`tests/fuzz/records/`), each of which must read: a
+/// corpus of an older record format would have every mutant refused at the version check.
+fn record_corpus() -> Vec<Vec<u8>> {
+    let names = [
         "map",
         "shard",
         "friction",
@@ -241,22 +237,46 @@ fn fuzz_the_record_readers_and_verify() {
         "basin",
         "onset",
         "kind-shard",
-    ]
-    .iter()
-    .map(|n| std::fs::read(root().join(format!("tests/fuzz/records/{n}.mcap"))).unwrap())
-    .collect();
+    ];
+    names
+        .iter()
+        .map(|n| {
+            let bytes = std::fs::read(root().join(format!("tests/fuzz/records/{n}.mcap"))).unwrap();
+            let read = match stickslip::record::read(&bytes) {
+                Ok(_) => Ok(()),
+                Err(map) => stickslip::experiment::record::read(&bytes)
+                    .map(|_| ())
+                    .or_else(|_| stickslip::record::shard::read_shard(&bytes).map(|_| ()))
+                    .or_else(|_| stickslip::run::figure_shard::read_shard(&bytes).map(|_| ()))
+                    .map_err(|kind| format!("as a map: {map}; as a kind or a shard: {kind}")),
+            };
+            if let Err(e) = read {
+                panic!("tests/fuzz/records/{n}.mcap does not read ({e}): run its manifest (its attachment) again");
+            }
+            bytes
+        })
+        .collect()
+}
+
+/// The fuzzer's corpus reads with this binary (checked in the default tier, so that a new
+/// record format is not found by the slow tier alone).
+#[test]
+fn the_record_corpus_reads() {
+    assert_eq!(record_corpus().len(), 7);
+}
+
+/// Every record reader, and `verify` of two units where the config is the corpus's own (a
+/// changed config is read and checked, never integrated; a kind's record is verified one
+/// time in 32, as its parts take a second or more): each mutated record must be read or
+/// refused, never panic.
+#[test]
+#[ignore = "fuzzing: make test-slow (FUZZ_SECONDS each, default 30) or make fuzz"]
+fn fuzz_the_record_readers_and_verify() {
+    let corpus = record_corpus();
     let d = Dir::new();
     let file = d.path().join("input.mcap");
     let mut rng = Rng::seed_from_u64(seed());
     let (start, mut n, mut crashes) = (Instant::now(), 0, 0);
-    // Sanity: the corpus itself reads.
-    for bytes in &corpus {
-        let read = stickslip::record::read(bytes).is_ok()
-            || stickslip::experiment::record::read(bytes).is_ok()
-            || stickslip::record::shard::read_shard(bytes).is_ok()
-            || stickslip::run::figure_shard::read_shard(bytes).is_ok();
-        assert!(read, "a corpus record does not read");
-    }
     while start.elapsed() < budget() {
         let which = below(&mut rng, corpus.len());
         let base = &corpus[which];

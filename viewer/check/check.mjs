@@ -30,8 +30,8 @@ if (
   process.exit(2);
 }
 const chromium = process.env.CHROMIUM ?? "/usr/bin/chromium";
-// Generous: the two viewers run side by side on two cores, and the Fig. 3 record's 600,000
-// trajectory messages take each about 80 s to preload there. A passing check never waits for it.
+// Generous: the two viewers run side by side on two cores, and each takes a minute or more
+// there to preload the plotted topics of the Fig. 3 record. A passing check never waits for it.
 const timeoutMs = Number(process.env.VIEWER_CHECK_TIMEOUT ?? 180000);
 /** The regular point of the issue, (i, j) = (80, 20). */
 const REGULAR = { i: 80, j: 20 };
