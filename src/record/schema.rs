@@ -180,9 +180,9 @@ pub struct MelnikovMsg {
 /// Every recorded point's sample at one time (`/stickslip/samples`, one message per sample
 /// time, at that log time): what the layouts plot. A viewer preloads a plotted topic whole
 /// before it picks the point (`points[:]{point==$point}`), and the 2001 messages of this
-/// topic load in seconds where the 300150 of `/stickslip/trajectory` (one per point and
-/// sample) take a minute or more. A point whose trajectory left the bounds is absent from
-/// the times after it left.
+/// topic load far sooner than the 300150 of `/stickslip/trajectory` (one per point and
+/// sample), which took a viewer a minute or more. A point whose trajectory left the bounds
+/// is absent from the times after it left.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SamplesMsg {
     /// Sample index: `t = k h`.
