@@ -191,7 +191,7 @@ fn a_file_of_another_config_under_this_key_is_not_used() {
 
 #[test]
 fn a_killed_run_resumes_from_checkpoints_to_the_same_bytes() {
-    let manifest = small_manifest(40, 40, 60.0);
+    let manifest = sparse(&small_manifest(40, 40, 60.0), 8);
     let reference = Dir::new();
     reference.write("m.json", &manifest);
     assert!(reference.run(&["run", "m.json"]).status.success());

@@ -11,8 +11,12 @@ struct Setup {
 }
 
 fn setup(nv: usize, ng: usize, t_end: f64) -> Setup {
+    setup_with(&small_manifest(nv, ng, t_end))
+}
+
+fn setup_with(manifest: &str) -> Setup {
     let d = Dir::new();
-    d.write("m.json", &small_manifest(nv, ng, t_end));
+    d.write("m.json", manifest);
     let key = d.key("m.json");
     assert!(d
         .run(&["run", "m.json", "--results", "single"])
@@ -198,7 +202,7 @@ fn a_slurm_array_task_is_a_shard_and_other_arrays_are_refused() {
 
 #[test]
 fn a_killed_shard_resumes_to_the_same_bytes() {
-    let s = setup(40, 40, 60.0);
+    let s = setup_with(&sparse(&small_manifest(40, 40, 60.0), 8));
     let partial =
         s.d.path()
             .join(format!("results/{}.shard-1-of-2.partial", s.key));

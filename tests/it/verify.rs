@@ -146,7 +146,7 @@ pub(crate) fn forge_with(
 #[test]
 fn a_changed_trajectory_sample_of_a_recorded_point_is_named() {
     let d = Dir::new();
-    d.write("m.json", &small_manifest(20, 20, 30.0));
+    d.write("m.json", &small_manifest(20, 20, 10.0));
     assert!(d.run(&["run", "m.json"]).status.success());
     let key = stdout(&d.run(&["key", "m.json"])).trim().to_string();
     let file = format!("results/{key}.mcap");

@@ -47,6 +47,15 @@ pub fn small_manifest(nv: usize, ng: usize, t_end: f64) -> String {
     )
 }
 
+/// `manifest` (a [`small_manifest`]) recording every `n`-th node in each direction instead of
+/// every second: the kill-and-resume tests need a grid long enough to be killed in, while
+/// what they compare is recorded the same way at any stride.
+pub fn sparse(manifest: &str, n: usize) -> String {
+    let sparse = manifest.replace(r#""stride": [2, 2]"#, &format!(r#""stride": [{n}, {n}]"#));
+    assert_ne!(sparse, manifest, "a small manifest records at stride [2, 2]");
+    sparse
+}
+
 pub struct Dir {
     pub tmp: tempfile::TempDir,
 }
