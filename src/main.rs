@@ -81,75 +81,52 @@ fn verify_paths(paths: &[PathBuf], n: usize, seed: u64, for_report: bool) -> Res
 }
 
 fn print_outcome(o: &run::Outcome) {
+    let threads = rayon::current_num_threads();
     match o {
-        run::Outcome::Cached { path } => println!("{}", path.display()),
+        run::Outcome::Cached { path } | run::Outcome::Merged { path, .. } => {
+            println!("{}", path.display())
+        }
         run::Outcome::Computed {
             path,
-            integrated,
+            unit,
+            computed,
             resumed,
-            chaotic,
-            integrate_seconds,
             seconds,
+            map,
         } => {
-            eprintln!(
-                "integrated {integrated} points ({resumed} more from checkpoints) in {seconds:.2} s on {} threads ({integrate_seconds:.2} s grid, {:.2} s recording); {chaotic} chaotic; wrote {}",
-                rayon::current_num_threads(),
-                seconds - integrate_seconds,
-                path.display()
-            );
+            let (done, noun) = (unit.done(), unit.noun());
+            match map {
+                Some(m) => eprintln!(
+                    "{done} {computed} {noun} ({resumed} more from checkpoints) in {seconds:.2} s on {threads} threads ({:.2} s grid, {:.2} s recording); {} chaotic; wrote {}",
+                    m.compute_seconds,
+                    seconds - m.compute_seconds,
+                    m.chaotic,
+                    path.display()
+                ),
+                None => eprintln!(
+                    "{done} {computed} {noun} ({resumed} more from checkpoints) in {seconds:.2} s on {threads} threads; wrote {}",
+                    path.display()
+                ),
+            }
             println!("{}", path.display());
         }
         run::Outcome::Shard {
             path,
-            integrated,
-            resumed,
-            cached,
-        } => {
-            if !cached {
-                eprintln!(
-                    "integrated {integrated} points ({resumed} more from checkpoints) on {} threads; wrote {}",
-                    rayon::current_num_threads(),
-                    path.display()
-                );
-            }
-            println!("{}", path.display());
-        }
-        run::Outcome::Merged { path, .. } => println!("{}", path.display()),
-    }
-}
-
-fn print_figure_outcome(o: &run::figure::FigureOutcome) {
-    match o {
-        run::figure::FigureOutcome::Cached { path } => println!("{}", path.display()),
-        run::figure::FigureOutcome::Computed {
-            path,
-            computed,
-            resumed,
-            seconds,
-        } => {
-            eprintln!(
-                "computed {computed} parts ({resumed} more from checkpoints) in {seconds:.2} s on {} threads; wrote {}",
-                rayon::current_num_threads(),
-                path.display()
-            );
-            println!("{}", path.display());
-        }
-        run::figure::FigureOutcome::Shard {
-            path,
+            unit,
             computed,
             resumed,
             cached,
         } => {
             if !cached {
                 eprintln!(
-                    "computed {computed} parts ({resumed} more from checkpoints) on {} threads; wrote {}",
-                    rayon::current_num_threads(),
+                    "{} {computed} {} ({resumed} more from checkpoints) on {threads} threads; wrote {}",
+                    unit.done(),
+                    unit.noun(),
                     path.display()
                 );
             }
             println!("{}", path.display());
         }
-        run::figure::FigureOutcome::Merged { path, .. } => println!("{}", path.display()),
     }
 }
 
@@ -240,27 +217,13 @@ fn run_command(args: RunArgs) -> ExitCode {
             run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
         }
         (Experiment::Figure(f), Some(sh)) => {
-            return match run::figure_shard::run_shard(f, &opts, sh, &log) {
-                Ok(o) => {
-                    print_figure_outcome(&o);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
-        }
-        (Experiment::Figure(f), None) => {
-            return match run::figure::run_figure(f, &opts, &log) {
-                Ok(o) => {
-                    print_figure_outcome(&o);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => run_failed(e),
-            }
+            run::shard::run_shard(f, &opts, sh, &log).map(|o| vec![o])
         }
         (Experiment::Study(_), Some(_)) => {
             return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
         }
         (Experiment::Manifest(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
+        (Experiment::Figure(f), None) => run::run(f, &opts, &log).map(|o| vec![o]),
         (Experiment::Study(s), None) => run::study::run_study(s, &opts, &log)
             .map(|v| v.into_iter().map(|(_, o)| o).collect()),
     };
@@ -295,25 +258,22 @@ fn merge_command(
         verify: verify.map(|n| n as usize),
     };
     let log = |line: &str| eprintln!("{line}");
-    match &exp {
-        Experiment::Manifest(m) => match run::shard::merge(m, &opts, &log) {
-            Ok(o) => {
-                print_outcome(&o);
-                ExitCode::SUCCESS
-            }
-            Err(e) => run_failed(e),
-        },
-        Experiment::Figure(f) => match run::figure_shard::merge(f, &opts, &log) {
-            Ok(o) => {
-                print_figure_outcome(&o);
-                ExitCode::SUCCESS
-            }
-            Err(e) => run_failed(e),
-        },
-        Experiment::Study(_) => fail(
-            2,
-            "merge takes a manifest, not a study: merge the study's variants one by one (`stickslip key STUDY` lists them)",
-        ),
+    let merged = match &exp {
+        Experiment::Manifest(m) => run::shard::merge(m, &opts, &log),
+        Experiment::Figure(f) => run::shard::merge(f, &opts, &log),
+        Experiment::Study(_) => {
+            return fail(
+                2,
+                "merge takes a manifest, not a study: merge the study's variants one by one (`stickslip key STUDY` lists them)",
+            )
+        }
+    };
+    match merged {
+        Ok(o) => {
+            print_outcome(&o);
+            ExitCode::SUCCESS
+        }
+        Err(e) => run_failed(e),
     }
 }
 

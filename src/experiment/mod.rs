@@ -8,8 +8,9 @@
 //! that record back alone. Every part is a pure function of the config: the same bits
 //! whatever the thread count or the order in which parts are computed.
 //!
-//! The map kind keeps its own path (`run`, `record`, `report`), which predates the kinds;
-//! this module's code is fingerprinted into [`FIGURE_ENGINE`](crate::manifest::kinds::FIGURE_ENGINE)
+//! A kind runs on the map's one run path (`run::Job`: cache, lock, checkpoints, shards,
+//! provenance), while the map keeps its own record (`record`) and report; this module's
+//! code is fingerprinted into [`FIGURE_ENGINE`](crate::manifest::kinds::FIGURE_ENGINE)
 //! only, so working on a kind does not re-key a map.
 
 pub mod basin;

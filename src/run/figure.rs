@@ -1,70 +1,236 @@
-//! Running a manifest of another kind than the map: the same cache, lock, checkpoints,
-//! atomic write, provenance and shards ([`super::figure_shard`]) as a map, over the kind's
-//! parts (see [`crate::experiment`] and [`super::parts`]).
+//! Every kind beside the map as a [`Job`]: its parts (see [`crate::experiment`]) are the
+//! slots, each checkpointed as `<partial>/<part>.json` when it is done, so a killed run
+//! resumes with the parts it had; floats round-trip exactly, so a resumed run writes the
+//! same bytes. Its shard files are [`super::figure_shard`]'s.
 
-pub use super::parts::FigureOutcome;
-use super::parts::{check_cost, compute_parts, log_estimate, write_figure};
-use super::{io, lock, tmp_name, Options, Paths, Result, RunError};
-use crate::experiment;
+use super::figure_shard::{check_shard, owned, write_shard, Stored};
+use super::shard::Shard;
+use super::{io, progress_bar, write_with, Job, Options, Result, RunError, Unit};
+use crate::experiment::{self, record, Part};
 use crate::manifest::kinds::FIGURE_ENGINE;
 use crate::manifest::Figure;
-use std::time::Instant;
+use crate::record::RecordError;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
 
-pub use crate::results::check_figure as check_cached;
+fn checkpoint(dir: &Path, part: &str) -> PathBuf {
+    dir.join(format!("{part}.json"))
+}
 
-pub fn run_figure(fig: &Figure, opts: &Options, log: &dyn Fn(&str)) -> Result<FigureOutcome> {
-    let seconds = check_cost(fig, 1.0, opts)?;
-    let key = fig.key();
-    let paths = Paths::new(&opts.results_dir, &key);
-    std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
-    let _lock = lock(&paths.lock)?;
-    let check = || check_cached(&paths.mcap, fig, &key);
-    if super::reuse(&paths.mcap, check, opts, log, "no integration", false)? {
-        return Ok(FigureOutcome::Cached { path: paths.mcap });
-    }
-    if !opts.force {
-        if let Some(count) = super::shard::complete_set(&opts.results_dir, &key) {
-            log(&format!(
-                "found all {count} shards of {key}; merging them instead of computing"
-            ));
-            match super::figure_shard::merge_locked(fig, opts, log) {
-                Err(RunError::Merge { problems, .. }) => log(&format!(
-                    "the shards cannot be merged ({problems}); computing every part instead"
-                )),
-                Ok(path) => {
-                    return Ok(FigureOutcome::Merged {
-                        path,
-                        shards: count,
-                    });
-                }
-                Err(e) => return Err(e),
-            }
-        }
-    }
-    let _ = std::fs::remove_file(tmp_name(&paths.mcap));
-    let names = experiment::parts(&fig.config);
-    log_estimate(seconds, names.len(), names.len(), log);
-    let started = std::time::SystemTime::now();
-    let start = Instant::now();
-    let all: Vec<usize> = (0..names.len()).collect();
-    let (parts, resumed) = compute_parts(fig, &key, &all, &paths.partial, opts, log)?;
-    write_figure(fig, &key, &parts, &paths.mcap)?;
-    let _ = std::fs::remove_dir_all(&paths.partial);
-    super::note_provenance(
-        super::provenance::RunInfo {
-            key: &key,
-            start: started,
-            inputs: vec![fig.path.clone()],
-            outputs: vec![paths.mcap.clone()],
-            shard: None,
-            engine: FIGURE_ENGINE,
-        },
-        log,
-    );
-    Ok(FigureOutcome::Computed {
-        path: paths.mcap,
-        computed: names.len() - resumed,
-        resumed,
-        seconds: start.elapsed().as_secs_f64(),
+fn load(dir: &Path, key: &str, part: &str) -> Option<std::result::Result<Part, String>> {
+    let bytes = match std::fs::read(checkpoint(dir, part)) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return None,
+        Err(e) => return Some(Err(e.to_string())),
+    };
+    Some(match serde_json::from_slice::<Stored>(&bytes) {
+        Ok(s) if s.key == key && s.part == part => Ok(s.data),
+        Ok(_) => Err("written for another key or part".into()),
+        Err(e) => Err(format!("not a checkpoint: {e}")),
     })
+}
+
+/// Refuse a run of `share` of `fig`'s parts that is estimated too long (unless allowed);
+/// otherwise the estimate in seconds, logged before anything is computed.
+fn check_cost(fig: &Figure, share: f64, opts: &Options) -> Result<f64> {
+    let threads = rayon::current_num_threads();
+    let steps = experiment::trajectory_steps(&fig.config) * share;
+    let seconds = steps / (super::STEPS_PER_SECOND * threads as f64);
+    if seconds > super::LONG_RUN_SECONDS && !opts.allow_long {
+        return Err(RunError::TooLong {
+            seconds,
+            steps,
+            threads,
+        });
+    }
+    Ok(seconds)
+}
+
+/// The estimate counts every start and the exponent's whole budget to `settle.t_end`; a
+/// start still unsettled runs on to `settle.t_max`, and the last batch of lines may pass the
+/// budget, so a basin near its onset can take a few times as long.
+fn estimate_line(seconds: f64, parts: usize, of: usize) -> String {
+    let share = if parts == of {
+        format!("{parts} parts")
+    } else {
+        format!("{parts} of the {of} parts")
+    };
+    format!(
+        "estimated: {seconds:.0} s for {share} on {} threads",
+        rayon::current_num_threads()
+    )
+}
+
+/// The parts `owned` (indices into [`experiment::parts`]) of `fig`, in that order,
+/// resuming from and saving checkpoints under `partial`; and how many came from
+/// checkpoints.
+fn compute_parts(
+    fig: &Figure,
+    key: &str,
+    owned: &[usize],
+    partial: &Path,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> Result<(Vec<Part>, usize)> {
+    if opts.force && partial.exists() {
+        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    }
+    std::fs::create_dir_all(partial).map_err(io(partial))?;
+    let names = experiment::parts(&fig.config);
+    let mut parts: Vec<Option<Part>> = owned
+        .iter()
+        .map(|&k| match load(partial, key, &names[k]) {
+            None => None,
+            Some(Ok(p)) => Some(p),
+            Some(Err(why)) => {
+                log(&format!(
+                    "checkpoint {} is not usable ({why}); recomputing it",
+                    checkpoint(partial, &names[k]).display()
+                ));
+                None
+            }
+        })
+        .collect();
+    let resumed = parts.iter().filter(|p| p.is_some()).count();
+    if resumed > 0 {
+        log(&format!(
+            "resumed {resumed} of {} parts from {}",
+            owned.len(),
+            partial.display()
+        ));
+    }
+    let missing: Vec<usize> = (0..owned.len()).filter(|&i| parts[i].is_none()).collect();
+    let total = missing.len() as u64 * experiment::work(&fig.config);
+    let bar = progress_bar(
+        opts.progress,
+        total,
+        &format!("{} {}", fig.config.kind(), fig.name),
+    );
+    let tick = |n: u64| bar.inc(n);
+    let computed: Vec<(usize, Part)> = missing
+        .par_iter()
+        .map(|&i| {
+            let name = &names[owned[i]];
+            let part = experiment::compute(&fig.config, name, &tick);
+            let stored = Stored {
+                key: key.to_string(),
+                part: name.clone(),
+                data: part,
+            };
+            let path = checkpoint(partial, name);
+            let bytes = serde_json::to_vec(&stored).expect("a part serialises");
+            super::write_atomic(&path, &bytes).map_err(io(&path))?;
+            Ok((i, stored.data))
+        })
+        .collect::<Result<_>>()?;
+    bar.finish_and_clear();
+    for (i, p) in computed {
+        parts[i] = Some(p);
+    }
+    let parts = parts
+        .into_iter()
+        .map(|p| p.expect("every part done"))
+        .collect();
+    Ok((parts, resumed))
+}
+
+impl Job for Figure {
+    type Item = Part;
+    const UNIT: Unit = Unit::Parts;
+
+    fn key(&self) -> String {
+        Figure::key(self)
+    }
+
+    fn engine(&self) -> &'static str {
+        FIGURE_ENGINE
+    }
+
+    fn input(&self) -> &Path {
+        &self.path
+    }
+
+    fn slots(&self) -> usize {
+        experiment::parts(&self.config).len()
+    }
+
+    fn owned(&self, shard: Shard) -> Vec<usize> {
+        owned(shard, self.slots())
+    }
+
+    fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
+        let of = self.slots();
+        let seconds = check_cost(self, owned as f64 / of.max(1) as f64, opts)?;
+        Ok(estimate_line(seconds, owned, of))
+    }
+
+    fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
+        crate::results::check_figure(path, self, key)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+
+    fn check_shard(
+        &self,
+        path: &Path,
+        key: &str,
+        shard: Shard,
+    ) -> std::result::Result<Vec<(usize, Part)>, String> {
+        check_shard(path, self, key, shard).map(|s| s.parts)
+    }
+
+    fn compute(
+        &self,
+        key: &str,
+        owned: &[usize],
+        partial: &Path,
+        opts: &Options,
+        log: &dyn Fn(&str),
+    ) -> Result<(Vec<Part>, usize)> {
+        compute_parts(self, key, owned, partial, opts, log)
+    }
+
+    fn write_record(&self, key: &str, items: &[Part], path: &Path) -> Result<()> {
+        write_with(path, |w| record::write(w, key, &self.config, items))
+    }
+
+    /// The parts came from files: the record they make must read back to them, before it
+    /// is put where a run would reuse it.
+    fn write_merged(&self, key: &str, items: &[Part], path: &Path) -> Result<()> {
+        let mut bytes = Vec::new();
+        let written = record::write(std::io::Cursor::new(&mut bytes), key, &self.config, items)
+            .map(|_| ())
+            .and_then(|()| record::read(&bytes))
+            .and_then(|rec| {
+                (record::recorded_parts(&rec) == items)
+                    .then_some(())
+                    .ok_or_else(|| {
+                        RecordError::Incomplete("its parts do not read back as written".into())
+                    })
+            });
+        if let Err(e) = written {
+            return Err(RunError::Merge {
+                key: key.to_string(),
+                problems: format!("the shards' parts do not make a record: {e}"),
+            });
+        }
+        write_with(path, |mut w| {
+            std::io::Write::write_all(&mut w, &bytes).map_err(RecordError::from)?;
+            Ok(w)
+        })
+    }
+
+    fn write_shard(
+        &self,
+        key: &str,
+        shard: Shard,
+        owned: &[usize],
+        items: &[Part],
+        path: &Path,
+    ) -> Result<()> {
+        let held: Vec<(usize, &Part)> = owned.iter().copied().zip(items).collect();
+        write_with(path, |w| {
+            write_shard(w, &self.config, key, (shard.k, shard.n), &held)
+        })
+    }
 }

@@ -11,31 +11,22 @@ pub mod checkpoint;
 pub mod figure;
 pub mod figure_shard;
 mod files;
-mod parts;
+mod map;
 pub mod provenance;
 pub mod shard;
 pub mod study;
 pub mod verify;
 
-use crate::classify::{classify_batch, Class, Verdict, Workspace, LANES};
-use crate::manifest::{Config, Manifest};
-use crate::record::{self, RecordError, RunData};
-use crate::replay::{trace_batch, Trace, TRACE_POINTS};
+use crate::record::RecordError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
+use shard::Shard;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use files::{lock, reusable, reuse, tmp_name, write_with};
 pub use files::{write_atomic, VERIFY_SEED};
-
-/// Grid points per checkpoint block: about 64 blocks per grid (so two or more cores stay
-/// busy to the end), a whole number of SIMD batches, at most 1024 points. It depends on the
-/// grid alone, so a resumed run finds the blocks of the interrupted one whatever its
-/// thread count.
-pub fn block_size(points: usize) -> usize {
-    (points.div_ceil(64).div_ceil(LANES) * LANES).clamp(LANES, 1024)
-}
+pub(crate) use map::verdicts_of;
+pub use map::{block_size, estimate, Estimate};
 
 /// Trajectory-steps per second per thread assumed by [`Estimate`]: Fig. 3 counts 2e9 of
 /// them (two integrations a point, though most neighbours stop early) and runs in about
@@ -47,12 +38,6 @@ pub const LONG_RUN_SECONDS: f64 = 3600.0;
 pub const MAX_MEMORY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 /// A run whose record is estimated larger than this needs `--allow-large`.
 pub const LARGE_RECORD_BYTES: f64 = (1u64 << 30) as f64;
-/// Bytes a record takes per point message and per recorded sample (a trajectory message and
-/// its `_x` copy), compressed: measured on Fig. 3's record (10000 points in 0.86 MB; 150
-/// recorded points of 2001 samples in 31.4 MB more), rounded up.
-const RECORD_BYTES_PER_POINT: f64 = 100.0;
-const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
-
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error("{}: {source}", path.display())]
@@ -96,47 +81,6 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
     }
 }
 
-/// Cost of a run, before it starts.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Estimate {
-    /// At most two integrations per point.
-    pub trajectory_steps: f64,
-    pub seconds: f64,
-    pub memory_bytes: f64,
-    /// The most points the record can trace: the sub-grid, the listed nodes and every edge
-    /// point asked for (how many of those there are is known only after the run).
-    pub recorded_points: usize,
-    /// Samples of each traced point's trajectories.
-    pub samples_per_point: usize,
-    pub record_bytes: f64,
-}
-
-pub fn estimate(config: &Config, threads: usize) -> Estimate {
-    let tg = config.time_grid();
-    let grid = config.grid();
-    let points = grid.len() as f64;
-    let steps = points * 2.0 * tg.n_steps as f64;
-    let window = tg.window_len() as f64 * LANES as f64 * 8.0;
-    let r = &config.record;
-    let [sv, sg] = r.stride;
-    let sub_grid = if sv > 0 && sg > 0 {
-        (grid.v_star.n / sv) * (grid.gamma.n / sg)
-    } else {
-        0
-    };
-    let recorded_points = (sub_grid + r.points.len() + r.edge_points).min(grid.len());
-    let samples_per_point = tg.n_steps / r.decimate.max(1) + 1;
-    Estimate {
-        trajectory_steps: steps,
-        seconds: steps / (STEPS_PER_SECOND * threads as f64),
-        memory_bytes: window * threads as f64 + points * 64.0 + tg.n_steps as f64 * 24.0,
-        recorded_points,
-        samples_per_point,
-        record_bytes: points * RECORD_BYTES_PER_POINT
-            + (recorded_points * samples_per_point) as f64 * RECORD_BYTES_PER_SAMPLE,
-    }
-}
-
 #[derive(Debug, Clone)]
 pub struct Options {
     pub results_dir: PathBuf,
@@ -153,27 +97,75 @@ pub struct Options {
     pub verify: Option<usize>,
 }
 
+/// What a run counts its work in: a map's grid points or a kind's parts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    Points,
+    Parts,
+}
+
+impl Unit {
+    /// The plural noun: `points`, `parts`.
+    pub fn noun(self) -> &'static str {
+        match self {
+            Unit::Points => "points",
+            Unit::Parts => "parts",
+        }
+    }
+
+    /// The past tense of the work: `integrated`, `computed`.
+    pub fn done(self) -> &'static str {
+        match self {
+            Unit::Points => "integrated",
+            Unit::Parts => "computed",
+        }
+    }
+
+    /// The work under way: `integrating`, `computing`.
+    fn doing(self) -> &'static str {
+        match self {
+            Unit::Points => "integrating",
+            Unit::Parts => "computing",
+        }
+    }
+
+    /// The whole work under way: `integrating the whole grid`, `computing every part`.
+    fn everything(self) -> &'static str {
+        match self {
+            Unit::Points => "integrating the whole grid",
+            Unit::Parts => "computing every part",
+        }
+    }
+}
+
+/// What a map's run tells beside its counts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapStats {
+    pub chaotic: usize,
+    /// Wall time of the integration of the grid (the rest of the run traces and writes).
+    pub compute_seconds: f64,
+}
+
 /// What a run did.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
-    /// A verified file was there; nothing was integrated.
+    /// A verified file was there; nothing was computed.
     Cached { path: PathBuf },
     Computed {
         path: PathBuf,
-        /// Points integrated by this run.
-        integrated: usize,
-        /// Points taken from checkpoints of an earlier, interrupted run.
+        unit: Unit,
+        /// Slots computed by this run, and taken from checkpoints of an interrupted one.
+        computed: usize,
         resumed: usize,
-        chaotic: usize,
-        /// Wall time of the integration of the grid.
-        integrate_seconds: f64,
-        /// Wall time of the whole run (integration, traces, writing).
+        /// Wall time of the whole run (computing, tracing, writing).
         seconds: f64,
+        map: Option<MapStats>,
     },
     /// A shard was computed (or was there, verified) under `path`.
     Shard {
         path: PathBuf,
-        integrated: usize,
+        unit: Unit,
+        computed: usize,
         resumed: usize,
         cached: bool,
     },
@@ -181,168 +173,69 @@ pub enum Outcome {
     Merged { path: PathBuf, shards: usize },
 }
 
-pub use crate::results::{check_map as check_cached, Paths};
+pub use crate::results::Paths;
 
-/// Refuse a run that is estimated too long or its record too large (unless allowed) or
-/// too big in memory, for `points` of the grid of `config`. A shard is held to the size of
-/// the record its merge will write, so that it is refused before the cluster's hours go.
-fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<Estimate> {
-    let threads = rayon::current_num_threads();
-    let mut est = estimate(config, threads);
-    let share = points as f64 / config.grid().len() as f64;
-    est.seconds *= share;
-    est.trajectory_steps *= share;
-    if est.memory_bytes > MAX_MEMORY_BYTES {
-        return Err(RunError::TooBig {
-            gib: est.memory_bytes / (1u64 << 30) as f64,
-        });
+/// What the one run path ([`run`], [`shard::run_shard`], [`shard::merge`]) asks of a
+/// manifest: the map ([`map`]) and every other kind ([`figure`]) answer it, so the cache,
+/// the lock, setting aside, checkpoints, shards and provenance are written once. The work
+/// is a list of *slots* (grid points, parts), each a pure function of the config; a
+/// shard owns some of them, and a checkpoint holds finished ones.
+pub trait Job: Sync {
+    /// A finished slot: a point's verdict, or a part.
+    type Item;
+    const UNIT: Unit;
+    fn key(&self) -> String;
+    /// The engine string recorded in the provenance.
+    fn engine(&self) -> &'static str;
+    /// The manifest file, for the provenance and messages.
+    fn input(&self) -> &Path;
+    /// How many slots the whole work has.
+    fn slots(&self) -> usize;
+    /// The slots shard `shard` owns, in order.
+    fn owned(&self, shard: Shard) -> Vec<usize>;
+    /// Refuse `owned` of the slots when they are estimated too costly (unless allowed);
+    /// otherwise the line that tells the estimate, logged before anything is computed.
+    fn check_cost(&self, owned: usize, opts: &Options) -> Result<String>;
+    /// Why the whole record at `path` is not this manifest's under `key`, if it is not.
+    fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String>;
+    /// The slots of the shard file at `path`, if it is whole and is shard `shard` of this
+    /// manifest under `key`; otherwise why not.
+    fn check_shard(
+        &self,
+        path: &Path,
+        key: &str,
+        shard: Shard,
+    ) -> std::result::Result<Vec<(usize, Self::Item)>, String>;
+    /// The slots `owned`, in that order, resuming from and saving checkpoints under
+    /// `partial`; and how many came from checkpoints.
+    fn compute(
+        &self,
+        key: &str,
+        owned: &[usize],
+        partial: &Path,
+        opts: &Options,
+        log: &dyn Fn(&str),
+    ) -> Result<(Vec<Self::Item>, usize)>;
+    /// Write the record of every slot (in order) to `path`, atomically.
+    fn write_record(&self, key: &str, items: &[Self::Item], path: &Path) -> Result<()>;
+    /// [`Job::write_record`] of slots that came from shard files, which may check more.
+    fn write_merged(&self, key: &str, items: &[Self::Item], path: &Path) -> Result<()> {
+        self.write_record(key, items, path)
     }
-    if est.seconds > LONG_RUN_SECONDS && !opts.allow_long {
-        return Err(RunError::TooLong {
-            seconds: est.seconds,
-            steps: est.trajectory_steps,
-            threads,
-        });
+    /// Write shard `shard`'s slots `owned` to `path`, atomically.
+    fn write_shard(
+        &self,
+        key: &str,
+        shard: Shard,
+        owned: &[usize],
+        items: &[Self::Item],
+        path: &Path,
+    ) -> Result<()>;
+    /// What a computed record tells beside its counts.
+    fn stats(&self, _items: &[Self::Item], _compute_seconds: f64) -> Option<MapStats> {
+        None
     }
-    if est.record_bytes > LARGE_RECORD_BYTES && !opts.allow_large {
-        return Err(RunError::TooLarge {
-            gib: est.record_bytes / (1u64 << 30) as f64,
-            recorded: est.recorded_points,
-            samples: est.samples_per_point,
-        });
-    }
-    Ok(est)
 }
-
-/// The verdicts of `ids` (in that order), resuming from and saving checkpoints under
-/// `partial`. Returns them with the number taken from checkpoints.
-fn compute(
-    config: &Config,
-    key: &str,
-    ids: &[usize],
-    partial: &Path,
-    opts: &Options,
-    log: &dyn Fn(&str),
-) -> Result<(Vec<Verdict>, usize)> {
-    if opts.force && partial.exists() {
-        std::fs::remove_dir_all(partial).map_err(io(partial))?;
-    }
-    std::fs::create_dir_all(partial).map_err(io(partial))?;
-    let grid = config.grid();
-    let n = ids.len();
-    let block = block_size(grid.len());
-    let blocks = n.div_ceil(block);
-    let span = |b: usize| (b * block, ((b + 1) * block).min(n));
-    let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
-    let mut resumed = 0;
-    for (b, slot) in verdicts.iter_mut().enumerate() {
-        let (first, end) = span(b);
-        match checkpoint::load(partial, key, b, first, end - first) {
-            None => {}
-            Some(Ok(v)) => {
-                resumed += v.len();
-                *slot = Some(v);
-            }
-            Some(Err(why)) => log(&format!(
-                "checkpoint {} is not usable ({why}); recomputing its points",
-                checkpoint::path(partial, b).display()
-            )),
-        }
-    }
-    if resumed > 0 {
-        log(&format!(
-            "resumed {resumed} of {n} points from {}",
-            partial.display()
-        ));
-    }
-    let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
-    let bar = match &opts.bar {
-        Some(shared) => {
-            shared.inc(resumed as u64);
-            shared.clone()
-        }
-        None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
-    };
-    let problem = config.problem();
-    let indicators = config
-        .indicators
-        .map(|spec| crate::indicators::Prepared::new(&problem, spec));
-    let computed: Vec<(usize, Vec<Verdict>)> = missing
-        .par_iter()
-        .map_init(
-            || Workspace::new(&problem.time),
-            |ws, &b| {
-                let (first, end) = span(b);
-                let mut out = Vec::with_capacity(end - first);
-                for chunk in ids[first..end].chunks(LANES) {
-                    out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
-                    bar.inc(chunk.len() as u64);
-                }
-                checkpoint::save(partial, key, b, first, &out)
-                    .map_err(io(&checkpoint::path(partial, b)))?;
-                Ok((b, out))
-            },
-        )
-        .collect::<Result<_>>()?;
-    if opts.bar.is_none() {
-        bar.finish_and_clear();
-    }
-    for (b, v) in computed {
-        verdicts[b] = Some(v);
-    }
-    let verdicts = verdicts
-        .into_iter()
-        .flat_map(|v| v.expect("every block done"))
-        .collect();
-    Ok((verdicts, resumed))
-}
-
-/// The verdicts of one batch of grid points `ids` (at most [`LANES`]), with the
-/// indicators when the manifest asks for them: what a run records of each point.
-pub(crate) fn verdicts_of(
-    problem: &crate::classify::Problem,
-    indicators: Option<&crate::indicators::Prepared>,
-    grid: &crate::grid::Grid,
-    ids: &[usize],
-    ws: &mut Workspace,
-) -> Vec<Verdict> {
-    let pts: Vec<_> = ids.iter().map(|&id| grid.point(id)).collect();
-    let mut verdicts = classify_batch(problem, &pts, ws);
-    if let Some(ind) = indicators {
-        for (v, values) in verdicts.iter_mut().zip(ind.values(problem, &pts)) {
-            v.indicators = values;
-        }
-    }
-    verdicts
-}
-
-/// Trace the recorded points of a finished grid and write the whole record to `path`.
-fn write_record(config: &Config, key: &str, verdicts: &[Verdict], path: &Path) -> Result<()> {
-    let grid = config.grid();
-    let problem = config.problem();
-    let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
-    let recorded = record::select::recorded_points(&grid, &config.record, &classes);
-    let traces: Vec<(usize, Trace)> = recorded
-        .par_chunks(TRACE_POINTS)
-        .flat_map_iter(|ids| {
-            let items: Vec<_> = ids
-                .iter()
-                .map(|&id| (grid.point(id), verdicts[id].amplitude))
-                .collect();
-            ids.iter()
-                .copied()
-                .zip(trace_batch(&problem, &items, config.record.decimate))
-        })
-        .collect();
-    let data = RunData {
-        config,
-        key,
-        verdicts,
-        traces: &traces,
-    };
-    write_with(path, |w| record::write(w, &data))
-}
-
 /// Write the provenance of a finished run; a failure is told, not fatal (the record is
 /// complete without it).
 fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
@@ -351,72 +244,69 @@ fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
     }
 }
 
-/// Run a manifest: use the verified cached result, merge a complete set of shards, or
-/// compute (resuming from checkpoints) and record it. `log` receives one line per notable
-/// event.
-pub fn run(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
-    let config = &manifest.config;
-    let n = config.grid().len();
-    let est = check_cost(config, n, opts)?;
-    let key = manifest.key();
+/// Run a manifest of any kind: use the verified cached result, merge a complete set of
+/// shards, or compute (resuming from checkpoints) and record it. `log` receives one line
+/// per notable event.
+pub fn run<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let n = job.slots();
+    let estimate = job.check_cost(n, opts)?;
+    let key = job.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
 
-    let check = || check_cached(&paths.mcap, config, &key);
+    let check = || job.check_record(&paths.mcap, &key);
     if reuse(&paths.mcap, check, opts, log, "no integration", false)? {
         return Ok(Outcome::Cached { path: paths.mcap });
     }
     if !opts.force {
         if let Some(count) = shard::complete_set(&opts.results_dir, &key) {
             log(&format!(
-                "found all {count} shards of {key}; merging them instead of integrating"
+                "found all {count} shards of {key}; merging them instead of {}",
+                J::UNIT.doing()
             ));
-            match shard::merge_locked(manifest, opts, log) {
+            match shard::merge_locked(job, opts, log) {
                 Err(RunError::Merge { problems, .. }) => log(&format!(
-                    "the shards cannot be merged ({problems}); integrating the whole grid instead"
+                    "the shards cannot be merged ({problems}); {} instead",
+                    J::UNIT.everything()
                 )),
-                other => return other,
+                Ok((path, _)) => {
+                    return Ok(Outcome::Merged {
+                        path,
+                        shards: count,
+                    })
+                }
+                Err(e) => return Err(e),
             }
         }
     }
-    log(&format!(
-        "estimated: {:.0} s on {} threads, {:.2} GiB of memory, a record of about {:.0} MB",
-        est.seconds,
-        rayon::current_num_threads(),
-        est.memory_bytes / (1u64 << 30) as f64,
-        est.record_bytes / 1e6
-    ));
+    log(&estimate);
     let _ = std::fs::remove_file(tmp_name(&paths.mcap));
     let started = std::time::SystemTime::now();
     let start = Instant::now();
-    let ids: Vec<usize> = (0..n).collect();
-    let (verdicts, resumed) = compute(config, &key, &ids, &paths.partial, opts, log)?;
-    let integrate_seconds = start.elapsed().as_secs_f64();
-    write_record(config, &key, &verdicts, &paths.mcap)?;
+    let all: Vec<usize> = (0..n).collect();
+    let (items, resumed) = job.compute(&key, &all, &paths.partial, opts, log)?;
+    let compute_seconds = start.elapsed().as_secs_f64();
+    job.write_record(&key, &items, &paths.mcap)?;
     let _ = std::fs::remove_dir_all(&paths.partial);
     note_provenance(
         provenance::RunInfo {
             key: &key,
             start: started,
-            inputs: vec![manifest.path.clone()],
+            inputs: vec![job.input().to_path_buf()],
             outputs: vec![paths.mcap.clone()],
             shard: None,
-            engine: crate::manifest::ENGINE,
+            engine: job.engine(),
         },
         log,
     );
-    let chaotic = verdicts
-        .iter()
-        .filter(|v| v.class == Class::Chaotic)
-        .count();
     Ok(Outcome::Computed {
         path: paths.mcap,
-        integrated: n - resumed,
+        unit: J::UNIT,
+        computed: n - resumed,
         resumed,
-        chaotic,
-        integrate_seconds,
         seconds: start.elapsed().as_secs_f64(),
+        map: job.stats(&items, compute_seconds),
     })
 }
 

@@ -10,13 +10,8 @@
 //! writes the record through the same writer as a whole run: the same bytes.
 
 use super::provenance::RunInfo;
-use super::{
-    check_cached, check_cost, compute, io, lock, note_provenance, write_record, write_with,
-    Options, Outcome, Paths, Result, RunError,
-};
-use crate::classify::{Verdict, LANES};
-use crate::manifest::Manifest;
-use crate::record::shard::{read_shard, write_shard};
+use super::{io, lock, note_provenance, reuse, Job, Options, Outcome, Paths, Result, RunError};
+use crate::classify::LANES;
 use std::path::{Path, PathBuf};
 
 /// Shard `k` of `n` (1-based).
@@ -205,120 +200,87 @@ pub(super) fn gather<T>(
     Ok((items, n))
 }
 
-/// The verdicts in the shard file at `path`, if it is whole and is shard `shard` of
-/// this manifest; otherwise why not.
-fn check_shard(
-    path: &Path,
-    manifest: &Manifest,
-    key: &str,
-    shard: Shard,
-) -> std::result::Result<Vec<(usize, Verdict)>, String> {
-    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    let rec = read_shard(&bytes).map_err(|e| format!("damaged: {e}"))?;
-    if rec.key != key {
-        return Err(format!("belongs to another key ({})", rec.key));
-    }
-    if rec.config != manifest.config {
-        return Err("its recorded config differs from the manifest".into());
-    }
-    if (rec.k, rec.n) != (shard.k, shard.n) {
-        return Err(format!("says it is shard {}/{}", rec.k, rec.n));
-    }
-    let want = shard.ids(manifest.config.grid().len());
-    let have: Vec<usize> = rec.verdicts.iter().map(|(id, _)| *id).collect();
-    if have != want {
-        return Err(format!(
-            "holds {} points where shard {}/{} has {} (missing or doubled points)",
-            have.len(),
-            shard.k,
-            shard.n,
-            want.len()
-        ));
-    }
-    Ok(rec.verdicts)
-}
-
-/// Compute shard `shard` of `manifest` into `results/<key>.shard-K-of-N.mcap`, or use that
-/// file if it is there and verified. Checkpointed and resumable like a whole run.
-pub fn run_shard(
-    manifest: &Manifest,
+/// Compute shard `shard` of `job` into `results/<key>.shard-K-of-N.mcap`, or use that file
+/// if it is there and verified. Checkpointed and resumable like a whole run.
+pub fn run_shard<J: Job>(
+    job: &J,
     opts: &Options,
     shard: Shard,
     log: &dyn Fn(&str),
 ) -> Result<Outcome> {
-    let config = &manifest.config;
-    let ids = shard.ids(config.grid().len());
-    check_cost(config, ids.len(), opts)?;
-    let key = manifest.key();
+    let owned = job.owned(shard);
+    let estimate = job.check_cost(owned.len(), opts)?;
+    let key = job.key();
     let results = &opts.results_dir;
     std::fs::create_dir_all(results).map_err(io(results))?;
     let _lock = lock(&shard.lock(results, &key))?;
     let path = shard.file(results, &key);
-    let check = || check_shard(&path, manifest, &key, shard);
-    if super::reuse(&path, check, opts, log, "no integration", false)? {
+    let check = || job.check_shard(&path, &key, shard);
+    if reuse(&path, check, opts, log, "no integration", false)? {
         return Ok(Outcome::Shard {
             path,
-            integrated: 0,
+            unit: J::UNIT,
+            computed: 0,
             resumed: 0,
             cached: true,
         });
     }
-    let partial = shard.partial(results, &key);
+    log(&estimate);
     let start = std::time::SystemTime::now();
-    let (verdicts, resumed) = compute(config, &key, &ids, &partial, opts, log)?;
-    write_with(&path, |w| {
-        write_shard(w, config, &key, (shard.k, shard.n), &ids, &verdicts)
-    })?;
+    let partial = shard.partial(results, &key);
+    let (items, resumed) = job.compute(&key, &owned, &partial, opts, log)?;
+    job.write_shard(&key, shard, &owned, &items, &path)?;
     let _ = std::fs::remove_dir_all(&partial);
     note_provenance(
         RunInfo {
             key: &key,
             start,
-            inputs: vec![manifest.path.clone()],
+            inputs: vec![job.input().to_path_buf()],
             outputs: vec![path.clone()],
             shard: Some(format!("{}/{}", shard.k, shard.n)),
-            engine: crate::manifest::ENGINE,
+            engine: job.engine(),
         },
         log,
     );
     Ok(Outcome::Shard {
         path,
-        integrated: ids.len() - resumed,
+        unit: J::UNIT,
+        computed: owned.len() - resumed,
         resumed,
         cached: false,
     })
 }
 
-/// Merge the shards of `manifest` into `results/<key>.mcap`. Refuses, writing nothing,
-/// unless one split's shards are all there, whole, and of this key and split.
-pub fn merge(manifest: &Manifest, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
-    let key = manifest.key();
+/// Merge the shards of `job` into `results/<key>.mcap`. Refuses, writing nothing, unless
+/// one split's shards are all there, whole, and of this key and split.
+pub fn merge<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let key = job.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
     // A damaged merge is merged again over; an unverified one is kept aside.
-    let check = || check_cached(&paths.mcap, &manifest.config, &key);
-    if super::reuse(&paths.mcap, check, opts, log, "nothing to merge", true)? {
+    let check = || job.check_record(&paths.mcap, &key);
+    if reuse(&paths.mcap, check, opts, log, "nothing to merge", true)? {
         return Ok(Outcome::Cached { path: paths.mcap });
     }
-    merge_locked(manifest, opts, log)
+    let (path, shards) = merge_locked(job, opts, log)?;
+    Ok(Outcome::Merged { path, shards })
 }
 
-/// [`merge`] for a caller that holds the key's lock.
-pub(super) fn merge_locked(
-    manifest: &Manifest,
+/// [`merge`] for a caller that holds the key's lock: the record written, and the split N.
+pub(super) fn merge_locked<J: Job>(
+    job: &J,
     opts: &Options,
     log: &dyn Fn(&str),
-) -> Result<Outcome> {
-    let key = manifest.key();
+) -> Result<(PathBuf, usize)> {
+    let key = job.key();
     let start = std::time::SystemTime::now();
     let results = &opts.results_dir;
-    let read = |path: &Path, shard| check_shard(path, manifest, &key, shard);
-    let slots = manifest.config.grid().len();
-    let (verdicts, n) = gather(&manifest.path, &key, slots, opts, log, read)?;
+    let read = |path: &Path, shard| job.check_shard(path, &key, shard);
+    let (items, n) = gather(job.input(), &key, job.slots(), opts, log, read)?;
     let path = Paths::new(results, &key).mcap;
-    write_record(&manifest.config, &key, &verdicts, &path)?;
-    let mut inputs = vec![manifest.path.clone()];
+    job.write_merged(&key, &items, &path)?;
+    let mut inputs = vec![job.input().to_path_buf()];
     inputs.extend((1..=n).map(|k| Shard { k, n }.file(results, &key)));
     note_provenance(
         RunInfo {
@@ -327,10 +289,10 @@ pub(super) fn merge_locked(
             inputs,
             outputs: vec![path.clone()],
             shard: Some(format!("merge of {n}")),
-            engine: crate::manifest::ENGINE,
+            engine: job.engine(),
         },
         log,
     );
     log(&format!("merged {n} shards into {}", path.display()));
-    Ok(Outcome::Merged { path, shards: n })
+    Ok((path, n))
 }

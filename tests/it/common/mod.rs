@@ -52,7 +52,10 @@ pub fn small_manifest(nv: usize, ng: usize, t_end: f64) -> String {
 /// what they compare is recorded the same way at any stride.
 pub fn sparse(manifest: &str, n: usize) -> String {
     let sparse = manifest.replace(r#""stride": [2, 2]"#, &format!(r#""stride": [{n}, {n}]"#));
-    assert_ne!(sparse, manifest, "a small manifest records at stride [2, 2]");
+    assert_ne!(
+        sparse, manifest,
+        "a small manifest records at stride [2, 2]"
+    );
     sparse
 }
 

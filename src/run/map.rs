@@ -1,0 +1,352 @@
+//! The map as a [`Job`]: its grid points are the slots, checkpointed in blocks; its
+//! cost is estimated from the grid and the record's recorded points; its record traces
+//! the recorded points once every verdict is known (which points are recorded depends on
+//! the whole map), so a merged set of shards writes the bytes of a whole run.
+
+use super::checkpoint;
+use super::shard::Shard;
+use super::{
+    io, progress_bar, write_with, Job, MapStats, Options, Result, RunError, Unit,
+    LARGE_RECORD_BYTES, LONG_RUN_SECONDS, MAX_MEMORY_BYTES, STEPS_PER_SECOND,
+};
+use crate::classify::{classify_batch, Class, Verdict, Workspace, LANES};
+use crate::manifest::{Config, Manifest};
+use crate::record::shard::{read_shard, write_shard};
+use crate::record::{self, RunData};
+use crate::replay::{trace_batch, Trace, TRACE_POINTS};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Grid points per checkpoint block: about 64 blocks per grid (so two or more cores stay
+/// busy to the end), a whole number of SIMD batches, at most 1024 points. It depends on the
+/// grid alone, so a resumed run finds the blocks of the interrupted one whatever its
+/// thread count.
+pub fn block_size(points: usize) -> usize {
+    (points.div_ceil(64).div_ceil(LANES) * LANES).clamp(LANES, 1024)
+}
+
+/// Bytes a record takes per point message and per recorded sample (a trajectory message and
+/// its `_x` copy), compressed: measured on Fig. 3's record (10000 points in 0.86 MB; 150
+/// recorded points of 2001 samples in 31.4 MB more), rounded up.
+const RECORD_BYTES_PER_POINT: f64 = 100.0;
+const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
+
+/// Cost of a run, before it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    /// At most two integrations per point.
+    pub trajectory_steps: f64,
+    pub seconds: f64,
+    pub memory_bytes: f64,
+    /// The most points the record can trace: the sub-grid, the listed nodes and every edge
+    /// point asked for (how many of those there are is known only after the run).
+    pub recorded_points: usize,
+    /// Samples of each traced point's trajectories.
+    pub samples_per_point: usize,
+    pub record_bytes: f64,
+}
+
+pub fn estimate(config: &Config, threads: usize) -> Estimate {
+    let tg = config.time_grid();
+    let grid = config.grid();
+    let points = grid.len() as f64;
+    let steps = points * 2.0 * tg.n_steps as f64;
+    let window = tg.window_len() as f64 * LANES as f64 * 8.0;
+    let r = &config.record;
+    let [sv, sg] = r.stride;
+    let sub_grid = if sv > 0 && sg > 0 {
+        (grid.v_star.n / sv) * (grid.gamma.n / sg)
+    } else {
+        0
+    };
+    let recorded_points = (sub_grid + r.points.len() + r.edge_points).min(grid.len());
+    let samples_per_point = tg.n_steps / r.decimate.max(1) + 1;
+    Estimate {
+        trajectory_steps: steps,
+        seconds: steps / (STEPS_PER_SECOND * threads as f64),
+        memory_bytes: window * threads as f64 + points * 64.0 + tg.n_steps as f64 * 24.0,
+        recorded_points,
+        samples_per_point,
+        record_bytes: points * RECORD_BYTES_PER_POINT
+            + (recorded_points * samples_per_point) as f64 * RECORD_BYTES_PER_SAMPLE,
+    }
+}
+
+/// Refuse a run that is estimated too long or its record too large (unless allowed) or
+/// too big in memory, for `points` of the grid of `config`. A shard is held to the size of
+/// the record its merge will write, so that it is refused before the cluster's hours go.
+fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<Estimate> {
+    let threads = rayon::current_num_threads();
+    let mut est = estimate(config, threads);
+    let share = points as f64 / config.grid().len() as f64;
+    est.seconds *= share;
+    est.trajectory_steps *= share;
+    if est.memory_bytes > MAX_MEMORY_BYTES {
+        return Err(RunError::TooBig {
+            gib: est.memory_bytes / (1u64 << 30) as f64,
+        });
+    }
+    if est.seconds > LONG_RUN_SECONDS && !opts.allow_long {
+        return Err(RunError::TooLong {
+            seconds: est.seconds,
+            steps: est.trajectory_steps,
+            threads,
+        });
+    }
+    if est.record_bytes > LARGE_RECORD_BYTES && !opts.allow_large {
+        return Err(RunError::TooLarge {
+            gib: est.record_bytes / (1u64 << 30) as f64,
+            recorded: est.recorded_points,
+            samples: est.samples_per_point,
+        });
+    }
+    Ok(est)
+}
+
+/// The verdicts of `ids` (in that order), resuming from and saving checkpoints under
+/// `partial`. Returns them with the number taken from checkpoints.
+fn compute(
+    config: &Config,
+    key: &str,
+    ids: &[usize],
+    partial: &Path,
+    opts: &Options,
+    log: &dyn Fn(&str),
+) -> Result<(Vec<Verdict>, usize)> {
+    if opts.force && partial.exists() {
+        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    }
+    std::fs::create_dir_all(partial).map_err(io(partial))?;
+    let grid = config.grid();
+    let n = ids.len();
+    let block = block_size(grid.len());
+    let blocks = n.div_ceil(block);
+    let span = |b: usize| (b * block, ((b + 1) * block).min(n));
+    let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
+    let mut resumed = 0;
+    for (b, slot) in verdicts.iter_mut().enumerate() {
+        let (first, end) = span(b);
+        match checkpoint::load(partial, key, b, first, end - first) {
+            None => {}
+            Some(Ok(v)) => {
+                resumed += v.len();
+                *slot = Some(v);
+            }
+            Some(Err(why)) => log(&format!(
+                "checkpoint {} is not usable ({why}); recomputing its points",
+                checkpoint::path(partial, b).display()
+            )),
+        }
+    }
+    if resumed > 0 {
+        log(&format!(
+            "resumed {resumed} of {n} points from {}",
+            partial.display()
+        ));
+    }
+    let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
+    let bar = match &opts.bar {
+        Some(shared) => {
+            shared.inc(resumed as u64);
+            shared.clone()
+        }
+        None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
+    };
+    let problem = config.problem();
+    let indicators = config
+        .indicators
+        .map(|spec| crate::indicators::Prepared::new(&problem, spec));
+    let computed: Vec<(usize, Vec<Verdict>)> = missing
+        .par_iter()
+        .map_init(
+            || Workspace::new(&problem.time),
+            |ws, &b| {
+                let (first, end) = span(b);
+                let mut out = Vec::with_capacity(end - first);
+                for chunk in ids[first..end].chunks(LANES) {
+                    out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
+                    bar.inc(chunk.len() as u64);
+                }
+                checkpoint::save(partial, key, b, first, &out)
+                    .map_err(io(&checkpoint::path(partial, b)))?;
+                Ok((b, out))
+            },
+        )
+        .collect::<Result<_>>()?;
+    if opts.bar.is_none() {
+        bar.finish_and_clear();
+    }
+    for (b, v) in computed {
+        verdicts[b] = Some(v);
+    }
+    let verdicts = verdicts
+        .into_iter()
+        .flat_map(|v| v.expect("every block done"))
+        .collect();
+    Ok((verdicts, resumed))
+}
+
+/// The verdicts of one batch of grid points `ids` (at most [`LANES`]), with the
+/// indicators when the manifest asks for them: what a run records of each point.
+pub(crate) fn verdicts_of(
+    problem: &crate::classify::Problem,
+    indicators: Option<&crate::indicators::Prepared>,
+    grid: &crate::grid::Grid,
+    ids: &[usize],
+    ws: &mut Workspace,
+) -> Vec<Verdict> {
+    let pts: Vec<_> = ids.iter().map(|&id| grid.point(id)).collect();
+    let mut verdicts = classify_batch(problem, &pts, ws);
+    if let Some(ind) = indicators {
+        for (v, values) in verdicts.iter_mut().zip(ind.values(problem, &pts)) {
+            v.indicators = values;
+        }
+    }
+    verdicts
+}
+
+/// Trace the recorded points of a finished grid and write the whole record to `path`.
+fn write_record(config: &Config, key: &str, verdicts: &[Verdict], path: &Path) -> Result<()> {
+    let grid = config.grid();
+    let problem = config.problem();
+    let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
+    let recorded = record::select::recorded_points(&grid, &config.record, &classes);
+    let traces: Vec<(usize, Trace)> = recorded
+        .par_chunks(TRACE_POINTS)
+        .flat_map_iter(|ids| {
+            let items: Vec<_> = ids
+                .iter()
+                .map(|&id| (grid.point(id), verdicts[id].amplitude))
+                .collect();
+            ids.iter()
+                .copied()
+                .zip(trace_batch(&problem, &items, config.record.decimate))
+        })
+        .collect();
+    let data = RunData {
+        config,
+        key,
+        verdicts,
+        traces: &traces,
+    };
+    write_with(path, |w| record::write(w, &data))
+}
+
+/// The verdicts in the shard file at `path`, if it is whole and is shard `shard` of
+/// this manifest; otherwise why not.
+fn check_shard_file(
+    path: &Path,
+    manifest: &Manifest,
+    key: &str,
+    shard: Shard,
+) -> std::result::Result<Vec<(usize, Verdict)>, String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let rec = read_shard(&bytes).map_err(|e| format!("damaged: {e}"))?;
+    if rec.key != key {
+        return Err(format!("belongs to another key ({})", rec.key));
+    }
+    if rec.config != manifest.config {
+        return Err("its recorded config differs from the manifest".into());
+    }
+    if (rec.k, rec.n) != (shard.k, shard.n) {
+        return Err(format!("says it is shard {}/{}", rec.k, rec.n));
+    }
+    let want = shard.ids(manifest.config.grid().len());
+    let have: Vec<usize> = rec.verdicts.iter().map(|(id, _)| *id).collect();
+    if have != want {
+        return Err(format!(
+            "holds {} points where shard {}/{} has {} (missing or doubled points)",
+            have.len(),
+            shard.k,
+            shard.n,
+            want.len()
+        ));
+    }
+    Ok(rec.verdicts)
+}
+
+impl Job for Manifest {
+    type Item = Verdict;
+    const UNIT: Unit = Unit::Points;
+
+    fn key(&self) -> String {
+        Manifest::key(self)
+    }
+
+    fn engine(&self) -> &'static str {
+        crate::manifest::ENGINE
+    }
+
+    fn input(&self) -> &Path {
+        &self.path
+    }
+
+    fn slots(&self) -> usize {
+        self.config.grid().len()
+    }
+
+    fn owned(&self, shard: Shard) -> Vec<usize> {
+        shard.ids(self.slots())
+    }
+
+    fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
+        let est = check_cost(&self.config, owned, opts)?;
+        Ok(format!(
+            "estimated: {:.0} s on {} threads, {:.2} GiB of memory, a record of about {:.0} MB",
+            est.seconds,
+            rayon::current_num_threads(),
+            est.memory_bytes / (1u64 << 30) as f64,
+            est.record_bytes / 1e6
+        ))
+    }
+
+    fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
+        crate::results::check_map(path, &self.config, key)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+
+    fn check_shard(
+        &self,
+        path: &Path,
+        key: &str,
+        shard: Shard,
+    ) -> std::result::Result<Vec<(usize, Verdict)>, String> {
+        check_shard_file(path, self, key, shard)
+    }
+
+    fn compute(
+        &self,
+        key: &str,
+        owned: &[usize],
+        partial: &Path,
+        opts: &Options,
+        log: &dyn Fn(&str),
+    ) -> Result<(Vec<Verdict>, usize)> {
+        compute(&self.config, key, owned, partial, opts, log)
+    }
+
+    fn write_record(&self, key: &str, items: &[Verdict], path: &Path) -> Result<()> {
+        write_record(&self.config, key, items, path)
+    }
+
+    fn write_shard(
+        &self,
+        key: &str,
+        shard: Shard,
+        owned: &[usize],
+        items: &[Verdict],
+        path: &Path,
+    ) -> Result<()> {
+        write_with(path, |w| {
+            write_shard(w, &self.config, key, (shard.k, shard.n), owned, items)
+        })
+    }
+
+    fn stats(&self, items: &[Verdict], compute_seconds: f64) -> Option<MapStats> {
+        Some(MapStats {
+            chaotic: items.iter().filter(|v| v.class == Class::Chaotic).count(),
+            compute_seconds,
+        })
+    }
+}
