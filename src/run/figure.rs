@@ -72,10 +72,6 @@ fn compute_parts(
     opts: &Options,
     log: &dyn Fn(&str),
 ) -> Result<(Vec<Part>, usize)> {
-    if opts.force && partial.exists() {
-        std::fs::remove_dir_all(partial).map_err(io(partial))?;
-    }
-    std::fs::create_dir_all(partial).map_err(io(partial))?;
     let names = experiment::parts(&fig.config);
     let mut parts: Vec<Option<Part>> = owned
         .iter()

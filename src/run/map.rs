@@ -113,10 +113,6 @@ fn compute(
     opts: &Options,
     log: &dyn Fn(&str),
 ) -> Result<(Vec<Verdict>, usize)> {
-    if opts.force && partial.exists() {
-        std::fs::remove_dir_all(partial).map_err(io(partial))?;
-    }
-    std::fs::create_dir_all(partial).map_err(io(partial))?;
     let grid = config.grid();
     let n = ids.len();
     let block = block_size(grid.len());

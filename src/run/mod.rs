@@ -206,8 +206,8 @@ pub trait Job: Sync {
         key: &str,
         shard: Shard,
     ) -> std::result::Result<Vec<(usize, Self::Item)>, String>;
-    /// The slots `owned`, in that order, resuming from and saving checkpoints under
-    /// `partial`; and how many came from checkpoints.
+    /// The slots `owned`, in that order, resuming from and saving checkpoints under the
+    /// folder `partial` (there, and emptied by `--force`); and how many came from checkpoints.
     fn compute(
         &self,
         key: &str,
@@ -236,6 +236,14 @@ pub trait Job: Sync {
         None
     }
 }
+/// Make the checkpoint folder `partial`, emptied first when the run is forced.
+fn checkpoints(partial: &Path, opts: &Options) -> Result<()> {
+    if opts.force && partial.exists() {
+        std::fs::remove_dir_all(partial).map_err(io(partial))?;
+    }
+    std::fs::create_dir_all(partial).map_err(io(partial))
+}
+
 /// Write the provenance of a finished run; a failure is told, not fatal (the record is
 /// complete without it).
 fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
@@ -285,6 +293,7 @@ pub fn run<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcom
     let started = std::time::SystemTime::now();
     let start = Instant::now();
     let all: Vec<usize> = (0..n).collect();
+    checkpoints(&paths.partial, opts)?;
     let (items, resumed) = job.compute(&key, &all, &paths.partial, opts, log)?;
     let compute_seconds = start.elapsed().as_secs_f64();
     job.write_record(&key, &items, &paths.mcap)?;

@@ -228,6 +228,7 @@ pub fn run_shard<J: Job>(
     log(&estimate);
     let start = std::time::SystemTime::now();
     let partial = shard.partial(results, &key);
+    super::checkpoints(&partial, opts)?;
     let (items, resumed) = job.compute(&key, &owned, &partial, opts, log)?;
     job.write_shard(&key, shard, &owned, &items, &path)?;
     let _ = std::fs::remove_dir_all(&partial);
