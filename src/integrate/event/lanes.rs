@@ -121,6 +121,17 @@ impl<const L: usize> EventLanes<L> {
             0.0
         };
         let mut event = [0.0; L];
+        // With every lane slipping only the crossing test is left: the stick part below
+        // would be computed and thrown away (a slipping lane keeps its state and its stick
+        // time), and it costs about a third of an RK4 step. An OR of compares, as in
+        // `resolve_events`, so that the test vectorises.
+        if !self.side.iter().fold(false, |a, &s| a | (s == 0.0)) {
+            for l in 0..L {
+                let crosses = self.side[l] * (v[l] - b.v_star[l]) <= 0.0;
+                event[l] = if crosses { 1.0 } else { 0.0 };
+            }
+            return event;
+        }
         // New arrays, not `x[l] = if .. { .. } else { x[l] }`: the compiler turns a select
         // of the old value back into a masked store.
         let (mut nx, mut nv) = ([0.0; L], [0.0; L]);
