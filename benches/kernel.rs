@@ -20,7 +20,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 use stickslip::classify::{classify_batch, Class, Workspace, LANES};
+use stickslip::experiment::Kind;
 use stickslip::integrate::simd::{self, SimdPath};
+use stickslip::kinds::basin::Basin;
 use stickslip::manifest::Manifest;
 use stickslip::model::Point;
 
@@ -32,15 +34,9 @@ fn experiment(name: &str) -> Manifest {
 /// The basin manifest `experiments/{name}.json`.
 fn basin_manifest(name: &str) -> stickslip::manifest::basin::BasinConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("experiments/{name}.json"));
-    let Ok(stickslip::manifest::study::Experiment::Figure(fig)) =
-        stickslip::manifest::study::Experiment::load(&path)
-    else {
-        panic!("{name}.json is a basin manifest");
-    };
-    let stickslip::manifest::FigureConfig::Basin(b) = fig.config else {
-        panic!("{name}.json is a basin manifest");
-    };
-    b
+    stickslip::experiment::Figure::<stickslip::kinds::basin::Basin>::load(&path)
+        .unwrap_or_else(|e| panic!("{name}.json is a basin manifest: {e}"))
+        .config
 }
 
 fn fig3() -> Manifest {
@@ -327,9 +323,8 @@ fn end_to_end() {
     // starts), integration only, against the Fig. 3 run of this sitting.
     let mut basin = basin_manifest("basin-gamma");
     basin.uncertainty = None;
-    let config = stickslip::manifest::FigureConfig::Basin(basin.clone());
     let tb = median_seconds(3, || {
-        black_box(stickslip::experiment::compute(&config, "value-1", &|_| {}));
+        black_box(Basin::compute(&basin, "value-1", &|_| {}));
     });
     println!(
         "basin: 200 x 200 starts to t = 300 ({}): {tb:.2} s, {:.2}x the Fig. 3 run (median)",
@@ -338,9 +333,8 @@ fn end_to_end() {
     );
     let mut paper = basin;
     paper.dynamics.integration.method = stickslip::integrate::Method::Rk4;
-    let config = stickslip::manifest::FigureConfig::Basin(paper);
     let tp = median_seconds(3, || {
-        black_box(stickslip::experiment::compute(&config, "value-1", &|_| {}));
+        black_box(Basin::compute(&paper, "value-1", &|_| {}));
     });
     println!(
         "basin, same starts with rk4: {tp:.2} s, {:.2}x the Fig. 3 run (median)",
@@ -351,14 +345,9 @@ fn end_to_end() {
     // its drawn grid left out): what one finding costs, against the Fig. 3 run.
     let mut sweep = basin_manifest("basins-gamma");
     sweep.draw = vec![1];
-    let config = stickslip::manifest::FigureConfig::Basin(sweep);
     let mut fit = None;
     let tu = median_seconds(3, || {
-        if let stickslip::experiment::Part::Basin(b) =
-            stickslip::experiment::compute(&config, "value-7", &|_| {})
-        {
-            fit = b.uncertainty;
-        }
+        fit = Basin::compute(&sweep, "value-7", &|_| {}).uncertainty;
     });
     let u = fit.expect("an exponent at gamma = 0.65");
     println!(

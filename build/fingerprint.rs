@@ -32,7 +32,7 @@ pub const ENGINE_FILES: &[&str] = &[
 
 /// What the kinds beside the map (friction, orbit, portrait) compute and record with, on
 /// top of the map's engine: a change here re-keys them and leaves the maps' keys alone.
-pub const FIGURE_FILES: &[&str] = &["src/experiment", "src/basin"];
+pub const FIGURE_FILES: &[&str] = &["src/experiment", "src/kinds", "src/basin"];
 
 /// One `[[package]]` of a lock file.
 #[derive(Debug, Clone, PartialEq, Eq)]

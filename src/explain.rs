@@ -28,7 +28,7 @@ pub enum ExplainError {
     #[error("{}: a {kind} manifest (key {key}); explain compares map manifests and their results files", path.display())]
     Kind {
         path: PathBuf,
-        kind: &'static str,
+        kind: String,
         key: String,
     },
     #[error("writing output: {0}")]
@@ -75,12 +75,22 @@ pub fn load(path: &Path) -> Result<Side> {
     }
     let m = match Experiment::load(path)? {
         Experiment::Manifest(m) => m,
-        Experiment::Figure(f) => {
+        Experiment::Kind(file) => {
+            struct Key;
+            impl crate::kinds::OnFigure for Key {
+                type Out = String;
+                fn on<K: crate::experiment::Kind>(
+                    self,
+                    fig: crate::experiment::Figure<K>,
+                ) -> String {
+                    fig.key()
+                }
+            }
             return Err(ExplainError::Kind {
                 path: path.into(),
-                kind: f.config.kind(),
-                key: f.key(),
-            })
+                key: crate::kinds::with_figure(&file, Key)?,
+                kind: file.kind,
+            });
         }
         Experiment::Study(s) => {
             return Err(ExplainError::Study {

@@ -99,23 +99,53 @@ fn header(
     Ok(())
 }
 
+/// The summary of a kind's record: its header, its kind and its config.
+fn kind_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> Result<()> {
+    struct Summary<'a> {
+        path: &'a Path,
+        bytes: &'a [u8],
+        out: &'a mut dyn Write,
+    }
+    impl crate::kinds::Visit for Summary<'_> {
+        type Out = Result<()>;
+        fn visit<K: crate::experiment::Kind>(self) -> Result<()> {
+            let rec = crate::experiment::record::read::<K>(self.bytes).map_err(|source| {
+                InspectError::Record {
+                    path: self.path.into(),
+                    source,
+                }
+            })?;
+            let out = self.out;
+            header(
+                self.path,
+                self.bytes,
+                (&rec.key, &rec.engine),
+                &rec.counts,
+                out,
+            )?;
+            writeln!(out, "kind:    {}", K::NAME)?;
+            let config = crate::experiment::config_pretty::<K>(&rec.config);
+            writeln!(out, "config:\n{}", String::from_utf8_lossy(&config))?;
+            Ok(())
+        }
+    }
+    let s = Summary { path, bytes, out };
+    crate::kinds::with_kind(kind, s).unwrap_or_else(|| {
+        Err(InspectError::Record {
+            path: path.into(),
+            source: RecordError::InvalidConfig(format!(
+                "`kind` = {kind:?} is not one of {}",
+                crate::kinds::NAMES[1..].join(", ")
+            )),
+        })
+    })
+}
+
 /// Topics, counts, schemas, key, engine and config; for a map also the points.
 pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
     let bytes = read_bytes(path)?;
     if let Some(kind) = kind(path, &bytes)? {
-        let rec =
-            crate::experiment::record::read(&bytes).map_err(|source| InspectError::Record {
-                path: path.into(),
-                source,
-            })?;
-        header(path, &bytes, (&rec.key, &rec.engine), &rec.counts, out)?;
-        writeln!(out, "kind:    {kind}")?;
-        writeln!(
-            out,
-            "config:\n{}",
-            serde_json::to_string_pretty(&rec.config).expect("config serialises")
-        )?;
-        return Ok(());
+        return kind_summary(path, &bytes, &kind, out);
     }
     let (bytes, rec) = open(path)?;
     header(path, &bytes, (&rec.key, &rec.engine), &rec.counts, out)?;

@@ -48,6 +48,8 @@ pub mod grid;
 pub mod indicators;
 pub mod inspect;
 pub mod integrate;
+pub mod kinds;
+pub mod loaded;
 pub mod manifest;
 pub mod melnikov;
 pub mod model;

@@ -8,7 +8,8 @@ use cli::{Cli, Command, RunArgs};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use stickslip::manifest::{Experiment, Manifest};
+use stickslip::loaded::Loaded;
+use stickslip::manifest::Manifest;
 use stickslip::{explain, inspect, report, run};
 
 fn fail(code: u8, msg: impl std::fmt::Display) -> ExitCode {
@@ -20,8 +21,8 @@ fn load(path: &std::path::Path) -> Result<Manifest, ExitCode> {
     Manifest::load(path).map_err(|e| fail(2, e))
 }
 
-fn load_any(path: &std::path::Path) -> Result<Experiment, ExitCode> {
-    Experiment::load(path).map_err(|e| fail(2, e))
+fn load_any(path: &std::path::Path) -> Result<Loaded, ExitCode> {
+    Loaded::load(path).map_err(|e| fail(2, e))
 }
 
 fn run_failed(e: run::RunError) -> ExitCode {
@@ -34,12 +35,9 @@ fn run_failed(e: run::RunError) -> ExitCode {
 }
 
 /// The results files a manifest, study or kind's manifest reads.
-fn results_paths(exp: &Experiment, results: &std::path::Path) -> Vec<PathBuf> {
-    let keys: Vec<String> = match exp {
-        Experiment::Figure(f) => vec![f.key()],
-        _ => exp.manifests().iter().map(|(_, m)| m.key()).collect(),
-    };
-    keys.iter()
+fn results_paths(exp: &Loaded, results: &std::path::Path) -> Vec<PathBuf> {
+    exp.keys()
+        .iter()
         .map(|k| run::Paths::new(results, k).mcap)
         .collect()
 }
@@ -213,18 +211,13 @@ fn run_command(args: RunArgs) -> ExitCode {
     };
     let log = |line: &str| eprintln!("{line}");
     let outcomes = match (&exp, shard) {
-        (Experiment::Manifest(m), Some(sh)) => {
-            run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o])
-        }
-        (Experiment::Figure(f), Some(sh)) => {
-            run::shard::run_shard(f, &opts, sh, &log).map(|o| vec![o])
-        }
-        (Experiment::Study(_), Some(_)) => {
+        (Loaded::Map(m), Some(sh)) => run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o]),
+        (Loaded::Figure(f), sh) => f.run(&opts, sh, &log).map(|o| vec![o]),
+        (Loaded::Study(_), Some(_)) => {
             return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
         }
-        (Experiment::Manifest(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
-        (Experiment::Figure(f), None) => run::run(f, &opts, &log).map(|o| vec![o]),
-        (Experiment::Study(s), None) => run::study::run_study(s, &opts, &log)
+        (Loaded::Map(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
+        (Loaded::Study(s), None) => run::study::run_study(s, &opts, &log)
             .map(|v| v.into_iter().map(|(_, o)| o).collect()),
     };
     match outcomes {
@@ -259,9 +252,9 @@ fn merge_command(
     };
     let log = |line: &str| eprintln!("{line}");
     let merged = match &exp {
-        Experiment::Manifest(m) => run::shard::merge(m, &opts, &log),
-        Experiment::Figure(f) => run::shard::merge(f, &opts, &log),
-        Experiment::Study(_) => {
+        Loaded::Map(m) => run::shard::merge(m, &opts, &log),
+        Loaded::Figure(f) => f.merge(&opts, &log),
+        Loaded::Study(_) => {
             return fail(
                 2,
                 "merge takes a manifest, not a study: merge the study's variants one by one (`stickslip key STUDY` lists them)",
@@ -295,9 +288,9 @@ fn report_command(
         }
     }
     let written = match &exp {
-        Experiment::Manifest(m) => report::report(m, &results, &reports),
-        Experiment::Study(s) => report::study::report(s, &results, &reports),
-        Experiment::Figure(f) => report::figure::report(f, &results, &reports),
+        Loaded::Map(m) => report::report(m, &results, &reports),
+        Loaded::Study(s) => report::study::report(s, &results, &reports),
+        Loaded::Figure(f) => f.report(&results, &reports),
     };
     match written {
         Ok(files) => {
@@ -316,19 +309,19 @@ fn key_command(manifest: PathBuf, canonical: bool) -> ExitCode {
         Ok(m) => m,
         Err(c) => return c,
     };
-    if let Experiment::Figure(f) = &exp {
-        match canonical {
-            true => println!("{}", f.config.canonical()),
-            false => println!("{}", f.key()),
-        }
-        return ExitCode::SUCCESS;
-    }
-    for (label, m) in exp.manifests() {
-        match (&exp, canonical) {
-            (_, true) => println!("{}", m.config.canonical()),
-            (Experiment::Manifest(_), false) => println!("{}", m.key()),
-            (_, false) => println!("{} {label}", m.key()),
-        }
+    match (&exp, canonical) {
+        (Loaded::Figure(f), true) => println!("{}", f.canonical()),
+        (Loaded::Figure(f), false) => println!("{}", f.key()),
+        (Loaded::Map(m), true) => println!("{}", m.config.canonical()),
+        (Loaded::Map(m), false) => println!("{}", m.key()),
+        (Loaded::Study(s), true) => s
+            .variants
+            .iter()
+            .for_each(|v| println!("{}", v.manifest.config.canonical())),
+        (Loaded::Study(s), false) => s
+            .variants
+            .iter()
+            .for_each(|v| println!("{} {}", v.manifest.key(), v.label)),
     }
     ExitCode::SUCCESS
 }

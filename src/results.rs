@@ -3,7 +3,8 @@
 //! decides what to compute and when to reuse; `report` only reads; neither needs the other.
 
 use crate::experiment::record::FigureRecord;
-use crate::manifest::{Config, Figure};
+use crate::experiment::{Figure, Kind};
+use crate::manifest::Config;
 use crate::record::{self, RecordError};
 use std::fs::File;
 use std::io::Write;
@@ -46,12 +47,12 @@ pub fn check_map(
 }
 
 /// A kind's record at `path`, verified completely, if it is a record of `fig` with `key`.
-pub fn check_figure(
+pub fn check_figure<K: Kind>(
     path: &Path,
-    fig: &Figure,
+    fig: &Figure<K>,
     key: &str,
-) -> std::result::Result<FigureRecord, RecordError> {
-    let rec = crate::experiment::record::read(&std::fs::read(path)?)?;
+) -> std::result::Result<FigureRecord<K>, RecordError> {
+    let rec = crate::experiment::record::read::<K>(&std::fs::read(path)?)?;
     if rec.key != key {
         return Err(RecordError::Mismatch(format!("it records key {}", rec.key)));
     }

@@ -10,11 +10,8 @@
 
 use super::basin::AttractorsMsg;
 use super::portrait::PortraitMsg;
-use crate::manifest::kinds::FigureConfig;
-use crate::record::jsonschema::{channels as map_channels, grid_schema};
-use crate::record::schema::{
-    GridMsg, TOPIC_SAMPLES, TOPIC_SAMPLES_X, TOPIC_SECTION, TOPIC_SECTION_X, TOPIC_TRAJECTORY,
-};
+use crate::record::jsonschema::channels as map_channels;
+use crate::record::schema::GridMsg;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
@@ -92,7 +89,7 @@ pub struct BasinMsg {
 
 /// A JSON schema of an object whose every field is required; `fields` are `(name, type)`
 /// with types `number`, `integer`, `string`, `boolean`, or one of these followed by `[]`.
-fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
+pub fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
     let props: serde_json::Map<String, Value> = fields
         .iter()
         .map(|(name, ty)| {
@@ -107,7 +104,7 @@ fn schema(title: &str, fields: &[(&str, &str)]) -> Value {
     json!({"title": title, "type": "object", "properties": props, "required": required})
 }
 
-fn map_schema(topic: &str) -> (&'static str, Value) {
+pub fn map_schema(topic: &str) -> (&'static str, Value) {
     map_channels()
         .into_iter()
         .find(|(t, _, _)| *t == topic)
@@ -115,145 +112,7 @@ fn map_schema(topic: &str) -> (&'static str, Value) {
         .expect("the map records this topic")
 }
 
-/// `(topic, schema name, schema)` of every channel of a kind.
-pub fn channels(config: &FigureConfig) -> Vec<(&'static str, &'static str, Value)> {
-    match config {
-        FigureConfig::Friction(_) => vec![
-            (
-                TOPIC_FRICTION,
-                "stickslip.Friction",
-                schema(
-                    "stickslip.Friction",
-                    &[
-                        ("y", "number[]"),
-                        ("t", "number[]"),
-                        ("jump_min", "number"),
-                        ("jump_max", "number"),
-                    ],
-                ),
-            ),
-            (
-                TOPIC_FRICTION_X,
-                "stickslip.FrictionX",
-                schema("stickslip.FrictionX", &[("y", "number[]")]),
-            ),
-        ],
-        FigureConfig::Orbit(_) => vec![
-            (
-                TOPIC_ORBIT_MELNIKOV,
-                "stickslip.OrbitMelnikov",
-                schema(
-                    "stickslip.OrbitMelnikov",
-                    &[
-                        ("parameter", "string"),
-                        ("at", "string"),
-                        ("marked", "boolean"),
-                        ("gamma_c", "number"),
-                    ],
-                ),
-            ),
-            (
-                TOPIC_MELNIKOV_LINE,
-                "stickslip.MelnikovLine",
-                schema("stickslip.MelnikovLine", &[("x", "number[]")]),
-            ),
-            (
-                TOPIC_ORBIT,
-                "stickslip.Orbit",
-                schema(
-                    "stickslip.Orbit",
-                    &[
-                        ("sweep", "string"),
-                        ("k", "integer"),
-                        ("value", "number"),
-                        ("start_x", "number"),
-                        ("start_v", "number"),
-                        ("restarted", "boolean"),
-                        ("m", "integer[]"),
-                        ("x", "number[]"),
-                        ("v", "number[]"),
-                        ("class", "string"),
-                        ("amplitude", "number"),
-                        ("stick_fraction", "number"),
-                        ("period", "integer"),
-                    ],
-                ),
-            ),
-        ],
-        FigureConfig::Portrait(_) => {
-            let summary = portrait_schema();
-            let portraits = json!({
-                "title": "stickslip.Portraits", "type": "object",
-                "properties": {"points": {"type": "array", "items": summary}},
-                "required": ["points"]
-            });
-            let mut out = vec![(TOPIC_PORTRAIT, "stickslip.Portrait", portrait_schema())];
-            for topic in [
-                TOPIC_SECTION,
-                TOPIC_TRAJECTORY,
-                TOPIC_SAMPLES,
-                TOPIC_SECTION_X,
-                TOPIC_SAMPLES_X,
-            ] {
-                let (name, schema) = map_schema(topic);
-                out.push((topic, name, schema));
-            }
-            out.push((TOPIC_PORTRAITS, "stickslip.Portraits", portraits));
-            out
-        }
-        FigureConfig::Basin(c) => {
-            let mut out = Vec::new();
-            if !c.draw.is_empty() {
-                let mut basin = grid_schema();
-                basin["properties"]["attractors"] = attractors_schema();
-                basin["required"]
-                    .as_array_mut()
-                    .expect("required")
-                    .push("attractors".into());
-                out.push((TOPIC_BASIN, "foxglove.Grid", basin));
-            }
-            out.push((
-                TOPIC_ATTRACTORS,
-                "stickslip.Attractors",
-                attractors_schema(),
-            ));
-            if c.uncertainty.is_some() {
-                out.push((
-                    TOPIC_UNCERTAINTY,
-                    "stickslip.Uncertainty",
-                    uncertainty_schema(),
-                ));
-                out.push((
-                    TOPIC_WELL_UNCERTAINTY,
-                    "stickslip.Uncertainty",
-                    uncertainty_schema(),
-                ));
-                out.push((
-                    TOPIC_UNCERTAINTY_X,
-                    "stickslip.UncertaintyX",
-                    schema(
-                        "stickslip.UncertaintyX",
-                        &[("k", "integer"), ("value", "number")],
-                    ),
-                ));
-            }
-            if c.onset.is_some() {
-                out.push((TOPIC_ONSET, "stickslip.Onset", onset_schema()));
-                out.push((
-                    TOPIC_ONSET_X,
-                    "stickslip.OnsetX",
-                    schema(
-                        "stickslip.OnsetX",
-                        &[("column", "integer"), ("v_star", "number")],
-                    ),
-                ));
-            }
-            out
-        }
-    }
-}
-
-fn onset_schema() -> Value {
+pub fn onset_schema() -> Value {
     let bracket = schema(
         "stickslip.OnsetBracket",
         &[
@@ -291,7 +150,7 @@ fn onset_schema() -> Value {
     s
 }
 
-fn uncertainty_schema() -> Value {
+pub fn uncertainty_schema() -> Value {
     schema(
         "stickslip.Uncertainty",
         &[
@@ -317,7 +176,7 @@ fn uncertainty_schema() -> Value {
     )
 }
 
-fn portrait_schema() -> Value {
+pub fn portrait_schema() -> Value {
     schema(
         "stickslip.Portrait",
         &[
@@ -338,7 +197,7 @@ fn portrait_schema() -> Value {
     )
 }
 
-fn attractors_schema() -> Value {
+pub fn attractors_schema() -> Value {
     schema(
         "stickslip.Attractors",
         &[

@@ -1,17 +1,21 @@
-//! The kinds of experiment beside the map: what each computes and what it records.
+//! The kinds of experiment beside the map: the [`Kind`] trait each one implements once, the
+//! loaded manifest of a kind ([`Figure`]), and the pieces the kinds compute with.
 //!
 //! A kind's work comes in named *parts* that are computed independently and checkpointed
 //! one by one (`run::figure`): the friction curve is one part; an orbit diagram has three
 //! (the sweep from the manifest's initial state, and the sweeps up and down that start
-//! each value from the previous one's last section point); a portrait has one per point.
-//! The parts then become the messages of one MCAP record ([`record`]), and the report reads
-//! that record back alone. Every part is a pure function of the config: the same bits
-//! whatever the thread count or the order in which parts are computed.
+//! each value from the previous one's last section point); a portrait has one per point; a
+//! basin one per value. The parts then become the messages of one MCAP record
+//! ([`record`]), and the report reads that record back alone. Every part is a pure function
+//! of the config: the same bits whatever the thread count or the order in which parts are
+//! computed.
 //!
-//! A kind runs on the map's one run path (`run::Job`: cache, lock, checkpoints, shards,
-//! provenance), while the map keeps its own record (`record`) and report; this module's
-//! code is fingerprinted into [`FIGURE_ENGINE`](crate::manifest::kinds::FIGURE_ENGINE)
-//! only, so working on a kind does not re-key a map.
+//! The pipeline is generic over [`Kind`]: `run` runs any `Figure<K>` on the one run path
+//! (cache, lock, checkpoints, shards, provenance), [`record`] writes and reads any kind's
+//! record, `report::figure` reports any kind, and `run::verify` recomputes any kind's parts.
+//! Which kinds exist, by the name a manifest gives, is the registry in `crate::kinds`, whose
+//! modules implement the trait. This module's code and the kinds' are fingerprinted into
+//! [`FIGURE_ENGINE`] only, so working on a kind does not re-key a map.
 
 pub mod basin;
 pub mod channels;
@@ -21,86 +25,237 @@ pub mod orbit;
 pub mod portrait;
 pub mod record;
 
-use crate::manifest::FigureConfig;
+pub use crate::manifest::kinds::{Heading, FIGURE_ENGINE};
+use crate::manifest::{self, ManifestError};
+use crate::record::Recorded;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::fmt::Debug;
+use std::path::{Path, PathBuf};
 
-/// One computed part of a kind's work.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum Part {
-    Friction(friction::FrictionMsg),
-    Orbit(Vec<orbit::OrbitMsg>),
-    Portrait(Box<portrait::Portrait>),
-    Basin(Box<basin::BasinPart>),
+/// `(topic, schema name, JSON Schema)` of one channel of a record.
+pub type Channel = (&'static str, &'static str, serde_json::Value);
+
+/// `(topic, log time in ns, JSON bytes)` of messages to record, in the order they are
+/// written.
+pub type Messages = Vec<(&'static str, u64, Vec<u8>)>;
+
+/// One message of a verified record, as a kind reads it back.
+#[derive(Debug, Clone, Copy)]
+pub struct Message<'a> {
+    pub topic: &'a str,
+    pub log_time: u64,
+    pub data: &'a [u8],
 }
 
-/// The names of the parts of `config`, in record order.
-pub fn parts(config: &FigureConfig) -> Vec<String> {
-    match config {
-        FigureConfig::Friction(_) => vec!["curve".into()],
-        FigureConfig::Orbit(_) => orbit::Sweep::ALL
-            .iter()
-            .map(|s| s.as_str().to_string())
-            .collect(),
-        FigureConfig::Portrait(c) => (0..c.points.len()).map(|k| format!("point-{k}")).collect(),
-        FigureConfig::Basin(c) => (1..=c.values()).map(|k| format!("value-{k}")).collect(),
+/// Reports `n` units of progress of a part.
+pub type Tick<'a> = &'a (dyn Fn(u64) + Sync);
+
+/// A report's files, by name, as bytes.
+pub type Files = Vec<(String, Vec<u8>)>;
+
+/// One kind of experiment, from its manifest to its report. Implemented once per kind on a
+/// unit type (`kinds::orbit::Orbit`, ...) and registered in `crate::kinds`.
+///
+/// The parts' names, their work and their computation are pure functions of the config,
+/// so a part computed on any machine, thread or shard is the same bits; `messages` and
+/// `data` are inverse to each other over the record, which `run` checks before it renames a
+/// merged record into place.
+pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
+    /// The value of `kind` in a manifest.
+    const NAME: &'static str;
+    /// The resolved, validated settings: what the key hashes (with `kind`).
+    type Config: Debug + Clone + PartialEq + Serialize + DeserializeOwned + Send + Sync;
+    /// One computed part; its JSON is the checkpoint's and the shard file's.
+    type Part: Debug + Clone + PartialEq + Serialize + DeserializeOwned + Send + Sync;
+    /// What a report gets back from a verified record.
+    type Data: Debug + Clone + PartialEq;
+
+    /// Parse and validate a manifest's text; `path` names the file in errors and anchors a
+    /// relative `base`.
+    fn parse(path: &Path, text: &str) -> manifest::Result<(Heading, Self::Config)>;
+
+    /// Turn a config read back from a record (a JSON object without `kind`) into the text
+    /// a manifest of this kind would give, before it is parsed with the manifest's checks.
+    fn as_manifest(_config: &mut serde_json::Map<String, serde_json::Value>) {}
+
+    /// The names of the parts, in record order.
+    fn parts(config: &Self::Config) -> Vec<String>;
+
+    /// Units of progress of one part.
+    fn work(_config: &Self::Config) -> u64 {
+        1
+    }
+
+    /// Trajectory-steps of the whole work, for the cost estimate of a run.
+    fn trajectory_steps(config: &Self::Config) -> f64;
+
+    /// Compute the part named `part`; `tick(n)` reports `n` units of progress.
+    fn compute(config: &Self::Config, part: &str, tick: Tick) -> Self::Part;
+
+    /// Every channel of the record.
+    fn channels(config: &Self::Config) -> Vec<Channel>;
+
+    /// The messages of the record of `parts` (in the order of [`Kind::parts`]).
+    fn messages(config: &Self::Config, parts: &[Self::Part]) -> crate::record::Result<Messages>;
+
+    /// The data of a verified record's messages (in file order), checked whole against
+    /// `config`.
+    fn data(config: &Self::Config, messages: &[Message]) -> crate::record::Result<Self::Data>;
+
+    /// The parts `data` was recorded from, in the order of [`Kind::parts`], so that a part
+    /// recomputed by [`Kind::compute`] can be compared with its recorded form.
+    fn recorded_parts(config: &Self::Config, data: &Self::Data) -> Vec<Self::Part>;
+
+    /// The report's files; `base` is the verified record of the `base` map manifest when
+    /// [`Kind::draws_base`] asks for it and it is there.
+    fn report(fig: &Figure<Self>, data: &Self::Data, key: &str, base: Option<&Recorded>) -> Files;
+
+    /// Whether the report draws the base map's record beside its own.
+    fn draws_base(_config: &Self::Config) -> bool {
+        false
     }
 }
 
-/// Units of progress of one part: the values of a sweep, else 1.
-pub fn work(config: &FigureConfig) -> u64 {
-    match config {
-        FigureConfig::Orbit(c) => c.sweep.n as u64,
-        FigureConfig::Friction(_) | FigureConfig::Portrait(_) => 1,
-        FigureConfig::Basin(c) => basin::work(c),
+/// A config with its kind's name as `kind`, the way it is hashed and recorded.
+#[derive(Serialize)]
+struct Tagged<'a, C> {
+    kind: &'static str,
+    #[serde(flatten)]
+    config: &'a C,
+}
+
+/// The JSON text of `config` with `kind`, as recorded in a record's metadata.
+pub fn config_json<K: Kind>(config: &K::Config) -> String {
+    serde_json::to_string(&tagged::<K>(config)).expect("a config always serialises")
+}
+
+/// `config` with `kind`, indented, as a record's attachment.
+pub fn config_pretty<K: Kind>(config: &K::Config) -> Vec<u8> {
+    serde_json::to_vec_pretty(&tagged::<K>(config)).expect("a config always serialises")
+}
+
+fn tagged<K: Kind>(config: &K::Config) -> Tagged<'_, K::Config> {
+    Tagged {
+        kind: K::NAME,
+        config,
     }
 }
 
-/// Trajectory-steps of the whole work, for the cost estimate of a run.
-pub fn trajectory_steps(config: &FigureConfig) -> f64 {
-    match config {
-        FigureConfig::Friction(_) => 0.0,
-        FigureConfig::Orbit(c) => {
-            let steps = (c.dynamics.integration.t_end / c.dynamics.integration.step).round();
-            // Two trajectories per value from the initial state, one section trace per
-            // value in every sweep, at a full SIMD batch each for the sequential sweeps.
-            let n = c.sweep.n as f64;
-            steps * (3.0 * n + 2.0 * n * crate::classify::LANES as f64)
+/// A loaded, validated manifest of a kind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure<K: Kind> {
+    pub path: PathBuf,
+    /// Names the report folder `reports/<name>/`.
+    pub name: String,
+    pub title: String,
+    pub description: Option<String>,
+    pub config: K::Config,
+    /// The `base` map manifest's path, when there is one: a report may draw the base map's
+    /// record beside its own (an onset map does). Not in the key.
+    pub base: Option<PathBuf>,
+}
+
+impl<K: Kind> Figure<K> {
+    /// Read and validate the manifest at `path`, which must name this kind.
+    pub fn load(path: &Path) -> manifest::Result<Figure<K>> {
+        let bytes = manifest::study::read(path)?;
+        Figure::parse(path, manifest::json_text(path, &bytes)?)
+    }
+
+    /// Parse and validate the text of a manifest of this kind; `path` is for messages.
+    pub fn parse(path: &Path, text: &str) -> manifest::Result<Figure<K>> {
+        let kind = manifest::kinds::kind_of(text);
+        if kind.as_deref() != Some(K::NAME) {
+            return Err(ManifestError::Invalid {
+                path: path.into(),
+                field: "kind".into(),
+                value: format!("{:?}", kind.unwrap_or_default()),
+                allowed: format!("\"{}\"", K::NAME),
+            });
         }
-        FigureConfig::Portrait(c) => {
-            let steps = (c.dynamics.integration.t_end / c.dynamics.integration.step).round();
-            steps * c.points.len() as f64 * crate::classify::LANES as f64
+        let (h, config) = K::parse(path, text)?;
+        if !manifest::valid_name(&h.name) {
+            return Err(ManifestError::Invalid {
+                path: path.into(),
+                field: "name".into(),
+                value: format!("{:?}", h.name),
+                allowed: "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)".into(),
+            });
         }
-        FigureConfig::Basin(c) => basin::trajectory_steps(c),
+        Ok(Figure {
+            path: path.into(),
+            title: h.title.unwrap_or_else(|| h.name.clone()),
+            name: h.name,
+            description: h.description,
+            config,
+            base: h
+                .base
+                .map(|b| path.parent().unwrap_or(Path::new("")).join(b)),
+        })
+    }
+
+    /// The canonical text hashed into the key: the config with its `kind`, and the engine.
+    pub fn canonical(&self) -> String {
+        canonical::<K>(&self.config)
+    }
+
+    /// The sha256 of [`Figure::canonical`], in hex: the record's file name.
+    pub fn key(&self) -> String {
+        key::<K>(&self.config)
     }
 }
 
-/// Compute `part` of `config`; `tick(n)` reports `n` units of progress.
-pub fn compute(config: &FigureConfig, part: &str, tick: &(dyn Fn(u64) + Sync)) -> Part {
-    match config {
-        FigureConfig::Friction(c) => {
-            let out = friction::compute(c);
-            tick(1);
-            Part::Friction(out)
-        }
-        FigureConfig::Orbit(c) => {
-            let sweep = orbit::Sweep::parse(part).expect("a part of an orbit is a sweep");
-            Part::Orbit(orbit::compute(c, sweep, tick))
-        }
-        FigureConfig::Portrait(c) => {
-            let k: usize = part
-                .strip_prefix("point-")
-                .and_then(|k| k.parse().ok())
-                .expect("a part of a portrait is a point");
-            let out = portrait::compute(c, k);
-            tick(1);
-            Part::Portrait(Box::new(out))
-        }
-        FigureConfig::Basin(c) => {
-            let k: usize = part
-                .strip_prefix("value-")
-                .and_then(|k| k.parse().ok())
-                .expect("a part of a basin is a value");
-            Part::Basin(Box::new(basin::compute(c, k, tick)))
-        }
+/// The canonical text of `config`: `{"config": <config with kind>, "engine": FIGURE_ENGINE}`
+/// with sorted keys.
+pub fn canonical<K: Kind>(config: &K::Config) -> String {
+    let value = serde_json::json!({
+        "config": tagged::<K>(config),
+        "engine": FIGURE_ENGINE,
+    });
+    serde_json::to_string(&value).expect("a config always serialises")
+}
+
+/// The key of `config`: the sha256 of its [`canonical`] text, in hex.
+pub fn key<K: Kind>(config: &K::Config) -> String {
+    let digest = Sha256::digest(canonical::<K>(config).as_bytes());
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A kind's config read back from a record (its JSON text), checked with the manifest's
+/// own checks: the text is parsed as a manifest of its kind would be (the config's fields
+/// are the manifest's, resolved), so a file from elsewhere passes the same ranges. The error
+/// names the field and its range, without a path.
+pub fn recorded_config<K: Kind>(text: &str) -> Result<K::Config, String> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    let serde_json::Value::Object(mut o) = v else {
+        return Err("the config is not a JSON object".into());
+    };
+    if o.get("kind").and_then(|k| k.as_str()) != Some(K::NAME) {
+        return Err(format!("`kind` is not \"{}\"", K::NAME));
     }
+    let mut fields = o.clone();
+    fields.remove("kind");
+    o.insert("name".into(), "record".into());
+    K::as_manifest(&mut o);
+    Figure::<K>::parse(Path::new(""), &serde_json::Value::Object(o).to_string())
+        .map_err(manifest::without_path)?;
+    serde_json::from_value(fields.into()).map_err(|e| e.to_string())
+}
+
+/// The `kind` a manifest's or a record config's JSON text names, if it names one as a
+/// string (a manifest without one is a map).
+pub fn kind_of(text: &str) -> Option<String> {
+    manifest::kinds::kind_of(text)
+}
+
+/// The checkpoint form of a part: its key and name beside it, as a checkpoint file and as a
+/// message of a shard file.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Stored<K: Kind> {
+    pub key: String,
+    pub part: String,
+    pub data: K::Part,
 }

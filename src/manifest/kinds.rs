@@ -10,9 +10,7 @@
 //! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
 
 pub(crate) use super::dynamics::kind_of;
-use super::dynamics::{
-    check_sweep, dynamics, finite, invalid, missing, parse_as, quoted, RawDynamics,
-};
+use super::dynamics::{check_sweep, dynamics, finite, invalid, missing, parse_as, RawDynamics};
 pub use super::dynamics::{At, Dynamics, Parameter, Sweep};
 use super::{
     de_count, de_opt_count, validate::check_dynamics, Initial, Integration, ManifestError, Node,
@@ -20,8 +18,7 @@ use super::{
 };
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Identifies the code that computes and records the kinds: the map's engine files plus
 /// `src/experiment` (see `build.rs`), so that work on a kind does not re-key the maps.
@@ -134,58 +131,15 @@ pub struct PortraitConfig {
     pub decimate: usize,
 }
 
-/// The resolved settings of a kind other than the map; its JSON carries `kind`. One is
-/// built per run and never held in bulk, so its variants are not boxed to one size.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum FigureConfig {
-    Friction(FrictionConfig),
-    Orbit(OrbitConfig),
-    Portrait(PortraitConfig),
-    Basin(super::basin::BasinConfig),
-}
-
-impl FigureConfig {
-    pub fn kind(&self) -> &'static str {
-        match self {
-            FigureConfig::Friction(_) => "friction",
-            FigureConfig::Orbit(_) => "orbit",
-            FigureConfig::Portrait(_) => "portrait",
-            FigureConfig::Basin(_) => "basin",
-        }
-    }
-
-    /// The canonical text hashed into the key.
-    pub fn canonical(&self) -> String {
-        let value = serde_json::json!({ "config": self, "engine": FIGURE_ENGINE });
-        serde_json::to_string(&value).expect("a config always serialises")
-    }
-
-    pub fn key(&self) -> String {
-        let digest = Sha256::digest(self.canonical().as_bytes());
-        digest.iter().map(|b| format!("{b:02x}")).collect()
-    }
-}
-
-/// A loaded, validated manifest of a kind other than the map.
+/// What every kind's manifest holds beside its config: the report folder's name, the
+/// title, the description, and the `base` map manifest (as written, relative to the
+/// manifest's folder) when it names one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Figure {
-    pub path: PathBuf,
-    /// Names the report folder `reports/<name>/`.
+pub struct Heading {
     pub name: String,
-    pub title: String,
+    pub title: Option<String>,
     pub description: Option<String>,
-    pub config: FigureConfig,
-    /// The `base` map manifest's path, when there is one: a report may draw the base map's
-    /// record beside its own (an onset map does). Not in the key.
-    pub base: Option<PathBuf>,
-}
-
-impl Figure {
-    pub fn key(&self) -> String {
-        self.config.key()
-    }
+    pub base: Option<String>,
 }
 
 raw_manifest!(RawFriction {
@@ -232,104 +186,62 @@ struct RawPoint {
     gamma: Option<f64>,
 }
 
-/// A kind's config read back from a record (its JSON text), checked with the manifest's
-/// own checks: the text is parsed as a manifest of its kind would be (the config's fields
-/// are the manifest's, resolved), so a file from elsewhere passes the same ranges. The error
-/// names the field and its range, without a path.
-pub fn recorded_config(text: &str) -> std::result::Result<FigureConfig, String> {
-    let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
-    let o = v
-        .as_object_mut()
-        .ok_or_else(|| "the config is not a JSON object".to_string())?;
-    let kind = kind_of(text)
-        .filter(|k| KINDS.contains(&k.as_str()) && k != "map")
-        .ok_or_else(|| format!("`kind` is not one of {}", quoted(&KINDS[1..])))?;
-    o.insert("name".into(), "record".into());
-    // A portrait's points are resolved to (v_star, gamma); the node they were named by is
-    // kept beside them, where a manifest gives one or the other.
-    if let Some(points) = o.get_mut("points").and_then(|p| p.as_array_mut()) {
-        for p in points.iter_mut().filter_map(|p| p.as_object_mut()) {
-            p.remove("node");
+/// The heading of a raw manifest of a kind that integrates, taken before its settings move.
+macro_rules! heading {
+    ($d:expr) => {
+        Heading {
+            name: $d.name.clone(),
+            title: $d.title.clone(),
+            description: $d.description.clone(),
+            base: $d.base.clone(),
         }
-    }
-    Figure::parse(Path::new(""), &v.to_string(), &kind).map_err(super::validate::without_path)?;
-    serde_json::from_str(text).map_err(|e| e.to_string())
+    };
 }
 
-impl Figure {
-    /// Parse and validate a manifest of `kind` (one of [`KINDS`] but `map`).
-    pub(super) fn parse(path: &Path, text: &str, kind: &str) -> Result<Figure> {
-        let mut base = None;
-        let mut base_of = |b: &Option<String>| {
-            base = b
-                .as_ref()
-                .map(|b| path.parent().unwrap_or(Path::new("")).join(b));
-        };
-        let (name, title, description, config) = match kind {
-            "friction" => {
-                let d: RawFriction = parse_as(path, text)?;
-                let c = friction(path, d.friction, d.y)?;
-                (d.name, d.title, d.description, FigureConfig::Friction(c))
-            }
-            "orbit" => {
-                let d: RawOrbit = parse_as(path, text)?;
-                let (name, title, description) =
-                    (d.name.clone(), d.title.clone(), d.description.clone());
-                base_of(&d.base);
-                let c = orbit(path, raw_dynamics!(d), d.sweep, d.at)?;
-                (name, title, description, FigureConfig::Orbit(c))
-            }
-            "portrait" => {
-                let d: RawPortrait = parse_as(path, text)?;
-                let (name, title, description) =
-                    (d.name.clone(), d.title.clone(), d.description.clone());
-                base_of(&d.base);
-                let c = portrait(path, raw_dynamics!(d), d.points, d.decimate)?;
-                (name, title, description, FigureConfig::Portrait(c))
-            }
-            "basin" => {
-                let d: RawBasinManifest = parse_as(path, text)?;
-                let (name, title, description) =
-                    (d.name.clone(), d.title.clone(), d.description.clone());
-                let raw = super::basin::RawBasin {
-                    at: d.at,
-                    sweep: d.sweep.clone(),
-                    onset: d.onset.clone(),
-                    starts: d.starts,
-                    settle: d.settle,
-                    uncertainty: d.uncertainty.clone(),
-                    draw: d.draw.clone(),
-                };
-                base_of(&d.base);
-                let c = super::basin::basin(path, raw_dynamics!(d), raw)?;
-                (name, title, description, FigureConfig::Basin(c))
-            }
-            other => {
-                return Err(invalid(
-                    path,
-                    "kind",
-                    format!("{other:?}"),
-                    &format!("one of {}", quoted(&KINDS)),
-                ))
-            }
-        };
-        if !super::valid_name(&name) {
-            return Err(invalid(
-                path,
-                "name",
-                format!("{name:?}"),
-                "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<name>/)",
-            ));
-        }
-        Ok(Figure {
-            path: path.into(),
-            title: title.unwrap_or_else(|| name.clone()),
-            name,
-            description,
-            config,
-            base,
-        })
-    }
+/// The config of a `friction` manifest.
+pub fn parse_friction(path: &Path, text: &str) -> Result<(Heading, FrictionConfig)> {
+    let d: RawFriction = parse_as(path, text)?;
+    let c = friction(path, d.friction, d.y)?;
+    let heading = Heading {
+        name: d.name,
+        title: d.title,
+        description: d.description,
+        base: None,
+    };
+    Ok((heading, c))
+}
+
+/// The config of an `orbit` manifest.
+pub fn parse_orbit(path: &Path, text: &str) -> Result<(Heading, OrbitConfig)> {
+    let d: RawOrbit = parse_as(path, text)?;
+    let heading = heading!(d);
+    Ok((heading, orbit(path, raw_dynamics!(d), d.sweep, d.at)?))
+}
+
+/// The config of a `portrait` manifest.
+pub fn parse_portrait(path: &Path, text: &str) -> Result<(Heading, PortraitConfig)> {
+    let d: RawPortrait = parse_as(path, text)?;
+    let heading = heading!(d);
+    Ok((
+        heading,
+        portrait(path, raw_dynamics!(d), d.points, d.decimate)?,
+    ))
+}
+
+/// The config of a `basin` manifest.
+pub fn parse_basin(path: &Path, text: &str) -> Result<(Heading, super::basin::BasinConfig)> {
+    let d: RawBasinManifest = parse_as(path, text)?;
+    let heading = heading!(d);
+    let raw = super::basin::RawBasin {
+        at: d.at,
+        sweep: d.sweep.clone(),
+        onset: d.onset.clone(),
+        starts: d.starts,
+        settle: d.settle,
+        uncertainty: d.uncertainty.clone(),
+        draw: d.draw.clone(),
+    };
+    Ok((heading, super::basin::basin(path, raw_dynamics!(d), raw)?))
 }
 
 fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig> {

@@ -25,8 +25,8 @@ pub use validate::recorded_config;
 use error::{field_error, line_col, strip_position};
 pub use error::{ManifestError, Result};
 
-pub use kinds::{Figure, FigureConfig};
 pub use study::{Experiment, Study, Variant};
+pub(crate) use validate::without_path;
 
 use crate::grid::{Axis, Grid};
 use crate::model::Model;

@@ -80,8 +80,18 @@ pub struct Study {
 pub enum Experiment {
     Manifest(Manifest),
     Study(Study),
-    /// A manifest of another kind than the map (friction, orbit, portrait).
-    Figure(super::kinds::Figure),
+    /// A manifest of another kind than the map, read but not yet parsed: `crate::kinds`
+    /// parses it as the kind it names.
+    Kind(KindFile),
+}
+
+/// The text of a manifest that names a kind other than `map`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KindFile {
+    pub path: PathBuf,
+    /// The `kind` it names (not yet checked against the registry).
+    pub kind: String,
+    pub text: String,
 }
 
 impl Experiment {
@@ -94,7 +104,11 @@ impl Experiment {
         }
         match super::kinds::kind_of(text).as_deref() {
             None | Some("map") => Manifest::parse(path, &bytes).map(Experiment::Manifest),
-            Some(kind) => super::kinds::Figure::parse(path, text, kind).map(Experiment::Figure),
+            Some(kind) => Ok(Experiment::Kind(KindFile {
+                path: path.into(),
+                kind: kind.to_string(),
+                text: text.to_string(),
+            })),
         }
     }
 
@@ -103,7 +117,7 @@ impl Experiment {
     pub fn manifests(&self) -> Vec<(&str, &Manifest)> {
         match self {
             Experiment::Manifest(m) => vec![(m.name.as_str(), m)],
-            Experiment::Figure(_) => vec![],
+            Experiment::Kind(_) => vec![],
             Experiment::Study(s) => s
                 .variants
                 .iter()
@@ -124,7 +138,7 @@ fn is_study(text: &str) -> bool {
     serde_json::from_str::<Peek>(text).is_ok_and(|p| p.study.is_some())
 }
 
-fn read(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read(path: &Path) -> Result<Vec<u8>> {
     if path.is_dir() {
         return Err(ManifestError::IsDirectory { path: path.into() });
     }

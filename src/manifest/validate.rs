@@ -4,7 +4,7 @@
 use super::*;
 
 /// A manifest error's text without its path: the field and what is wrong with it.
-pub(super) fn without_path(e: super::ManifestError) -> String {
+pub(crate) fn without_path(e: super::ManifestError) -> String {
     match e {
         super::ManifestError::Invalid {
             field,

@@ -9,8 +9,8 @@ use super::coord;
 use super::plane::MELNIKOV;
 use crate::basin::UNSETTLED;
 use crate::experiment::basin::{BasinPart, Partition, WELL_LABELS};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::basin::BasinConfig;
-use crate::manifest::Figure;
 use std::fmt::Write;
 
 const PALETTE: [&str; 10] = [
@@ -108,7 +108,7 @@ fn legend_marks(
 
 /// The drawn basins of one partition: `basins.svg` by attractor, `wells.svg` by well.
 pub fn basins_svg(
-    fig: &Figure,
+    fig: &Figure<impl Kind>,
     c: &BasinConfig,
     parts: &[BasinPart],
     partition: Partition,
@@ -193,7 +193,7 @@ pub fn basins_svg(
 const ATTRACTORS: &str = "#1f4fd6";
 const WELLS: &str = "#e6550d";
 
-pub fn uncertainty_svg(fig: &Figure, c: &BasinConfig, parts: &[BasinPart]) -> String {
+pub fn uncertainty_svg(fig: &Figure<impl Kind>, c: &BasinConfig, parts: &[BasinPart]) -> String {
     let s = c
         .sweep
         .as_ref()

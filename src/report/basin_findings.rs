@@ -5,8 +5,8 @@
 use super::coord;
 use crate::experiment::basin::{BasinPart, Partition, UncertaintyMsg, WELL_LABELS};
 use crate::experiment::onset::{below_one, holds_one};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::basin::BasinConfig;
-use crate::manifest::Figure;
 use crate::melnikov;
 use std::fmt::Write;
 
@@ -396,7 +396,12 @@ fn onset_against_threshold(f: &Findings) -> Option<String> {
 /// What each partition measures, in one sentence each.
 const PARTITIONS: &str = "Every value is read in two partitions of the starts. The **attractor partition** (`basins.svg`) tells apart every attractor a start settles on, so its boundary turns fractal as soon as any two attractors' basins interleave, even two cycles in one well. The **well partition** (`wells.svg`) asks only where a start ends: in the right well, in the left, or crossing between them over its settled window; its boundary is the one the saddle's stable manifold draws, the one Melnikov's criterion predicts to break into a tangle at γc.";
 
-pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -> String {
+pub fn markdown(
+    fig: &Figure<impl Kind>,
+    c: &BasinConfig,
+    parts: &[BasinPart],
+    key: &str,
+) -> String {
     let f = Findings::of(c, parts, Partition::Attractors);
     let wf = Findings::of(c, parts, Partition::Wells);
     let mut o = super::heading::heading(fig, "basins.svg");

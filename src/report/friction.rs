@@ -4,13 +4,13 @@
 use super::chart::{self, range_of, Axes, Chart};
 use super::coord;
 use crate::experiment::friction::{law, turning_speed, FrictionMsg};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::kinds::FrictionConfig;
-use crate::manifest::Figure;
 use std::fmt::Write;
 
 const CURVE: &str = "#1f4fd6";
 
-pub fn svg(fig: &Figure, c: &FrictionConfig, f: &FrictionMsg) -> String {
+pub fn svg(fig: &Figure<impl Kind>, c: &FrictionConfig, f: &FrictionMsg) -> String {
     let (w, h) = (640.0, 540.0);
     let mut o = chart::page(w, h, &fig.title);
     let t_range = range_of(f.t.iter().copied().chain([f.jump_min, f.jump_max]));
@@ -85,7 +85,7 @@ fn slope_changes(f: &FrictionMsg) -> Vec<usize> {
 }
 
 pub fn markdown(
-    fig: &Figure,
+    fig: &Figure<impl Kind>,
     c: &FrictionConfig,
     f: &FrictionMsg,
     svg_name: &str,

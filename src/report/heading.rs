@@ -2,10 +2,10 @@
 //! (`figure.rs`) and the kind reports alike, so that the kinds never call back into it.
 
 use super::coord;
-use crate::manifest::Figure;
+use crate::experiment::{Figure, Kind};
 
 /// The top of a kind's `report.md`: title, description and figure.
-pub fn heading(fig: &Figure, svg_name: &str) -> String {
+pub fn heading(fig: &Figure<impl Kind>, svg_name: &str) -> String {
     let mut o = format!("# {}\n\n", fig.title);
     if let Some(d) = &fig.description {
         o.push_str(&format!("{d}\n\n"));

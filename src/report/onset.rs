@@ -8,8 +8,8 @@ use super::onset_findings::{markdown, onset_csv, values_csv, OnsetFindings};
 use super::plane::{Plane, STICK_SLIP};
 use crate::experiment::basin::{BasinPart, Partition};
 use crate::experiment::onset::{self, Bracket};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::basin::BasinConfig;
-use crate::manifest::Figure;
 use crate::record::schema::PointMsg;
 use std::fmt::Write;
 
@@ -62,7 +62,12 @@ fn bar(p: &mut Plane, v: f64, b: &Bracket, dx: f64, colour: &str, bottom: f64, t
 }
 
 /// `onset.svg`.
-pub fn svg(fig: &Figure, c: &BasinConfig, f: &OnsetFindings, map: Option<&[PointMsg]>) -> String {
+pub fn svg(
+    fig: &Figure<impl Kind>,
+    c: &BasinConfig,
+    f: &OnsetFindings,
+    map: Option<&[PointMsg]>,
+) -> String {
     let o_cfg = c.onset.as_ref().expect("an onset map");
     let m = &c.dynamics.model;
     let cusp = crate::melnikov::cusp(m);
@@ -179,7 +184,7 @@ pub fn drawn_values(c: &BasinConfig, parts: &[BasinPart]) -> Vec<BasinPart> {
 /// The files of an onset map's report; `map` is the base map's points, when its verified
 /// record is there.
 pub fn render(
-    fig: &Figure,
+    fig: &Figure<impl Kind>,
     c: &BasinConfig,
     parts: &[BasinPart],
     key: &str,

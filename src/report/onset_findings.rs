@@ -6,8 +6,8 @@ use super::basin_findings::period_text;
 use super::coord;
 use crate::experiment::basin::{BasinPart, Partition};
 use crate::experiment::onset::{self, Bracket, OnsetMsg};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::basin::BasinConfig;
-use crate::manifest::Figure;
 use std::fmt::Write;
 
 /// A bracket's end this close to gamma_c is at gamma_c (the values are fractions of
@@ -345,7 +345,12 @@ fn statement(f: &OnsetFindings) -> String {
     s
 }
 
-pub fn markdown(fig: &Figure, c: &BasinConfig, parts: &[BasinPart], key: &str) -> String {
+pub fn markdown(
+    fig: &Figure<impl Kind>,
+    c: &BasinConfig,
+    parts: &[BasinPart],
+    key: &str,
+) -> String {
     let f = OnsetFindings::of(c, parts);
     let o_cfg = c.onset.as_ref().expect("an onset map");
     let mut o = format!("# {}\n\n", fig.title);

@@ -7,8 +7,8 @@ use super::coord;
 use super::svg::{SLIP_SLIP, STICK_SLIP};
 use crate::classify::Class;
 use crate::experiment::orbit::{OrbitMsg, Sweep};
+use crate::experiment::{Figure, Kind};
 use crate::manifest::kinds::{OrbitConfig, Parameter};
-use crate::manifest::Figure;
 use std::fmt::Write;
 
 /// Rows of the density raster.
@@ -67,7 +67,7 @@ pub fn gamma_c(c: &OrbitConfig) -> Option<f64> {
     c.gamma_c()
 }
 
-pub fn svg(fig: &Figure, c: &OrbitConfig, values: &[OrbitMsg]) -> String {
+pub fn svg(fig: &Figure<impl Kind>, c: &OrbitConfig, values: &[OrbitMsg]) -> String {
     let (w, ph) = (1000.0, 300.0);
     let h = 50.0 + 3.0 * ph + 30.0;
     let mut o = chart::page(w, h, &fig.title);
@@ -212,7 +212,7 @@ pub fn csv(values: &[OrbitMsg]) -> Vec<u8> {
 }
 
 pub fn markdown(
-    fig: &Figure,
+    fig: &Figure<impl Kind>,
     c: &OrbitConfig,
     values: &[OrbitMsg],
     svg_name: &str,

@@ -8,8 +8,8 @@ use super::coord;
 use super::svg::STICK_SLIP;
 use crate::classify::Class;
 use crate::experiment::portrait::Portrait;
+use crate::experiment::{Figure, Kind};
 use crate::manifest::kinds::PortraitConfig;
-use crate::manifest::Figure;
 use std::fmt::Write;
 
 const NEIGHBOUR: &str = "#ff7f0e";
@@ -41,7 +41,7 @@ fn verdict(p: &Portrait) -> String {
     )
 }
 
-pub fn svg(fig: &Figure, c: &PortraitConfig, points: &[Portrait]) -> String {
+pub fn svg(fig: &Figure<impl Kind>, c: &PortraitConfig, points: &[Portrait]) -> String {
     let (pw, ph, head) = (300.0, 240.0, 22.0);
     let w = 4.0 * pw;
     let h = 40.0 + points.len() as f64 * (ph + head) + 24.0;
@@ -183,7 +183,7 @@ pub fn csv(points: &[Portrait]) -> Vec<u8> {
 }
 
 pub fn markdown(
-    fig: &Figure,
+    fig: &Figure<impl Kind>,
     c: &PortraitConfig,
     points: &[Portrait],
     svg_name: &str,

@@ -3,12 +3,10 @@
 //! resumes with the parts it had; floats round-trip exactly, so a resumed run writes the
 //! same bytes. Its shard files are [`super::figure_shard`]'s.
 
-use super::figure_shard::{check_shard, owned, write_shard, Stored};
+use super::figure_shard::{check_shard, owned, write_shard};
 use super::shard::Shard;
 use super::{io, progress_bar, write_with, Job, Options, Result, RunError, Unit};
-use crate::experiment::{self, record, Part};
-use crate::manifest::kinds::FIGURE_ENGINE;
-use crate::manifest::Figure;
+use crate::experiment::{record, Figure, Kind, Stored, FIGURE_ENGINE};
 use crate::record::RecordError;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -17,13 +15,17 @@ fn checkpoint(dir: &Path, part: &str) -> PathBuf {
     dir.join(format!("{part}.json"))
 }
 
-fn load(dir: &Path, key: &str, part: &str) -> Option<std::result::Result<Part, String>> {
+fn load<K: Kind>(
+    dir: &Path,
+    key: &str,
+    part: &str,
+) -> Option<std::result::Result<K::Part, String>> {
     let bytes = match std::fs::read(checkpoint(dir, part)) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return None,
         Err(e) => return Some(Err(e.to_string())),
     };
-    Some(match serde_json::from_slice::<Stored>(&bytes) {
+    Some(match serde_json::from_slice::<Stored<K>>(&bytes) {
         Ok(s) if s.key == key && s.part == part => Ok(s.data),
         Ok(_) => Err("written for another key or part".into()),
         Err(e) => Err(format!("not a checkpoint: {e}")),
@@ -32,9 +34,9 @@ fn load(dir: &Path, key: &str, part: &str) -> Option<std::result::Result<Part, S
 
 /// Refuse a run of `share` of `fig`'s parts that is estimated too long (unless allowed);
 /// otherwise the estimate in seconds, logged before anything is computed.
-fn check_cost(fig: &Figure, share: f64, opts: &Options) -> Result<f64> {
+fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<f64> {
     let threads = rayon::current_num_threads();
-    let steps = experiment::trajectory_steps(&fig.config) * share;
+    let steps = K::trajectory_steps(&fig.config) * share;
     let seconds = steps / (super::STEPS_PER_SECOND * threads as f64);
     if seconds > super::LONG_RUN_SECONDS && !opts.allow_long {
         return Err(RunError::TooLong {
@@ -61,21 +63,21 @@ fn estimate_line(seconds: f64, parts: usize, of: usize) -> String {
     )
 }
 
-/// The parts `owned` (indices into [`experiment::parts`]) of `fig`, in that order,
+/// The parts `owned` (indices into [`Kind::parts`]) of `fig`, in that order,
 /// resuming from and saving checkpoints under `partial`; and how many came from
 /// checkpoints.
-fn compute_parts(
-    fig: &Figure,
+fn compute_parts<K: Kind>(
+    fig: &Figure<K>,
     key: &str,
     owned: &[usize],
     partial: &Path,
     opts: &Options,
     log: &dyn Fn(&str),
-) -> Result<(Vec<Part>, usize)> {
-    let names = experiment::parts(&fig.config);
-    let mut parts: Vec<Option<Part>> = owned
+) -> Result<(Vec<K::Part>, usize)> {
+    let names = K::parts(&fig.config);
+    let mut parts: Vec<Option<K::Part>> = owned
         .iter()
-        .map(|&k| match load(partial, key, &names[k]) {
+        .map(|&k| match load::<K>(partial, key, &names[k]) {
             None => None,
             Some(Ok(p)) => Some(p),
             Some(Err(why)) => {
@@ -96,19 +98,15 @@ fn compute_parts(
         ));
     }
     let missing: Vec<usize> = (0..owned.len()).filter(|&i| parts[i].is_none()).collect();
-    let total = missing.len() as u64 * experiment::work(&fig.config);
-    let bar = progress_bar(
-        opts.progress,
-        total,
-        &format!("{} {}", fig.config.kind(), fig.name),
-    );
+    let total = missing.len() as u64 * K::work(&fig.config);
+    let bar = progress_bar(opts.progress, total, &format!("{} {}", K::NAME, fig.name));
     let tick = |n: u64| bar.inc(n);
-    let computed: Vec<(usize, Part)> = missing
+    let computed: Vec<(usize, K::Part)> = missing
         .par_iter()
         .map(|&i| {
             let name = &names[owned[i]];
-            let part = experiment::compute(&fig.config, name, &tick);
-            let stored = Stored {
+            let part = K::compute(&fig.config, name, &tick);
+            let stored = Stored::<K> {
                 key: key.to_string(),
                 part: name.clone(),
                 data: part,
@@ -130,8 +128,8 @@ fn compute_parts(
     Ok((parts, resumed))
 }
 
-impl Job for Figure {
-    type Item = Part;
+impl<K: Kind> Job for Figure<K> {
+    type Item = K::Part;
     const UNIT: Unit = Unit::Parts;
 
     fn key(&self) -> String {
@@ -147,7 +145,7 @@ impl Job for Figure {
     }
 
     fn slots(&self) -> usize {
-        experiment::parts(&self.config).len()
+        K::parts(&self.config).len()
     }
 
     fn owned(&self, shard: Shard) -> Vec<usize> {
@@ -171,7 +169,7 @@ impl Job for Figure {
         path: &Path,
         key: &str,
         shard: Shard,
-    ) -> std::result::Result<Vec<(usize, Part)>, String> {
+    ) -> std::result::Result<Vec<(usize, K::Part)>, String> {
         check_shard(path, self, key, shard).map(|s| s.parts)
     }
 
@@ -182,28 +180,29 @@ impl Job for Figure {
         partial: &Path,
         opts: &Options,
         log: &dyn Fn(&str),
-    ) -> Result<(Vec<Part>, usize)> {
+    ) -> Result<(Vec<K::Part>, usize)> {
         compute_parts(self, key, owned, partial, opts, log)
     }
 
-    fn write_record(&self, key: &str, items: &[Part], path: &Path) -> Result<()> {
-        write_with(path, |w| record::write(w, key, &self.config, items))
+    fn write_record(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
+        write_with(path, |w| record::write::<K, _>(w, key, &self.config, items))
     }
 
     /// The parts came from files: the record they make must read back to them, before it
     /// is put where a run would reuse it.
-    fn write_merged(&self, key: &str, items: &[Part], path: &Path) -> Result<()> {
+    fn write_merged(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
         let mut bytes = Vec::new();
-        let written = record::write(std::io::Cursor::new(&mut bytes), key, &self.config, items)
-            .map(|_| ())
-            .and_then(|()| record::read(&bytes))
-            .and_then(|rec| {
-                (record::recorded_parts(&rec) == items)
-                    .then_some(())
-                    .ok_or_else(|| {
-                        RecordError::Incomplete("its parts do not read back as written".into())
-                    })
-            });
+        let written =
+            record::write::<K, _>(std::io::Cursor::new(&mut bytes), key, &self.config, items)
+                .map(|_| ())
+                .and_then(|()| record::read::<K>(&bytes))
+                .and_then(|rec| {
+                    (record::recorded_parts(&rec) == items)
+                        .then_some(())
+                        .ok_or_else(|| {
+                            RecordError::Incomplete("its parts do not read back as written".into())
+                        })
+                });
         if let Err(e) = written {
             return Err(RunError::Merge {
                 key: key.to_string(),
@@ -221,12 +220,12 @@ impl Job for Figure {
         key: &str,
         shard: Shard,
         owned: &[usize],
-        items: &[Part],
+        items: &[K::Part],
         path: &Path,
     ) -> Result<()> {
-        let held: Vec<(usize, &Part)> = owned.iter().copied().zip(items).collect();
+        let held: Vec<(usize, &K::Part)> = owned.iter().copied().zip(items).collect();
         write_with(path, |w| {
-            write_shard(w, &self.config, key, (shard.k, shard.n), &held)
+            write_shard::<K, _>(w, &self.config, key, (shard.k, shard.n), &held)
         })
     }
 }

@@ -1,5 +1,5 @@
 //! Shards of a kind's manifest: shard `K` of `N` owns every `N`-th part (parts `K - 1`,
-//! `K - 1 + N`, ... of [`experiment::parts`]), computed and checkpointed like a whole run,
+//! `K - 1 + N`, ... of [`Kind::parts`]), computed and checkpointed like a whole run,
 //! and written as `results/<key>.shard-K-of-N.mcap`: one message per part on
 //! [`TOPIC_PART`] (the part in its checkpoint form), with the config, key and split in the
 //! `stickslip` metadata. A part is a pure function of the config, so a shard computed
@@ -12,29 +12,18 @@
 //! its key against that config, and each part against the name it is filed under.
 
 use super::shard::Shard;
-use crate::experiment::{self, Part};
-use crate::manifest::kinds::{recorded_config, FigureConfig, FIGURE_ENGINE};
-use crate::manifest::Figure;
+use crate::experiment::{config_json, recorded_config, Figure, Kind, Stored, FIGURE_ENGINE};
 use crate::record::channels::Channels;
 use crate::record::schema::METADATA_NAME;
 use crate::record::RecordError;
-use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A part as a checkpoint and as a message of a shard file: its key and name beside it.
-#[derive(Serialize, Deserialize)]
-pub(super) struct Stored {
-    pub key: String,
-    pub part: String,
-    pub data: Part,
-}
-
 /// The topic of a shard file's parts.
 pub const TOPIC_PART: &str = "/stickslip/shard_part";
 /// The version of the layout of a kind's shard file.
-pub const SHARD_FORMAT_VERSION: &str = "1";
+pub const SHARD_FORMAT_VERSION: &str = "2";
 
 /// The part indices shard `shard` owns among `parts`.
 pub fn owned(shard: Shard, parts: usize) -> Vec<usize> {
@@ -43,13 +32,13 @@ pub fn owned(shard: Shard, parts: usize) -> Vec<usize> {
 
 /// A kind's shard file read back and checked on its own.
 #[derive(Debug)]
-pub struct FigureShard {
+pub struct FigureShard<K: Kind> {
     pub key: String,
-    pub config: FigureConfig,
+    pub config: K::Config,
     pub k: usize,
     pub n: usize,
     /// `(index, part)` in the order of [`owned`].
-    pub parts: Vec<(usize, Part)>,
+    pub parts: Vec<(usize, K::Part)>,
 }
 
 fn incomplete(why: String) -> RecordError {
@@ -57,12 +46,12 @@ fn incomplete(why: String) -> RecordError {
 }
 
 /// Write shard `(k, n)` of `config`'s parts `parts` (indices and parts, in order).
-pub fn write_shard<W: std::io::Write + std::io::Seek>(
+pub fn write_shard<K: Kind, W: std::io::Write + std::io::Seek>(
     w: W,
-    config: &FigureConfig,
+    config: &K::Config,
     key: &str,
     (k, n): (usize, usize),
-    parts: &[(usize, &Part)],
+    parts: &[(usize, &K::Part)],
 ) -> std::result::Result<W, RecordError> {
     let schema = json!({
         "title": "stickslip.ShardPart", "type": "object",
@@ -74,9 +63,9 @@ pub fn write_shard<W: std::io::Write + std::io::Seek>(
         FIGURE_ENGINE,
         vec![(TOPIC_PART, "stickslip.ShardPart", schema)],
     )?;
-    let names = experiment::parts(config);
+    let names = K::parts(config);
     for (seq, &(i, part)) in parts.iter().enumerate() {
-        let stored = Stored {
+        let stored = Stored::<K> {
             key: key.to_string(),
             part: names[i].clone(),
             data: part.clone(),
@@ -86,11 +75,8 @@ pub fn write_shard<W: std::io::Write + std::io::Seek>(
     let mut meta = BTreeMap::new();
     meta.insert("key".to_string(), key.to_string());
     meta.insert("engine".to_string(), FIGURE_ENGINE.to_string());
-    meta.insert("kind".to_string(), config.kind().to_string());
-    meta.insert(
-        "config".to_string(),
-        serde_json::to_string(config).expect("config serialises"),
-    );
+    meta.insert("kind".to_string(), K::NAME.to_string());
+    meta.insert("config".to_string(), config_json::<K>(config));
     meta.insert("shard".to_string(), format!("{k}/{n}"));
     meta.insert(
         "shard_format_version".to_string(),
@@ -106,7 +92,7 @@ pub fn is_figure_shard(meta: &BTreeMap<String, String>) -> bool {
 
 /// Verify `bytes` completely and read back a kind's shard: its CRCs, its config (with the
 /// manifest's checks), its split, and every part under the name of its index.
-pub fn read_shard(bytes: &[u8]) -> std::result::Result<FigureShard, RecordError> {
+pub fn read_shard<K: Kind>(bytes: &[u8]) -> std::result::Result<FigureShard<K>, RecordError> {
     crate::record::verify(bytes)?;
     let meta = crate::record::read::metadata(bytes)?;
     let get = |name: &str| {
@@ -121,10 +107,10 @@ pub fn read_shard(bytes: &[u8]) -> std::result::Result<FigureShard, RecordError>
             wanted: SHARD_FORMAT_VERSION,
         });
     }
-    let config = recorded_config(&get("config")?).map_err(RecordError::InvalidConfig)?;
+    let config = recorded_config::<K>(&get("config")?).map_err(RecordError::InvalidConfig)?;
     let split = get("shard")?;
     let shard = Shard::parse(&split).map_err(|e| incomplete(format!("its split: {e}")))?;
-    let names = experiment::parts(&config);
+    let names = K::parts(&config);
     let want = owned(shard, names.len());
     let mut parts = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
@@ -132,7 +118,7 @@ pub fn read_shard(bytes: &[u8]) -> std::result::Result<FigureShard, RecordError>
         if m.channel.topic != TOPIC_PART {
             return Err(incomplete(format!("a message on {}", m.channel.topic)));
         }
-        let s: Stored = crate::record::read::parse(TOPIC_PART, &m.data)?;
+        let s: Stored<K> = crate::record::read::parse(TOPIC_PART, &m.data)?;
         let Some(&i) = want.get(parts.len()) else {
             return Err(incomplete(format!(
                 "more than the {} parts shard {split} owns",
@@ -164,14 +150,14 @@ pub fn read_shard(bytes: &[u8]) -> std::result::Result<FigureShard, RecordError>
 }
 
 /// The shard at `path`, if it is whole and is shard `shard` of `fig`; otherwise why not.
-pub(super) fn check_shard(
+pub(super) fn check_shard<K: Kind>(
     path: &Path,
-    fig: &Figure,
+    fig: &Figure<K>,
     key: &str,
     shard: Shard,
-) -> std::result::Result<FigureShard, String> {
+) -> std::result::Result<FigureShard<K>, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    let s = read_shard(&bytes).map_err(|e| format!("damaged: {e}"))?;
+    let s = read_shard::<K>(&bytes).map_err(|e| format!("damaged: {e}"))?;
     if s.key != key {
         return Err(format!("belongs to another key ({})", s.key));
     }

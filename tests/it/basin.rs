@@ -413,8 +413,8 @@ pub(crate) mod kind {
     #[test]
     fn one_attractor_per_well_gives_both_partitions_the_same_numbers() {
         use stickslip::experiment::basin::{compute, Partition};
-        use stickslip::manifest::kinds::FigureConfig;
-        use stickslip::manifest::study::Experiment;
+        use stickslip::experiment::Figure;
+        use stickslip::kinds::basin::Basin;
         let d = Dir::new();
         d.write(
             "b.json",
@@ -422,12 +422,9 @@ pub(crate) mod kind {
             &basin(r#", "at": { "v_star": 0.11, "gamma": 0.5 }, "uncertainty": { "epsilon_max": 0.03, "budget": 600, "min_uncertain": 5 }"#)
                 .replace(r#""t_end": 30.0, "periods": 3, "t_max": 40.0"#, r#""t_end": 300.0, "periods": 16"#),
         );
-        let Ok(Experiment::Figure(f)) = Experiment::load(&d.path().join("b.json")) else {
-            panic!("a basin manifest")
-        };
-        let FigureConfig::Basin(c) = f.config else {
-            panic!("a basin config")
-        };
+        let c = Figure::<Basin>::load(&d.path().join("b.json"))
+            .expect("a basin manifest")
+            .config;
         let b = compute(&c, 1, &|_| {});
         let a = &b.attractors;
         assert_eq!(a.id.len(), 2, "{a:?}");
@@ -561,8 +558,8 @@ pub(crate) mod census {
     use crate::common::*;
     use stickslip::basin::{Matching, Reading, Well};
     use stickslip::experiment::basin::{compute, BasinPart};
-    use stickslip::manifest::kinds::FigureConfig;
-    use stickslip::manifest::study::Experiment;
+    use stickslip::experiment::Figure;
+    use stickslip::kinds::basin::Basin;
 
     fn census(t_end: f64) -> (BasinPart, Matching) {
         let d = Dir::new();
@@ -580,12 +577,9 @@ pub(crate) mod census {
 }}"#
             ),
         );
-        let Ok(Experiment::Figure(f)) = Experiment::load(&d.path().join("c.json")) else {
-            panic!("a basin manifest")
-        };
-        let FigureConfig::Basin(c) = f.config else {
-            panic!("a basin config")
-        };
+        let c = Figure::<Basin>::load(&d.path().join("c.json"))
+            .expect("a basin manifest")
+            .config;
         (compute(&c, 1, &|_| {}), c.matching())
     }
 
@@ -666,24 +660,17 @@ pub(crate) mod census {
 #[test]
 #[ignore = "slow tier: the exponent of two values of the shipped manifest"]
 fn the_shipped_sweep_finds_a_smooth_boundary_below_the_threshold() {
-    use stickslip::experiment::{compute, Part};
-    use stickslip::manifest::kinds::FigureConfig;
-    use stickslip::manifest::study::Experiment;
+    use stickslip::experiment::{Figure, Kind};
+    use stickslip::kinds::basin::Basin;
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/basins-gamma.json");
-    let Ok(Experiment::Figure(f)) = Experiment::load(&path) else {
-        panic!("a basin manifest")
-    };
-    let FigureConfig::Basin(mut c) = f.config else {
-        panic!("a basin config")
-    };
+    let mut c = Figure::<Basin>::load(&path)
+        .expect("a basin manifest")
+        .config;
     // Only the exponent: the grid is drawn at a value not computed here.
     c.draw = vec![13];
-    let config = FigureConfig::Basin(c);
     for (part, gamma) in [("value-1", 0.5), ("value-7", 0.65), ("value-9", 0.7)] {
-        let Part::Basin(b) = compute(&config, part, &|_| {}) else {
-            panic!("a basin part")
-        };
+        let b = Basin::compute(&c, part, &|_| {});
         // The well partition: smooth just above gamma_c too (an independent implementation
         // with 6000 to 16000 starts: 0.987, 0.959, 0.980).
         let w = b.well_uncertainty.as_ref().expect("an exponent");

@@ -244,10 +244,9 @@ fn record_corpus() -> Vec<Vec<u8>> {
             let bytes = std::fs::read(root().join(format!("tests/fuzz/records/{n}.mcap"))).unwrap();
             let read = match stickslip::record::read(&bytes) {
                 Ok(_) => Ok(()),
-                Err(map) => stickslip::experiment::record::read(&bytes)
-                    .map(|_| ())
+                Err(map) => stickslip::loaded::read_any(&bytes, false)
                     .or_else(|_| stickslip::record::shard::read_shard(&bytes).map(|_| ()))
-                    .or_else(|_| stickslip::run::figure_shard::read_shard(&bytes).map(|_| ()))
+                    .or_else(|_| stickslip::loaded::read_any(&bytes, true))
                     .map_err(|kind| format!("as a map: {map}; as a kind or a shard: {kind}")),
             };
             if let Err(e) = read {
@@ -298,9 +297,9 @@ fn fuzz_the_record_readers_and_verify() {
         std::fs::write(&file, &input).unwrap();
         let ok = survives("records", n, "mcap", &input, || {
             let _ = stickslip::record::read(&input);
-            let _ = stickslip::experiment::record::read(&input);
+            let _ = stickslip::loaded::read_any(&input, false);
             let _ = stickslip::record::shard::read_shard(&input);
-            let _ = stickslip::run::figure_shard::read_shard(&input);
+            let _ = stickslip::loaded::read_any(&input, true);
             if verify {
                 let _ = stickslip::run::verify::verify(&file, 2, n as u64, false);
             }
@@ -347,16 +346,22 @@ fn fuzz_the_manifest_kind_and_study_parsers() {
         }
         std::fs::write(&file, &input).unwrap();
         let ok = survives("manifests", n, "json", &input, || {
-            if let Ok(e) = stickslip::manifest::study::Experiment::load(Path::new(&file)) {
+            if let Ok(e) = stickslip::loaded::Loaded::load(Path::new(&file)) {
                 // What a run computes first from a loaded manifest: its keys and estimate.
-                for (_, m) in e.manifests() {
-                    let _ = m.key();
-                    let _ = stickslip::run::estimate(&m.config, 2);
-                }
-                if let stickslip::manifest::study::Experiment::Figure(f) = &e {
-                    let _ = f.key();
-                    let _ = stickslip::experiment::trajectory_steps(&f.config);
-                    let _ = stickslip::experiment::parts(&f.config);
+                let _ = e.keys();
+                match &e {
+                    stickslip::loaded::Loaded::Map(m) => {
+                        let _ = stickslip::run::estimate(&m.config, 2);
+                    }
+                    stickslip::loaded::Loaded::Study(s) => {
+                        for v in &s.variants {
+                            let _ = stickslip::run::estimate(&v.manifest.config, 2);
+                        }
+                    }
+                    stickslip::loaded::Loaded::Figure(f) => {
+                        let _ = f.trajectory_steps();
+                        let _ = f.parts();
+                    }
                 }
             }
         });

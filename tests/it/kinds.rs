@@ -7,17 +7,16 @@ use crate::common;
 use common::{stderr, stdout, Dir};
 use std::path::Path;
 use stickslip::experiment::orbit::{compute, Sweep};
-use stickslip::manifest::{Experiment, FigureConfig};
+use stickslip::experiment::{Figure, Kind};
+use stickslip::kinds::{orbit::Orbit, portrait::Portrait};
+use stickslip::loaded::Loaded;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn load(name: &str) -> stickslip::manifest::Figure {
-    match Experiment::load(&root().join("experiments").join(name)).unwrap() {
-        Experiment::Figure(f) => f,
-        _ => panic!("{name} is not a figure manifest"),
-    }
+fn load<K: Kind>(name: &str) -> Figure<K> {
+    Figure::load(&root().join("experiments").join(name)).unwrap()
 }
 
 /// The sweep from the initial state at v* = 0.11 gives, at the 100 gammas it shares with
@@ -25,10 +24,8 @@ fn load(name: &str) -> stickslip::manifest::Figure {
 /// CI regenerates and compares byte for byte).
 #[test]
 fn the_gamma_orbit_diagram_agrees_with_fig3_column_10() {
-    let fig = load("orbit-gamma.json");
-    let FigureConfig::Orbit(c) = &fig.config else {
-        panic!("not an orbit")
-    };
+    let fig = load::<Orbit>("orbit-gamma.json");
+    let c = &fig.config;
     let sweep = compute(c, Sweep::Initial, &|_| {});
     let map = std::fs::read_to_string(root().join("reports/fig3/map.csv")).unwrap();
     let mut rows = map.lines();
@@ -89,7 +86,10 @@ fn the_shipped_figure_manifests_load_and_match_their_schema() {
                 .unwrap();
         assert!(v.is_valid(&doc), "{name} fails figure.schema.json");
         assert_eq!(doc["$schema"], "./figure.schema.json");
-        kinds.push(load(name).config.kind());
+        match Loaded::load(&root().join("experiments").join(name)).unwrap() {
+            Loaded::Figure(f) => kinds.push(f.kind()),
+            _ => panic!("{name} is not a kind's manifest"),
+        }
     }
     assert_eq!(kinds, ["friction", "orbit", "orbit", "portrait"]);
     // A map manifest is not a figure manifest.
@@ -412,10 +412,8 @@ fn bad_manifests_of_each_kind_are_refused_with_the_field() {
 /// summary and beside each trajectory sample, and a chaotic point's separation crosses it.
 #[test]
 fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
-    let fig = load("fig3-points.json");
-    let FigureConfig::Portrait(c) = &fig.config else {
-        panic!("not a portrait")
-    };
+    let fig = load::<Portrait>("fig3-points.json");
+    let c = &fig.config;
     let alpha = c.dynamics.problem().wandering.alpha;
     let p = stickslip::experiment::portrait::compute(c, 0);
     let s = &p.summary;
@@ -448,13 +446,13 @@ fn a_portrait_records_the_wandering_threshold_alpha_times_the_amplitude() {
 }
 
 /// `stickslip --help` and `stickslip run --help` name every kind the manifest loader knows
-/// (the registry `KINDS`), so a new kind cannot be left out of them.
+/// (the registry `kinds::NAMES`), so a new kind cannot be left out of them.
 #[test]
 fn the_help_names_every_kind() {
     let d = Dir::new();
     let help = String::from_utf8(d.run(&["--help"]).stdout).unwrap();
     let run = String::from_utf8(d.run(&["run", "--help"]).stdout).unwrap();
-    for kind in &stickslip::manifest::kinds::KINDS[1..] {
+    for kind in &stickslip::kinds::NAMES[1..] {
         assert!(
             help.contains(&format!("\"{kind}\"")),
             "{kind} not in --help: {help}"
@@ -480,7 +478,7 @@ fn the_turning_point_is_a_stationary_point_of_the_sampled_law() {
     assert!(m.friction(y) < m.friction(y + 0.1) && m.friction(y) < m.friction(y - 0.1));
 }
 
-/// Every kind the manifest loader knows (the registry `KINDS`) has its branch in the
+/// Every kind the manifest loader knows (the registry `kinds::NAMES`) has its branch in the
 /// figure schema, and `make figures` runs a manifest of it, so a new kind cannot be left
 /// out of either.
 #[test]
@@ -502,7 +500,7 @@ fn every_kind_has_a_schema_branch_and_a_manifest_that_make_figures_runs() {
             (name, std::fs::read_to_string(&p).unwrap())
         })
         .collect();
-    for kind in &stickslip::manifest::kinds::KINDS[1..] {
+    for kind in &stickslip::kinds::NAMES[1..] {
         assert!(
             schema.contains(&format!("\"const\": \"{kind}\"")),
             "figure.schema.json has no branch for {kind}"

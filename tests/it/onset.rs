@@ -7,9 +7,9 @@ use crate::common::*;
 use serde_json::json;
 use stickslip::experiment::basin::{BasinPart, Partition};
 use stickslip::experiment::onset::{columns, BELOW_RANGE, BRACKET, NONE_IN_RANGE};
+use stickslip::experiment::Figure;
+use stickslip::kinds::basin::Basin;
 use stickslip::manifest::basin::BasinConfig;
-use stickslip::manifest::kinds::FigureConfig;
-use stickslip::manifest::study::Experiment;
 
 fn root() -> &'static std::path::Path {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -19,13 +19,9 @@ const ONSET: &str = r#", "onset": { "v_star": [0.11, 0.3], "ratio": { "min": 0.8
 
 fn config(d: &Dir, extra: &str) -> BasinConfig {
     d.write("o.json", &basin(extra));
-    let Ok(Experiment::Figure(f)) = Experiment::load(&d.path().join("o.json")) else {
-        panic!("an onset manifest")
-    };
-    let FigureConfig::Basin(c) = f.config else {
-        panic!("a basin config")
-    };
-    c
+    Figure::<Basin>::load(&d.path().join("o.json"))
+        .expect("an onset manifest")
+        .config
 }
 
 /// A value whose exponent's interval is `(lo, hi)` and whose grid has S_bb `s_bb` and the
@@ -189,23 +185,17 @@ fn a_real_column_below_the_threshold_has_no_onset_and_the_report_says_so() {
 /// believed: the report refuses it, naming the topic.
 #[test]
 fn a_record_whose_columns_disagree_with_its_values_is_refused() {
-    use stickslip::experiment::{record, Part};
+    use stickslip::experiment::record;
     let d = Dir::new();
     let c = config(&d, ONSET);
     let parts: Vec<BasinPart> = (1..=6)
         .map(|k| value(&c, k, SMOOTH, 0.5, "smooth", false))
         .collect();
-    let fc = FigureConfig::Basin(c.clone());
-    let good: Vec<Part> = parts
-        .iter()
-        .cloned()
-        .map(|b| Part::Basin(Box::new(b)))
-        .collect();
-    let bytes = record::write(std::io::Cursor::new(Vec::new()), "k", &fc, &good)
+    let bytes = record::write::<Basin, _>(std::io::Cursor::new(Vec::new()), "k", &c, &parts)
         .unwrap()
         .into_inner();
-    let rec = record::read(&bytes).expect("a record of its own values");
-    assert_eq!(rec.config, fc);
+    let rec = record::read::<Basin>(&bytes).expect("a record of its own values");
+    assert_eq!(rec.config, c);
     d.write_bytes("good.mcap", &bytes);
     // Valid CRCs, the same values, and a first column that claims an onset.
     crate::verify::forge_with(
@@ -219,7 +209,7 @@ fn a_record_whose_columns_disagree_with_its_values_is_refused() {
             }
         },
     );
-    let e = record::read(&d.read("forged.mcap")).expect_err("columns of other values");
+    let e = record::read::<Basin>(&d.read("forged.mcap")).expect_err("columns of other values");
     assert!(e.to_string().contains("/stickslip/onset"), "{e}");
     // The forgery is the only change: the same rewrite without it reads.
     crate::verify::forge_with(
@@ -229,7 +219,7 @@ fn a_record_whose_columns_disagree_with_its_values_is_refused() {
         stickslip::manifest::kinds::FIGURE_ENGINE,
         |_, _| {},
     );
-    assert!(record::read(&d.read("copy.mcap")).is_ok());
+    assert!(record::read::<Basin>(&d.read("copy.mcap")).is_ok());
 }
 
 /// A CSV file as a header and rows; `get(row, column)` by the column's name.

@@ -741,13 +741,26 @@ fn a_shipped_kind_config_passes_the_check_of_a_record() {
     let mut seen = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
-        if let Ok(stickslip::manifest::study::Experiment::Figure(f)) =
+        struct RoundTrip;
+        impl stickslip::kinds::OnFigure for RoundTrip {
+            type Out = Result<(), String>;
+            fn on<K: stickslip::experiment::Kind>(
+                self,
+                f: stickslip::experiment::Figure<K>,
+            ) -> Self::Out {
+                let text = stickslip::experiment::config_json::<K>(&f.config);
+                let back = stickslip::experiment::recorded_config::<K>(&text)?;
+                (back == f.config)
+                    .then_some(())
+                    .ok_or_else(|| format!("read back as {back:?}"))
+            }
+        }
+        if let Ok(stickslip::manifest::study::Experiment::Kind(file)) =
             stickslip::manifest::study::Experiment::load(&p)
         {
-            let text = serde_json::to_string(&f.config).unwrap();
-            let back = stickslip::manifest::kinds::recorded_config(&text)
+            stickslip::kinds::with_figure(&file, RoundTrip)
+                .unwrap()
                 .unwrap_or_else(|m| panic!("{}: {m}", p.display()));
-            assert_eq!(back, f.config, "{}", p.display());
             seen += 1;
         }
     }

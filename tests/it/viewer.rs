@@ -372,15 +372,11 @@ fn layouts() -> Vec<(&'static str, Value, BTreeMap<&'static str, Value>)> {
     };
     let kind = |manifest: &str| {
         let path = root.join("experiments").join(manifest);
-        let stickslip::manifest::Experiment::Figure(f) =
-            stickslip::manifest::Experiment::load(&path).unwrap()
+        let stickslip::loaded::Loaded::Figure(f) = stickslip::loaded::Loaded::load(&path).unwrap()
         else {
-            panic!("{manifest} is not a figure manifest")
+            panic!("{manifest} is not a kind's manifest")
         };
-        stickslip::experiment::channels::channels(&f.config)
-            .into_iter()
-            .map(|(t, _, s)| (t, s))
-            .collect()
+        f.channels().into_iter().map(|(t, _, s)| (t, s)).collect()
     };
     vec![
         (

@@ -1,58 +1,122 @@
-//! Verifying the record of a kind beside the map by part: each sampled part (the friction
-//! curve, a sweep of an orbit diagram, a point of a portrait, a value of a basin) is
-//! recomputed and compared, leaf by leaf, with its recorded form.
+//! Verifying the record or shard file of a kind beside the map by part: each sampled part
+//! (the friction curve, a sweep of an orbit diagram, a point of a portrait, a value of a
+//! basin) is recomputed and compared, leaf by leaf, with its recorded form. Which kind the
+//! file holds comes from its metadata, through the registry (`crate::kinds`); a kind no
+//! registered module has is an error, like any other damage.
 
-use super::{diff_values, sample, Difference};
-use crate::experiment::record::{recorded_parts, FigureRecord};
-use crate::experiment::{self, Part};
-use crate::manifest::kinds::FigureConfig;
+use super::{check_cost, check_key, diff_values, sample, Difference, Result, VerifyError};
+use crate::experiment::record::{read, recorded_parts};
+use crate::experiment::{key, Kind, FIGURE_ENGINE};
+use crate::record::RecordError;
+use crate::run::figure_shard::{is_figure_shard, read_shard};
 use rayon::prelude::*;
-use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
 
-/// A part as JSON without its kind's enum tag, so that fields read `[3].x[12]`.
-fn untagged(part: &Part) -> Value {
-    match serde_json::to_value(part).expect("a part serialises") {
-        Value::Object(m) if m.len() == 1 => m.into_iter().next().expect("one").1,
-        v => v,
+/// What checking a file found: its key, the engine, the unit, the units checked of how
+/// many, the traces checked, and the differences.
+pub type Found = (
+    String,
+    &'static str,
+    &'static str,
+    usize,
+    usize,
+    usize,
+    Vec<Difference>,
+);
+
+/// Check `n` parts (drawn with `seed`) of the kind's record or shard file `bytes` at `path`,
+/// whose metadata is `meta`; with `progress`, a bar on a terminal.
+pub fn check_file(
+    path: &Path,
+    bytes: &[u8],
+    meta: &BTreeMap<String, String>,
+    (n, seed, progress): (usize, u64, bool),
+) -> Result<Found> {
+    struct Check<'a> {
+        path: &'a Path,
+        bytes: &'a [u8],
+        shard: bool,
+        n: usize,
+        seed: u64,
+        progress: bool,
     }
+    impl crate::kinds::Visit for Check<'_> {
+        type Out = Result<Found>;
+        fn visit<K: Kind>(self) -> Result<Found> {
+            let rerr = |source| VerifyError::Record {
+                path: self.path.into(),
+                source,
+            };
+            let (file_key, config, held, total) = if self.shard {
+                let s = read_shard::<K>(self.bytes).map_err(rerr)?;
+                let total = K::parts(&s.config).len();
+                (s.key, s.config, s.parts, total)
+            } else {
+                let rec = read::<K>(self.bytes).map_err(rerr)?;
+                let held: Vec<_> = recorded_parts(&rec).into_iter().enumerate().collect();
+                let total = held.len();
+                (rec.key, rec.config, held, total)
+            };
+            check_key(self.path, &file_key, key::<K>(&config), FIGURE_ENGINE)?;
+            let threads = rayon::current_num_threads() as f64;
+            let est = crate::run::Estimate {
+                seconds: K::trajectory_steps(&config) / (crate::run::STEPS_PER_SECOND * threads)
+                    * (held.len() as f64 / total.max(1) as f64),
+                ..Default::default()
+            };
+            check_cost(self.path, est, self.n, held.len(), "parts")?;
+            let (checked, of, d) =
+                check_parts::<K>(&config, &held, self.n, self.seed, self.progress);
+            Ok((file_key, FIGURE_ENGINE, "parts", checked, of, 0, d))
+        }
+    }
+    let kind = meta.get("kind").map_or("", String::as_str);
+    let check = Check {
+        path,
+        bytes,
+        shard: is_figure_shard(meta),
+        n,
+        seed,
+        progress,
+    };
+    crate::kinds::with_kind(kind, check).unwrap_or_else(|| {
+        Err(VerifyError::Record {
+            path: path.into(),
+            source: RecordError::InvalidConfig(format!(
+                "`kind` = {kind:?} is not one of {}",
+                crate::kinds::NAMES[1..].join(", ")
+            )),
+        })
+    })
 }
 
-/// Check `n` parts (drawn with `seed`) of `rec`: the parts checked, their number, and the
-/// differences; with `progress`, a bar on a terminal.
-pub fn check(
-    rec: &FigureRecord,
+/// Check `n` parts (drawn with `seed`) of the parts a file holds, `(index, part)` (a
+/// record holds all of them, a shard some): the parts checked, their number, and the
+/// differences.
+pub fn check_parts<K: Kind>(
+    config: &K::Config,
+    held: &[(usize, K::Part)],
     n: usize,
     seed: u64,
     progress: bool,
 ) -> (usize, usize, Vec<Difference>) {
-    let held: Vec<(usize, Part)> = recorded_parts(rec).into_iter().enumerate().collect();
-    check_parts(&rec.config, &held, n, seed, progress)
-}
-
-/// [`check`] for the parts a file holds, `(index, part)` (a shard holds some of them).
-pub fn check_parts(
-    config: &FigureConfig,
-    held: &[(usize, Part)],
-    n: usize,
-    seed: u64,
-    progress: bool,
-) -> (usize, usize, Vec<Difference>) {
-    let names = experiment::parts(config);
+    let names = K::parts(config);
     let picks = sample(held.len(), n, seed);
-    let work = picks.len() as u64 * experiment::work(config);
+    let work = picks.len() as u64 * K::work(config);
     let bar = crate::run::progress_bar(progress, work, "verifying");
     let tick = |k: u64| bar.inc(k);
-    let recomputed: Vec<(usize, Part)> = picks
+    let recomputed: Vec<(usize, K::Part)> = picks
         .par_iter()
-        .map(|&i| (i, experiment::compute(config, &names[held[i].0], &tick)))
+        .map(|&i| (i, K::compute(config, &names[held[i].0], &tick)))
         .collect();
     bar.finish_and_clear();
     let mut differences = Vec::new();
     for (i, part) in recomputed {
         let k = held[i].0;
         let mut found = Vec::new();
-        let old = untagged(&held[i].1);
-        diff_values("", &old, &untagged(&part), &mut found);
+        let as_json = |p: &K::Part| serde_json::to_value(p).expect("a part serialises");
+        diff_values("", &as_json(&held[i].1), &as_json(&part), &mut found);
         differences.extend(
             found
                 .into_iter()

@@ -16,7 +16,7 @@ pub mod kind;
 pub mod map;
 
 use super::provenance::{self, environment, instrument, machine, utc};
-use crate::manifest::{kinds::FIGURE_ENGINE, ENGINE};
+use crate::manifest::ENGINE;
 use crate::record::{self, RecordError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde_json::{json, Value};
@@ -300,35 +300,8 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
     let (found, sha256) = rayon::join(
         || -> Result<_> {
             match &meta {
-                Some(m) if crate::run::figure_shard::is_figure_shard(m) => {
-                    let shard = crate::run::figure_shard::read_shard(&bytes).map_err(rerr)?;
-                    check_key(path, &shard.key, shard.config.key(), FIGURE_ENGINE)?;
-                    let steps = crate::experiment::trajectory_steps(&shard.config);
-                    let threads = rayon::current_num_threads() as f64;
-                    let total = crate::experiment::parts(&shard.config).len().max(1);
-                    let est = super::Estimate {
-                        seconds: steps / (super::STEPS_PER_SECOND * threads)
-                            * (shard.parts.len() as f64 / total as f64),
-                        ..Default::default()
-                    };
-                    check_cost(path, est, n, shard.parts.len(), "parts")?;
-                    let (checked, total, d) =
-                        kind::check_parts(&shard.config, &shard.parts, n, seed, progress);
-                    Ok((shard.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
-                }
                 Some(m) if m.contains_key("kind") => {
-                    let rec = crate::experiment::record::read(&bytes).map_err(rerr)?;
-                    check_key(path, &rec.key, rec.config.key(), FIGURE_ENGINE)?;
-                    let steps = crate::experiment::trajectory_steps(&rec.config);
-                    let threads = rayon::current_num_threads() as f64;
-                    let est = super::Estimate {
-                        seconds: steps / (super::STEPS_PER_SECOND * threads),
-                        ..Default::default()
-                    };
-                    let parts = crate::experiment::parts(&rec.config).len();
-                    check_cost(path, est, n, parts, "parts")?;
-                    let (checked, total, d) = kind::check(&rec, n, seed, progress);
-                    Ok((rec.key, FIGURE_ENGINE, "parts", checked, total, 0, d))
+                    kind::check_file(path, &bytes, m, (n, seed, progress))
                 }
                 Some(m) => {
                     // The key and the cost from the config alone, before anything is read

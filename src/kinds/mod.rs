@@ -1,0 +1,89 @@
+//! The registry of kinds: which [`Kind`] a manifest's `kind` names.
+//!
+//! Each kind beside the map is one module here that implements [`Kind`] on a unit type,
+//! and one line of [`registry!`] below. Everything else reaches a kind through
+//! [`with_kind`]: a caller that must act on "the kind this file names" writes a [`Visit`]
+//! whose generic method is monomorphised once per kind, so no stage of the pipeline
+//! matches on kinds. The map is not a [`Kind`] (its record streams millions of points
+//! through its own writer), but it runs on the same run path (`run::Job`) and its name is
+//! the first of [`NAMES`].
+//!
+//! The modules are fingerprinted into `FIGURE_ENGINE` (`build/fingerprint.rs`): a kind's
+//! channels, messages and parts decide its record's bytes.
+
+pub mod basin;
+pub mod friction;
+pub mod orbit;
+pub mod portrait;
+
+use crate::experiment::{Figure, Kind};
+use crate::manifest::{ManifestError, Result};
+use std::path::Path;
+
+/// An action on a kind, whichever it is: `visit::<K>()` is called with the kind a name
+/// stands for.
+pub trait Visit {
+    type Out;
+    fn visit<K: Kind>(self) -> Self::Out;
+}
+
+macro_rules! registry {
+    ($($kind:ty),* $(,)?) => {
+        /// Every kind a manifest may name: `map`, then every registered [`Kind`].
+        pub const NAMES: &[&str] = &["map", $(<$kind as Kind>::NAME),*];
+
+        /// `v` applied to the kind named `name`; `None` when no registered kind has that
+        /// name (the map included: it is not a [`Kind`]).
+        pub fn with_kind<V: Visit>(name: &str, v: V) -> Option<V::Out> {
+            $(
+                if name == <$kind as Kind>::NAME {
+                    return Some(v.visit::<$kind>());
+                }
+            )*
+            None
+        }
+    };
+}
+
+registry!(
+    friction::Friction,
+    orbit::Orbit,
+    portrait::Portrait,
+    basin::Basin,
+);
+
+/// The error of a manifest or record whose `kind` is not a registered one.
+pub fn unknown(path: &Path, kind: &str) -> ManifestError {
+    ManifestError::Invalid {
+        path: path.into(),
+        field: "kind".into(),
+        value: format!("{kind:?}"),
+        allowed: format!(
+            "one of {}",
+            NAMES
+                .iter()
+                .map(|k| format!("\"{k}\""))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Parse `file`'s text as the kind it names and apply `f` to the loaded manifest.
+pub fn with_figure<F: OnFigure>(file: &crate::manifest::study::KindFile, f: F) -> Result<F::Out> {
+    struct Load<'a, F>(&'a crate::manifest::study::KindFile, F);
+    impl<F: OnFigure> Visit for Load<'_, F> {
+        type Out = Result<F::Out>;
+        fn visit<K: Kind>(self) -> Self::Out {
+            let fig = Figure::<K>::parse(&self.0.path, &self.0.text)?;
+            Ok(self.1.on(fig))
+        }
+    }
+    with_kind(&file.kind, Load(file, f)).unwrap_or_else(|| Err(unknown(&file.path, &file.kind)))
+}
+
+/// An action on a loaded manifest of a kind, whichever it is.
+pub trait OnFigure {
+    type Out;
+    fn on<K: Kind>(self, fig: Figure<K>) -> Self::Out;
+}
