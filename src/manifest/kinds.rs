@@ -232,7 +232,7 @@ pub fn parse_portrait(path: &Path, text: &str) -> Result<(Heading, PortraitConfi
 pub fn parse_basin(path: &Path, text: &str) -> Result<(Heading, super::basin::BasinConfig)> {
     let d: RawBasinManifest = parse_as(path, text)?;
     let heading = heading!(d);
-    let raw = super::basin::RawBasin {
+    let raw = super::basin::check::RawBasin {
         at: d.at,
         sweep: d.sweep.clone(),
         onset: d.onset.clone(),
@@ -241,7 +241,10 @@ pub fn parse_basin(path: &Path, text: &str) -> Result<(Heading, super::basin::Ba
         uncertainty: d.uncertainty.clone(),
         draw: d.draw.clone(),
     };
-    Ok((heading, super::basin::basin(path, raw_dynamics!(d), raw)?))
+    Ok((
+        heading,
+        super::basin::check::basin(path, raw_dynamics!(d), raw)?,
+    ))
 }
 
 fn friction(path: &Path, law: FrictionLaw, y: Samples) -> Result<FrictionConfig> {

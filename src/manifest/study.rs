@@ -213,181 +213,225 @@ fn set_path(v: &mut Value, path: &str, x: Value) {
     *at = x;
 }
 
+/// The base manifest of a study, as the variants start from it.
+struct Base {
+    path: PathBuf,
+    /// Its JSON with the study's name and no title or description.
+    json: Value,
+    /// The dotted paths a variant may set.
+    known: Vec<String>,
+}
+
 impl Study {
     fn parse(path: &Path, text: &str) -> Result<Study> {
         let mut de = serde_json::Deserializer::from_str(text);
         let raw: RawStudy =
             serde_path_to_error::deserialize(&mut de).map_err(|e| field_error(path, e))?;
-        if !super::valid_name(&raw.study) {
-            return Err(ManifestError::Invalid {
-                path: path.into(),
-                field: "study".into(),
-                value: format!("{:?}", raw.study),
-                allowed: "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<study>/)".into(),
-            });
-        }
-        if let Some(c) = &raw.claim {
-            if !(0.0..=1.0).contains(&c.min_jaccard) {
-                return Err(ManifestError::Invalid {
-                    path: path.into(),
-                    field: "claim.min_jaccard".into(),
-                    value: c.min_jaccard.to_string(),
-                    allowed: "0 <= min_jaccard <= 1".into(),
-                });
-            }
-        }
-        if raw.variants.is_empty() {
-            return Err(field(
-                path,
-                "variants",
-                "the list is empty; a study needs at least one variant (the first is the one the others are compared with)",
-            ));
-        }
-        let dir = path.parent().unwrap_or(Path::new(""));
-        let base_path = dir.join(&raw.base);
-        let base_bytes = std::fs::read(&base_path).map_err(|e| {
-            field(
-                path,
-                "base",
-                format!(
-                    "{:?}: cannot read {} ({e}); the base is a manifest, named relative to the study's folder",
-                    raw.base,
-                    base_path.display()
-                ),
-            )
-        })?;
-        let base_text = json_text(&base_path, &base_bytes)?;
-        if is_study(base_text) {
-            return Err(field(
-                path,
-                "base",
-                format!(
-                    "{:?} is itself a study; a study's base must be a manifest such as fig3.json",
-                    raw.base
-                ),
-            ));
-        }
-        let base = Manifest::parse(&base_path, &base_bytes)?;
-        let mut base_json: Value =
-            serde_json::from_str(base_text).map_err(|e| syntax(&base_path, &e))?;
-        let mut known = Vec::new();
-        settable(
-            &serde_json::to_value(&base.config).expect("a config serialises"),
-            "",
-            &mut known,
-        );
-        // The variant's descriptive fields come from the study.
-        if let Some(o) = base_json.as_object_mut() {
-            o.insert("name".into(), Value::String(raw.study.clone()));
-            o.remove("title");
-            o.remove("description");
-        }
-
+        check_study(path, &raw)?;
+        let base = read_base(path, &raw.base, &raw.study)?;
         let mut variants: Vec<Variant> = Vec::with_capacity(raw.variants.len());
         for (i, rv) in raw.variants.into_iter().enumerate() {
-            let at = |f: &str| format!("variants[{i}].{f}");
-            let slug = slug(&rv.label);
-            if rv.label.is_empty() || rv.label.len() > 64 {
-                return Err(ManifestError::Invalid {
-                    path: path.into(),
-                    field: at("label"),
-                    value: format!("{:?}", rv.label),
-                    allowed: "1 to 64 characters".into(),
-                });
-            }
-            if let Some((j, _)) = variants
-                .iter()
-                .enumerate()
-                .find(|(_, v)| v.label == rv.label)
-            {
-                return Err(field(
-                    path,
-                    at("label"),
-                    format!(
-                        "{:?} is the label of variants[{j}] too; labels must be unique",
-                        rv.label
-                    ),
-                ));
-            }
-            if let Some((j, other)) = variants.iter().enumerate().find(|(_, v)| v.slug == slug) {
-                return Err(field(
-                    path,
-                    at("label"),
-                    format!(
-                        "{:?} and {:?} (variants[{j}]) both become the folder name `{slug}`; make them differ in letters or digits",
-                        rv.label, other.label
-                    ),
-                ));
-            }
-            let mut json = base_json.clone();
-            let mut set = Vec::new();
-            for (p, x) in rv.set {
-                let name = format!("variants[{i}].set.\"{p}\"");
-                if matches!(p.as_str(), "name" | "title" | "description" | "$schema") {
-                    return Err(field(
-                        path,
-                        name,
-                        "describes the figure, not the computation; a variant is named by its `label`",
-                    ));
-                }
-                if !known.contains(&p) {
-                    let hint = known
-                        .iter()
-                        .map(|k| (strsim::levenshtein(&p, k), k))
-                        .min()
-                        .filter(|(d, _)| *d <= 3)
-                        .map(|(_, k)| format!("; did you mean `{k}`?"))
-                        .unwrap_or_default();
-                    return Err(field(
-                        path,
-                        name,
-                        format!("unknown field of the manifest{hint} (paths are dotted, e.g. `wandering.alpha`)"),
-                    ));
-                }
-                if let Some((q, _)) = set.iter().find(|(q, _): &&(String, Value)| {
-                    p.starts_with(&format!("{q}.")) || q.starts_with(&format!("{p}."))
-                }) {
-                    return Err(field(
-                        path,
-                        name,
-                        format!("overlaps `{q}`, set in the same variant"),
-                    ));
-                }
-                set_path(&mut json, &p, x.clone());
-                set.push((p, x));
-            }
-            let described = PathBuf::from(format!("{} {}", path.display(), at("set")));
-            let bytes = serde_json::to_vec(&json).expect("JSON serialises");
-            let mut manifest = Manifest::parse(&described, &bytes).map_err(|e| {
-                rename(e, path, |f| {
-                    set.iter()
-                        .any(|(p, _)| {
-                            f == p
-                                || f.starts_with(&format!("{p}."))
-                                || f.starts_with(&format!("{p}["))
-                        })
-                        .then(|| format!("variants[{i}].set.\"{f}\""))
-                })
-            })?;
-            manifest.path = path.into();
-            manifest.title = rv.label.clone();
-            variants.push(Variant {
-                label: rv.label,
-                slug,
-                set,
-                manifest,
-            });
+            let v = variant(path, i, rv, &base, &variants)?;
+            variants.push(v);
         }
         Ok(Study {
             path: path.into(),
             title: raw.title.unwrap_or_else(|| raw.study.clone()),
             name: raw.study,
             description: raw.description,
-            base: base_path,
+            base: base.path,
             claim: raw.claim,
             variants,
         })
     }
+}
+
+/// The study's own fields: its name, its claim, and at least one variant.
+fn check_study(path: &Path, raw: &RawStudy) -> Result<()> {
+    if !super::valid_name(&raw.study) {
+        return Err(ManifestError::Invalid {
+            path: path.into(),
+            field: "study".into(),
+            value: format!("{:?}", raw.study),
+            allowed: "1 to 64 characters from A-Z, a-z, 0-9, '-' and '_' (it names the folder reports/<study>/)".into(),
+        });
+    }
+    if let Some(c) = &raw.claim {
+        if !(0.0..=1.0).contains(&c.min_jaccard) {
+            return Err(ManifestError::Invalid {
+                path: path.into(),
+                field: "claim.min_jaccard".into(),
+                value: c.min_jaccard.to_string(),
+                allowed: "0 <= min_jaccard <= 1".into(),
+            });
+        }
+    }
+    if raw.variants.is_empty() {
+        return Err(field(
+            path,
+            "variants",
+            "the list is empty; a study needs at least one variant (the first is the one the others are compared with)",
+        ));
+    }
+    Ok(())
+}
+
+/// The study's `base` (relative to its folder), which must be a map manifest.
+fn read_base(path: &Path, base: &str, study: &str) -> Result<Base> {
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let base_path = dir.join(base);
+    let base_bytes = std::fs::read(&base_path).map_err(|e| {
+        field(
+            path,
+            "base",
+            format!(
+                "{base:?}: cannot read {} ({e}); the base is a manifest, named relative to the study's folder",
+                base_path.display()
+            ),
+        )
+    })?;
+    let base_text = json_text(&base_path, &base_bytes)?;
+    if is_study(base_text) {
+        return Err(field(
+            path,
+            "base",
+            format!(
+                "{base:?} is itself a study; a study's base must be a manifest such as fig3.json"
+            ),
+        ));
+    }
+    let manifest = Manifest::parse(&base_path, &base_bytes)?;
+    let mut json: Value = serde_json::from_str(base_text).map_err(|e| syntax(&base_path, &e))?;
+    let mut known = Vec::new();
+    settable(
+        &serde_json::to_value(&manifest.config).expect("a config serialises"),
+        "",
+        &mut known,
+    );
+    // The variant's descriptive fields come from the study.
+    if let Some(o) = json.as_object_mut() {
+        o.insert("name".into(), Value::String(study.to_string()));
+        o.remove("title");
+        o.remove("description");
+    }
+    Ok(Base {
+        path: base_path,
+        json,
+        known,
+    })
+}
+
+/// A variant's label: 1 to 64 characters, unique, and unique as a folder name.
+fn check_label(path: &Path, i: usize, label: &str, slug: &str, before: &[Variant]) -> Result<()> {
+    let at = format!("variants[{i}].label");
+    if label.is_empty() || label.len() > 64 {
+        return Err(ManifestError::Invalid {
+            path: path.into(),
+            field: at,
+            value: format!("{label:?}"),
+            allowed: "1 to 64 characters".into(),
+        });
+    }
+    if let Some((j, _)) = before.iter().enumerate().find(|(_, v)| v.label == label) {
+        return Err(field(
+            path,
+            at,
+            format!("{label:?} is the label of variants[{j}] too; labels must be unique"),
+        ));
+    }
+    if let Some((j, other)) = before.iter().enumerate().find(|(_, v)| v.slug == slug) {
+        return Err(field(
+            path,
+            at,
+            format!(
+                "{label:?} and {:?} (variants[{j}]) both become the folder name `{slug}`; make them differ in letters or digits",
+                other.label
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The base's JSON with variant `i`'s `set` applied, and the fields it set, in order.
+fn apply_set(
+    path: &Path,
+    i: usize,
+    set: Map<String, Value>,
+    base: &Base,
+) -> Result<(Value, Vec<(String, Value)>)> {
+    let mut json = base.json.clone();
+    let mut done: Vec<(String, Value)> = Vec::new();
+    for (p, x) in set {
+        let name = format!("variants[{i}].set.\"{p}\"");
+        if matches!(p.as_str(), "name" | "title" | "description" | "$schema") {
+            return Err(field(
+                path,
+                name,
+                "describes the figure, not the computation; a variant is named by its `label`",
+            ));
+        }
+        if !base.known.contains(&p) {
+            let hint = base
+                .known
+                .iter()
+                .map(|k| (strsim::levenshtein(&p, k), k))
+                .min()
+                .filter(|(d, _)| *d <= 3)
+                .map(|(_, k)| format!("; did you mean `{k}`?"))
+                .unwrap_or_default();
+            return Err(field(
+                path,
+                name,
+                format!("unknown field of the manifest{hint} (paths are dotted, e.g. `wandering.alpha`)"),
+            ));
+        }
+        if let Some((q, _)) = done
+            .iter()
+            .find(|(q, _)| p.starts_with(&format!("{q}.")) || q.starts_with(&format!("{p}.")))
+        {
+            return Err(field(
+                path,
+                name,
+                format!("overlaps `{q}`, set in the same variant"),
+            ));
+        }
+        set_path(&mut json, &p, x.clone());
+        done.push((p, x));
+    }
+    Ok((json, done))
+}
+
+/// Variant `i`: its label checked against the variants `before` it, its set applied to
+/// the base, and the result parsed as a manifest, whose errors name the study's field.
+fn variant(
+    path: &Path,
+    i: usize,
+    rv: RawVariant,
+    base: &Base,
+    before: &[Variant],
+) -> Result<Variant> {
+    let slug = slug(&rv.label);
+    check_label(path, i, &rv.label, &slug, before)?;
+    let (json, set) = apply_set(path, i, rv.set, base)?;
+    let described = PathBuf::from(format!("{} variants[{i}].set", path.display()));
+    let bytes = serde_json::to_vec(&json).expect("JSON serialises");
+    let mut manifest = Manifest::parse(&described, &bytes).map_err(|e| {
+        rename(e, path, |f| {
+            set.iter()
+                .any(|(p, _)| {
+                    f == p || f.starts_with(&format!("{p}.")) || f.starts_with(&format!("{p}["))
+                })
+                .then(|| format!("variants[{i}].set.\"{f}\""))
+        })
+    })?;
+    manifest.path = path.into();
+    manifest.title = rv.label.clone();
+    Ok(Variant {
+        label: rv.label,
+        slug,
+        set,
+        manifest,
+    })
 }
 
 /// An error in a variant's manifest, with a field that the variant set renamed to its

@@ -18,6 +18,7 @@ mod golden;
 mod indicators;
 mod kinds;
 mod melnikov;
+mod new_kind;
 mod numerics;
 mod onset;
 mod pipeline;
