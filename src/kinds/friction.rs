@@ -87,14 +87,12 @@ impl Kind for Friction {
         _: Option<&crate::record::Recorded>,
     ) -> Files {
         let c = &fig.config;
-        let svg = format!("{}.svg", fig.name);
-        vec![
-            (svg.clone(), report::friction::svg(fig, c, f).into_bytes()),
-            ("friction.csv".into(), report::friction::csv(f)),
+        report::figure::one_figure(&fig.name, "friction.csv", |svg| {
             (
-                "report.md".into(),
-                report::friction::markdown(fig, c, f, &svg, key).into_bytes(),
-            ),
-        ]
+                report::friction::svg(fig, c, f),
+                report::friction::csv(f),
+                report::friction::markdown(fig, c, f, svg, key),
+            )
+        })
     }
 }

@@ -191,14 +191,12 @@ impl Kind for Orbit {
         _: Option<&crate::record::Recorded>,
     ) -> Files {
         let c = &fig.config;
-        let svg = format!("{}.svg", fig.name);
-        vec![
-            (svg.clone(), report::orbit::svg(fig, c, v).into_bytes()),
-            ("orbit.csv".into(), report::orbit::csv(v)),
+        report::figure::one_figure(&fig.name, "orbit.csv", |svg| {
             (
-                "report.md".into(),
-                report::orbit::markdown(fig, c, v, &svg, key).into_bytes(),
-            ),
-        ]
+                report::orbit::svg(fig, c, v),
+                report::orbit::csv(v),
+                report::orbit::markdown(fig, c, v, svg, key),
+            )
+        })
     }
 }

@@ -174,14 +174,12 @@ impl Kind for Portrait {
         _: Option<&crate::record::Recorded>,
     ) -> Files {
         let c = &fig.config;
-        let svg = format!("{}.svg", fig.name);
-        vec![
-            (svg.clone(), report::portrait::svg(fig, c, p).into_bytes()),
-            ("points.csv".into(), report::portrait::csv(p)),
+        report::figure::one_figure(&fig.name, "points.csv", |svg| {
             (
-                "report.md".into(),
-                report::portrait::markdown(fig, c, p, &svg, key).into_bytes(),
-            ),
-        ]
+                report::portrait::svg(fig, c, p),
+                report::portrait::csv(p),
+                report::portrait::markdown(fig, c, p, svg, key),
+            )
+        })
     }
 }

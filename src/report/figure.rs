@@ -24,6 +24,23 @@ pub fn load<K: Kind>(fig: &Figure<K>, results_dir: &Path) -> Result<FigureRecord
     })
 }
 
+/// The files of a report of one figure `<name>.svg`, one CSV `csv_name` and `report.md`:
+/// `make` gets the SVG's file name (the Markdown links it) and gives the SVG, the CSV and
+/// the Markdown.
+pub fn one_figure(
+    name: &str,
+    csv_name: &str,
+    make: impl FnOnce(&str) -> (String, Vec<u8>, String),
+) -> Vec<(String, Vec<u8>)> {
+    let svg_name = format!("{name}.svg");
+    let (svg, csv, md) = make(&svg_name);
+    vec![
+        (svg_name, svg.into_bytes()),
+        (csv_name.into(), csv),
+        ("report.md".into(), md.into_bytes()),
+    ]
+}
+
 /// The files of the report, by name.
 pub fn render<K: Kind>(
     fig: &Figure<K>,
