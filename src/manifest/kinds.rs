@@ -29,9 +29,6 @@ pub const FIGURE_ENGINE: &str = concat!(
     env!("STICKSLIP_FIGURE_FINGERPRINT")
 );
 
-/// Every kind a manifest may name.
-pub const KINDS: [&str; 5] = ["map", "friction", "orbit", "portrait", "basin"];
-
 /// Largest number of values of a friction curve or a sweep.
 pub const MAX_VALUES: usize = 100_000;
 /// Largest number of points of a portrait.

@@ -296,20 +296,14 @@ impl Manifest {
                 return Err(study::syntax(path, &e));
             }
         }
+        // The kinds are registered above the manifests (`crate::kinds`), which name them
+        // when a command that takes any kind is given an unknown one.
         if let Some(kind) = kinds::kind_of(text).filter(|k| k != "map") {
-            let allowed = if kinds::KINDS.contains(&kind.as_str()) {
-                "\"map\" (this takes a map manifest such as experiments/fig3.json)".to_string()
-            } else {
-                format!(
-                    "one of {}",
-                    kinds::KINDS.map(|k| format!("\"{k}\"")).join(", ")
-                )
-            };
             return Err(ManifestError::Invalid {
                 path: path.into(),
                 field: "kind".into(),
                 value: format!("{kind:?}"),
-                allowed,
+                allowed: "\"map\" (this takes a map manifest such as experiments/fig3.json)".into(),
             });
         }
         let mut de = serde_json::Deserializer::from_str(text);

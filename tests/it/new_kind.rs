@@ -229,11 +229,21 @@ fn a_kind_defined_outside_the_library_runs_records_shards_verifies_and_reports()
     assert_eq!(csv.lines().count(), 5, "{csv}");
 }
 
-/// The manifest loader's own list of kinds (for its error messages) is the registry's.
+/// A manifest naming a kind no module registers is refused with exit status 2, an error
+/// that names the file, `kind` and every registered name, and no file written.
 #[test]
-fn the_manifest_loader_knows_the_kinds_of_the_registry() {
-    assert_eq!(
-        stickslip::manifest::kinds::KINDS.as_slice(),
-        stickslip::kinds::NAMES
+fn an_unknown_kind_is_refused_with_the_registered_names() {
+    let d = Dir::new();
+    d.write("m.json", r#"{"kind": "bif2", "name": "m"}"#);
+    let o = d.run(&["run", "m.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = crate::common::stderr(&o);
+    assert!(
+        err.contains("m.json") && err.contains("`kind` = \"bif2\""),
+        "{err}"
     );
+    for name in stickslip::kinds::NAMES {
+        assert!(err.contains(&format!("\"{name}\"")), "{name} not in: {err}");
+    }
+    assert_eq!(d.files(), ["m.json"]);
 }
