@@ -90,8 +90,9 @@ viewer-check: build
 bench:
 	$(CARGO) bench --locked --bench kernel
 
-# Fig. 3 in paper mode by a plain C + OpenMP program of the same contract, timed against
-# `stickslip run` alternately (needs gcc; about 5 minutes on 2 cores).
+# Fig. 3 by a plain C + OpenMP program of the same contract, timed against `stickslip run`
+# alternately (needs gcc; about 5 minutes on 2 cores): MODE=paper (default) or MODE=event,
+# the exact stick phase of fig3-event.
 bench-c: build
 	bash benches/c/compare.sh
 
