@@ -124,16 +124,33 @@ impl Meta {
     }
 }
 
-/// The `stickslip` metadata record of a verified file.
+/// The `stickslip` metadata record of a file (verified or not: it is read through a
+/// checked index, see [`metadata_named`]).
 pub fn metadata(bytes: &[u8]) -> Result<BTreeMap<String, String>> {
+    metadata_named(bytes, METADATA_NAME)?
+        .ok_or_else(|| RecordError::Incomplete(format!("no `{METADATA_NAME}` metadata record")))
+}
+
+/// The metadata record `name` of a file, through its summary's index; `None` when the
+/// summary indexes none of that name. The index is checked against the file first: the
+/// MCAP reader adds its offset and length without checking, so a damaged index in a file
+/// from elsewhere would make it slice outside the file and panic.
+pub fn metadata_named(bytes: &[u8], name: &str) -> Result<Option<BTreeMap<String, String>>> {
     let summary = mcap::Summary::read(bytes)?
         .ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
-    let index = summary
-        .metadata_indexes
-        .iter()
-        .find(|i| i.name == METADATA_NAME)
-        .ok_or_else(|| RecordError::Incomplete(format!("no `{METADATA_NAME}` metadata record")))?;
-    Ok(mcap::read::metadata(bytes, index)?.metadata)
+    let Some(index) = summary.metadata_indexes.iter().find(|i| i.name == name) else {
+        return Ok(None);
+    };
+    let inside = index
+        .offset
+        .checked_add(index.length)
+        .is_some_and(|end| end <= bytes.len() as u64);
+    if !inside {
+        return Err(RecordError::Incomplete(format!(
+            "the index of metadata record `{name}` points outside the file"
+        )));
+    }
+    Ok(Some(mcap::read::metadata(bytes, index)?.metadata))
 }
 
 /// Verify `bytes` and read back the key, config and per-point results.

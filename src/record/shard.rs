@@ -122,21 +122,12 @@ pub fn write_shard<W: Write + Seek>(
 /// Verify a shard file and read it back.
 pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
     verify(bytes)?;
-    let summary = mcap::Summary::read(bytes)?
-        .ok_or_else(|| RecordError::Incomplete("no summary section".into()))?;
-    let index = summary
-        .metadata_indexes
-        .iter()
-        .find(|i| i.name == SHARD_METADATA)
-        .ok_or_else(|| {
-            RecordError::Incomplete(format!(
-                "no `{SHARD_METADATA}` metadata record: not a shard"
-            ))
-        })?;
-    let meta = Meta::new(
-        "shard metadata",
-        mcap::read::metadata(bytes, index)?.metadata,
-    );
+    let fields = super::read::metadata_named(bytes, SHARD_METADATA)?.ok_or_else(|| {
+        RecordError::Incomplete(format!(
+            "no `{SHARD_METADATA}` metadata record: not a shard"
+        ))
+    })?;
+    let meta = Meta::new("shard metadata", fields);
     let config = crate::manifest::recorded_config(&meta.get("config")?)
         .map_err(RecordError::InvalidConfig)?;
     let shard = meta.get("shard")?;
