@@ -795,3 +795,45 @@ fn a_bare_verify_recomputes_the_default_sample() {
     use stickslip::run::verify::{DEFAULT_SAMPLE, DEFAULT_SAMPLE_TEXT};
     assert_eq!(DEFAULT_SAMPLE_TEXT.parse::<usize>(), Ok(DEFAULT_SAMPLE));
 }
+
+/// A record whose summary indexes its metadata record at an offset that, added to the
+/// length, wraps past 2^64 (a damaged or forged file from elsewhere) is an error of the
+/// metadata reader that names the index, and `verify` and `inspect` exit with status 1, not
+/// a panic. The MCAP
+/// reader adds the two unchecked; the fuzzer found the panic.
+#[test]
+fn a_metadata_index_pointing_outside_the_file_is_an_error_not_a_panic() {
+    let d = Dir::new();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for name in ["map", "orbit"] {
+        let mut bytes =
+            std::fs::read(root.join(format!("tests/fuzz/records/{name}.mcap"))).unwrap();
+        // The MetadataIndex record (opcode 0x0d): record length, offset, length, then its
+        // name `stickslip` as a u32 length and the bytes.
+        let tag = b"\x09\x00\x00\x00stickslip";
+        let at = (0..bytes.len() - tag.len())
+            .find(|&p| p >= 25 && bytes[p - 25] == 0x0d && &bytes[p..p + tag.len()] == tag)
+            .expect("a metadata index");
+        let length = u64::from_le_bytes(bytes[at - 8..at].try_into().unwrap());
+        let offset = u64::MAX - length + 2; // offset + length wraps to 1
+        bytes[at - 16..at - 8].copy_from_slice(&offset.to_le_bytes());
+        let e = stickslip::record::read::metadata(&bytes).expect_err("an index outside");
+        assert!(e.to_string().contains("points outside the file"), "{e}");
+        // The summary's CRC no longer holds, which the commands report once they get past
+        // reading the metadata.
+        let file = format!("{name}.mcap");
+        d.write_bytes(&file, &bytes);
+        for args in [
+            vec!["verify", file.as_str()],
+            vec!["inspect", file.as_str()],
+        ] {
+            let o = d.run(&args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+            assert!(
+                err.contains(&file) && !err.contains("panicked"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+}
