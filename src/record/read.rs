@@ -257,7 +257,8 @@ fn consistent(p: &PointMsg) -> Result<()> {
 /// file order; each chunk's CRC is checked as it is decompressed. Chunks are independent,
 /// so they are decoded in parallel on the caller's rayon pool: decoding is most of the
 /// time of reading a record, and of `verify`. A file whose chunk index does not account
-/// for every message of its statistics (or has none) is read in one pass instead.
+/// for every message of its statistics (or has none) is read in one pass instead; one whose
+/// index points outside the file is an error.
 fn fold_messages<T: Send>(
     bytes: &[u8],
     init: impl Fn() -> T + Sync,
@@ -280,6 +281,20 @@ fn fold_messages<T: Send>(
     let expected = summary.stats.as_ref().map(|s| s.message_count);
     if chunks.is_empty() || expected.is_none() {
         return sequential();
+    }
+    // The MCAP reader adds a chunk index's offset and length and slices past the record
+    // header without checking either, so an index from a damaged file would panic there.
+    const RECORD_HEADER_LEN: u64 = 1 + 8;
+    if let Some(c) = chunks.iter().find(|c| {
+        c.chunk_length < RECORD_HEADER_LEN
+            || c.chunk_start_offset
+                .checked_add(c.chunk_length)
+                .is_none_or(|end| end > bytes.len() as u64)
+    }) {
+        return Err(RecordError::Incomplete(format!(
+            "the index of the chunk at offset {} (length {}) points outside the file",
+            c.chunk_start_offset, c.chunk_length
+        )));
     }
     let parts: Vec<(T, u64)> = chunks
         .par_iter()

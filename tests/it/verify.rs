@@ -837,3 +837,53 @@ fn a_metadata_index_pointing_outside_the_file_is_an_error_not_a_panic() {
         }
     }
 }
+
+/// The records of a map's summary section: (opcode, offset of the body) of each.
+fn summary_records(bytes: &[u8]) -> Vec<(u8, usize)> {
+    let footer = bytes.len() - 8 - 29;
+    let mut at = u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap()) as usize;
+    let mut out = Vec::new();
+    while at < footer {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        out.push((bytes[at], at + 9));
+        at += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn a_chunk_index_pointing_outside_the_file_is_an_error_not_a_panic() {
+    let d = Dir::new();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let good = std::fs::read(root.join("tests/fuzz/records/map.mcap")).unwrap();
+    // A ChunkIndex (opcode 0x08): start and end times, then the chunk's offset and length.
+    let (_, body) = *summary_records(&good)
+        .iter()
+        .find(|(op, _)| *op == 0x08)
+        .expect("a chunk index");
+    let offset = u64::from_le_bytes(good[body + 16..body + 24].try_into().unwrap());
+    for (what, length) in [
+        ("wraps past 2^64", u64::MAX - offset + 2),
+        ("is shorter than a record header", 3),
+        ("runs past the end", good.len() as u64),
+    ] {
+        let mut bytes = good.clone();
+        bytes[body + 24..body + 32].copy_from_slice(&length.to_le_bytes());
+        // A summary CRC of 0 means "not computed", so the file stays as valid as MCAP asks.
+        let crc_at = bytes.len() - 8 - 4;
+        bytes[crc_at..crc_at + 4].copy_from_slice(&[0; 4]);
+        let e = stickslip::record::read::read(&bytes).expect_err(what);
+        assert!(e.to_string().contains("chunk"), "{what}: {e}");
+        let file = "map.mcap";
+        d.write_bytes(file, &bytes);
+        for args in [vec!["verify", file], vec!["inspect", file]] {
+            let o = d.run(&args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{what}, {args:?}: {err}");
+            assert!(
+                err.contains(file) && !err.contains("panicked"),
+                "{what}, {args:?}: {err}"
+            );
+        }
+    }
+}
