@@ -385,14 +385,18 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
     }
 }
 
-/// Units of progress: batches of starts over every value (the exponent's at most its
-/// budget).
-pub fn work(c: &BasinConfig) -> u64 {
-    let grid = c.draw.len() * c.starts.len().div_ceil(LANES);
+/// Units of progress of value `k`: a batch of [`LANES`] starts each, the drawn grid's
+/// starts if `k` is drawn and the exponent's budget (at most; it may stop short of it).
+pub fn work(c: &BasinConfig, k: usize) -> u64 {
+    let grid = if c.draw.contains(&k) {
+        c.starts.len().div_ceil(LANES)
+    } else {
+        0
+    };
     let probes = c
         .uncertainty
         .as_ref()
-        .map_or(0, |u| (u.budget as usize).div_ceil(LANES) * c.values());
+        .map_or(0, |u| (u.budget as usize).div_ceil(LANES));
     (grid + probes) as u64
 }
 

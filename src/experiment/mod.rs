@@ -83,8 +83,8 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
     /// The names of the parts, in record order.
     fn parts(config: &Self::Config) -> Vec<String>;
 
-    /// Units of progress of one part.
-    fn work(_config: &Self::Config) -> u64 {
+    /// Units of progress of the part named `part` (the `tick`s its compute reports).
+    fn work(_config: &Self::Config, _part: &str) -> u64 {
         1
     }
 

@@ -170,8 +170,8 @@ impl Kind for Basin {
         (1..=c.values()).map(|k| format!("value-{k}")).collect()
     }
 
-    fn work(c: &BasinConfig) -> u64 {
-        crate::experiment::basin::work(c)
+    fn work(c: &BasinConfig, part: &str) -> u64 {
+        crate::experiment::basin::work(c, value_of(part))
     }
 
     fn trajectory_steps(c: &BasinConfig) -> f64 {
@@ -179,11 +179,7 @@ impl Kind for Basin {
     }
 
     fn compute(c: &BasinConfig, part: &str, tick: Tick) -> BasinPart {
-        let k: usize = part
-            .strip_prefix("value-")
-            .and_then(|k| k.parse().ok())
-            .expect("a part of a basin is a value");
-        compute(c, k, tick)
+        compute(c, value_of(part), tick)
     }
 
     fn channels(c: &BasinConfig) -> Vec<Channel> {
@@ -360,4 +356,11 @@ impl Kind for Basin {
         ));
         files
     }
+}
+
+/// The value (1-based) of the part named `part` (`value-K`, from [`Kind::parts`]).
+fn value_of(part: &str) -> usize {
+    part.strip_prefix("value-")
+        .and_then(|k| k.parse().ok())
+        .expect("a part of a basin is a value")
 }

@@ -96,7 +96,7 @@ impl Kind for Orbit {
         Sweep::ALL.iter().map(|s| s.as_str().to_string()).collect()
     }
 
-    fn work(c: &OrbitConfig) -> u64 {
+    fn work(c: &OrbitConfig, _part: &str) -> u64 {
         c.sweep.n as u64
     }
 

@@ -98,7 +98,10 @@ fn compute_parts<K: Kind>(
         ));
     }
     let missing: Vec<usize> = (0..owned.len()).filter(|&i| parts[i].is_none()).collect();
-    let total = missing.len() as u64 * K::work(&fig.config);
+    let total = missing
+        .iter()
+        .map(|&i| K::work(&fig.config, &names[owned[i]]))
+        .sum();
     let bar = progress_bar(opts.progress, total, &format!("{} {}", K::NAME, fig.name));
     let tick = |n: u64| bar.inc(n);
     let computed: Vec<(usize, K::Part)> = missing

@@ -103,7 +103,10 @@ pub fn check_parts<K: Kind>(
 ) -> (usize, usize, Vec<Difference>) {
     let names = K::parts(config);
     let picks = sample(held.len(), n, seed);
-    let work = picks.len() as u64 * K::work(config);
+    let work = picks
+        .iter()
+        .map(|&i| K::work(config, &names[held[i].0]))
+        .sum();
     let bar = crate::run::progress_bar(progress, work, "verifying");
     let tick = |k: u64| bar.inc(k);
     let recomputed: Vec<(usize, K::Part)> = picks
