@@ -32,18 +32,22 @@ impl Real for f64 {
 pub struct Wide<const N: usize>(pub [f64; N]);
 
 impl<const N: usize> Wide<N> {
-    /// Lanes `from..from + N` of `a`.
+    /// Lanes `first, first + stride, ..` (`N` of them) of `a`.
     #[inline(always)]
-    pub fn load<const L: usize>(a: &[f64; L], from: usize) -> Self {
+    pub fn load<const L: usize>(a: &[f64; L], first: usize, stride: usize) -> Self {
         let mut out = [0.0; N];
-        out.copy_from_slice(&a[from..from + N]);
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = a[first + j * stride];
+        }
         Wide(out)
     }
 
-    /// Writes the lanes into `a[from..from + N]`.
+    /// Writes the lanes back where [`Wide::load`] with the same `first` and `stride` took them.
     #[inline(always)]
-    pub fn store<const L: usize>(self, a: &mut [f64; L], from: usize) {
-        a[from..from + N].copy_from_slice(&self.0);
+    pub fn store<const L: usize>(self, a: &mut [f64; L], first: usize, stride: usize) {
+        for (j, &o) in self.0.iter().enumerate() {
+            a[first + j * stride] = o;
+        }
     }
 }
 

@@ -64,15 +64,19 @@ impl<C: Coulomb> CoulombOf<f64> for C {
     }
 }
 
-/// The rules of `N` lanes, one per lane.
-struct Group<'a, C, const N: usize>(&'a [C]);
+/// The rules of the `N` lanes `first, first + stride, ..`, one per lane.
+struct Group<'a, C, const N: usize> {
+    rules: &'a [C],
+    first: usize,
+    stride: usize,
+}
 
 impl<C: Coulomb, const N: usize> CoulombOf<Wide<N>> for Group<'_, C, N> {
     #[inline(always)]
     fn of(&self, m: &Model, y: Wide<N>) -> Wide<N> {
         let mut out = [0.0; N];
         for (j, o) in out.iter_mut().enumerate() {
-            *o = self.0[j].term(m, y.0[j]);
+            *o = self.rules[self.first + j * self.stride].term(m, y.0[j]);
         }
         Wide(out)
     }
@@ -124,14 +128,15 @@ pub fn rk4<R: Real>(
     )
 }
 
-/// Lanes stepped as one [`Wide`] group by [`step_lanes`]. Measured on an AMD EPYC (Zen 4)
-/// over Fig. 3's grid: groups of 4 beat the per-lane loop that the compiler vectorises
-/// itself, and groups of 8 and 16, on AVX2 and on AVX-512 (docs/performance.md).
+/// Lanes stepped as one [`Wide`] group by [`step_lanes`]. Measured on AMD EPYC (Zen 4 with
+/// AVX-512, and an AVX2-only EPYC): groups of 4 beat the per-lane loop that the compiler
+/// vectorises itself and groups of 2, 8 and 16 (docs/performance.md).
 pub const GROUP: usize = 4;
 
 /// Advance `L` trajectories one step; lane `l` has belt speed `v_star[l]`, forcing
 /// amplitude `gamma[l]` and Coulomb rule `coulomb[l]`. Lanes go through [`rk4`] in groups
-/// of [`GROUP`] (a remainder one by one), with the same bits as [`rk4_step`] lane by lane.
+/// of [`GROUP`] (a remainder one by one), with the same bits as [`rk4_step`] lane by lane:
+/// which lanes share a group changes the speed only.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn step_lanes<const L: usize, C: Coulomb>(
@@ -144,20 +149,30 @@ pub fn step_lanes<const L: usize, C: Coulomb>(
     h: f64,
     c: [f64; 3],
 ) {
-    let grouped = L - L % GROUP;
-    for g in (0..grouped).step_by(GROUP) {
+    // Group `g` holds the lanes `g, g + S, g + 2S, ..` (`S` groups in all), not `GROUP`
+    // neighbours: the compiler vectorises the loop over groups, so that each register holds
+    // one lane of several groups (several RK4 chains in flight); with neighbouring lanes in a
+    // group, that register is a strided gather, which took a transpose of each group's
+    // operands on every load and store.
+    let groups = L / GROUP;
+    let grouped = groups * GROUP;
+    for g in 0..groups {
         let (nx, nv) = rk4(
             m,
-            &Group::<C, GROUP>(&coulomb[g..g + GROUP]),
-            Wide::load(v_star, g),
-            Wide::load(gamma, g),
-            Wide::load(x, g),
-            Wide::load(v, g),
+            &Group::<C, GROUP> {
+                rules: coulomb,
+                first: g,
+                stride: groups,
+            },
+            Wide::load(v_star, g, groups),
+            Wide::load(gamma, g, groups),
+            Wide::load(x, g, groups),
+            Wide::load(v, g, groups),
             h,
             c,
         );
-        nx.store(x, g);
-        nv.store(v, g);
+        nx.store(x, g, groups);
+        nv.store(v, g, groups);
     }
     for l in grouped..L {
         let (nx, nv) = rk4_step(m, coulomb[l], v_star[l], gamma[l], x[l], v[l], h, c);
