@@ -2,7 +2,7 @@
 //! flow) together, and only a lane whose step shows an event is handed to the exact step
 //! of the parent module, which does the same operations on an event-free step.
 
-use super::{advance, step, Fixed, Mode, Params, StepLog, Zeno};
+use super::{stages, step, Fixed, Mode, Params, StepLog, Zeno};
 use crate::integrate::rk4::{step_lanes, tangent_lanes};
 use crate::integrate::{Batch, Lanes};
 use crate::model::Point;
@@ -72,16 +72,9 @@ impl<const L: usize> EventLanes<L> {
         let p = Self::params(b, l);
         let mut mode = self.mode(l);
         let mut log = StepLog::default();
-        match step(
-            &p,
-            &mut mode,
-            x,
-            v,
-            b.time.t(k),
-            b.time.h,
-            &mut log,
-            tangent,
-        ) {
+        // The forcing table holds `stages(model, t_k, h)`, bit for bit.
+        let within = (b.time.t(k), b.time.h, b.forcing.stage(k));
+        match step(&p, &mut mode, x, v, within, &mut log, tangent) {
             Ok(xv) => {
                 self.set_mode(b, l, mode);
                 if k >= self.stats_from {
@@ -264,18 +257,21 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
         ts: f64,
     ) -> ([f64; L], [f64; L]) {
         let (mut px, mut pv) = (*x, *v);
-        let dt = ts - b.time.t(k);
+        let t = b.time.t(k);
+        let dt = ts - t;
+        // What `advance` evaluates first, once for the whole batch.
+        let within = (t, dt, stages(b.model, t, dt));
         for l in 0..L {
             let mut mode = self.mode(l);
             let mut log = StepLog::default();
-            (px[l], pv[l]) = advance(
+            (px[l], pv[l]) = step(
                 &Self::params(b, l),
                 &mut mode,
                 x[l],
                 v[l],
-                b.time.t(k),
-                dt,
+                within,
                 &mut log,
+                None,
             )
             .unwrap_or((f64::NAN, f64::NAN));
         }

@@ -96,7 +96,12 @@ impl Params {
     /// The rule at `y = 0` (docs/numerics.md §6): stick while `|F| <= limit`, else slip towards
     /// the sign of `F`.
     pub fn rule_at_zero(&self, x: f64, t: f64) -> f64 {
-        let f = self.force(x, cos(&self.model, t));
+        self.rule_at(x, cos(&self.model, t))
+    }
+
+    /// [`Params::rule_at_zero`] with the forcing `c = cos(omega t)` given.
+    fn rule_at(&self, x: f64, c: f64) -> f64 {
+        let f = self.force(x, c);
         if f.abs() <= self.limit {
             0.0
         } else if f > 0.0 {
@@ -133,6 +138,45 @@ fn stages(m: &Model, t: f64, tau: f64) -> [f64; 3] {
     [cos(m, t), cos(m, t + 0.5 * tau), cos(m, t + tau)]
 }
 
+/// The forcing within one step `[t, t + len]`: `cos(omega (t + tau))` for an offset `tau`,
+/// taken from the step's three stage values where `tau` is `0`, `len / 2` or `len` (the
+/// same argument, so the same bits) and from `libm` elsewhere. Locating an event evaluates
+/// the forcing again and again at the same few times; a lane's exact step gets those
+/// values from the forcing table, and a strobe's from one evaluation for the whole batch.
+#[derive(Debug, Clone, Copy)]
+struct StepCos<'a> {
+    m: &'a Model,
+    t: f64,
+    len: f64,
+    c: [f64; 3],
+}
+
+impl StepCos<'_> {
+    #[inline(always)]
+    fn at(&self, tau: f64) -> f64 {
+        if tau == self.len {
+            self.c[2]
+        } else if tau == 0.5 * self.len {
+            self.c[1]
+        } else if tau == 0.0 {
+            self.c[0]
+        } else {
+            cos(self.m, self.t + tau)
+        }
+    }
+
+    /// The stage values of a partial step of length `tau` from offset `a`, whose start's
+    /// value is `c_a` (`cos(omega (t + a))`): the step's own at `a = 0, tau = len`.
+    #[inline(always)]
+    fn partial(&self, a: f64, c_a: f64, tau: f64) -> [f64; 3] {
+        if a == 0.0 && tau == self.len {
+            return self.c;
+        }
+        let t_a = self.t + a;
+        [c_a, cos(self.m, t_a + 0.5 * tau), cos(self.m, t_a + tau)]
+    }
+}
+
 /// What happened within one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepLog {
@@ -150,11 +194,11 @@ pub struct StepLog {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Zeno;
 
-/// A partial RK4 step in slip side `s` from `(x, v)` at time `t` over `tau`.
+/// A partial RK4 step in slip side `s` from `(x, v)` over `tau`, with the forcing `c` at
+/// its start, middle and end.
 #[inline(always)]
-fn slip_step(p: &Params, s: f64, x: f64, v: f64, t: f64, tau: f64) -> (f64, f64) {
+fn slip_step(p: &Params, s: f64, x: f64, v: f64, tau: f64, c: [f64; 3]) -> (f64, f64) {
     let m = &p.model;
-    let c = stages(m, t, tau);
     rk4_step(
         m,
         Fixed(s * m.t0),
@@ -214,17 +258,17 @@ pub fn locate(
     hi
 }
 
-/// A tangent vector `(dx, dv)` over a partial step in slip side `s`.
+/// A tangent vector `(dx, dv)` over a partial step in slip side `s`, with the forcing `c`
+/// as in [`slip_step`].
 fn slip_tangent(
     p: &Params,
     s: f64,
     (x, v): (f64, f64),
     d: (f64, f64),
-    t: f64,
     tau: f64,
+    c: [f64; 3],
 ) -> (f64, f64) {
     let m = &p.model;
-    let c = stages(m, t, tau);
     rk4_step_tangent(
         m,
         Fixed(s * m.t0),
@@ -250,7 +294,8 @@ pub fn advance(
     len: f64,
     log: &mut StepLog,
 ) -> Result<(f64, f64), Zeno> {
-    step(p, mode, x, v, t, len, log, None)
+    let c = stages(&p.model, t, len);
+    step(p, mode, x, v, (t, len, c), log, None)
 }
 
 /// [`advance`] carrying a tangent vector `(dx, dv)` along: the variational equations of the
@@ -272,22 +317,24 @@ pub fn advance_tangent(
     log: &mut StepLog,
     tangent: &mut (f64, f64),
 ) -> Result<(f64, f64), Zeno> {
-    step(p, mode, x, v, t, len, log, Some(tangent))
+    let c = stages(&p.model, t, len);
+    step(p, mode, x, v, (t, len, c), log, Some(tangent))
 }
 
-#[allow(clippy::too_many_arguments)]
+/// [`advance`] or [`advance_tangent`] over `[t, t + len]`, given `c = stages(model, t, len)`
+/// (bit for bit: a caller may take it from the forcing table or share it between lanes).
 fn step(
     p: &Params,
     mode: &mut Mode,
     x: f64,
     v: f64,
-    t: f64,
-    len: f64,
+    (t, len, c): (f64, f64, [f64; 3]),
     log: &mut StepLog,
     mut tangent: Option<&mut (f64, f64)>,
 ) -> Result<(f64, f64), Zeno> {
     let v_star = p.point.v_star;
     let m = &p.model;
+    let forcing = StepCos { m, t, len, c };
     let (mut x, mut v) = (x, v);
     // Offset within the step where the current segment begins.
     let mut a = 0.0;
@@ -297,8 +344,9 @@ fn step(
         }
         if mode.sticking() {
             let g = |tau: f64| {
-                let tt = t + tau;
-                p.force(mode.stuck_x(v_star, tt), cos(m, tt)).abs() - p.limit
+                p.force(mode.stuck_x(v_star, t + tau), forcing.at(tau))
+                    .abs()
+                    - p.limit
             };
             let mid = a + 0.5 * (len - a);
             let (g_mid, g_end) = (g(mid), g(len));
@@ -317,24 +365,25 @@ fn step(
                 log.events += 1;
                 log.last_event = t + e;
                 // `|F| > limit >= 0` there (`locate_up`), so F is not 0.
-                let f = p.force(x, cos(m, t + e));
+                let f = p.force(x, forcing.at(e));
                 *mode = Mode::slip(if f > 0.0 { 1.0 } else { -1.0 });
             }
             a = e;
         } else {
             let s = mode.side;
             // The segment's start: every partial step of it, and its tangent, run from here.
-            let (t_a, x_a, v_a) = (t + a, x, v);
-            let (xe, ve) = slip_step(p, s, x_a, v_a, t_a, len - a);
+            let (x_a, v_a, c_a) = (x, v, forcing.at(a));
+            let stages = |tau: f64| forcing.partial(a, c_a, tau);
+            let (xe, ve) = slip_step(p, s, x_a, v_a, len - a, stages(len - a));
             if s * (ve - v_star) > 0.0 {
                 if let Some(d) = tangent.as_deref_mut() {
-                    *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, len - a);
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, len - a, stages(len - a));
                 }
                 (x, v) = (xe, ve);
                 break;
             }
             // y reaches 0 in (a, len]: bracket it from a point still on side s.
-            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, t_a, tau - a).1 - v_star);
+            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, tau - a, stages(tau - a)).1 - v_star);
             let mut lo = None;
             if s * (v_a - v_star) > 0.0 {
                 lo = Some((a, s * (v_a - v_star)));
@@ -359,7 +408,7 @@ fn step(
                 // regular point Zeno: docs/numerics.md §6.)
                 None if ve == v_star => {
                     if let Some(d) = tangent.as_deref_mut() {
-                        *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, len - a);
+                        *d = slip_tangent(p, s, (x_a, v_a), *d, len - a, stages(len - a));
                     }
                     (x, v) = (xe, ve);
                     break;
@@ -369,17 +418,17 @@ fn step(
             x = if e == len {
                 xe
             } else {
-                slip_step(p, s, x_a, v_a, t_a, e - a).0
+                slip_step(p, s, x_a, v_a, e - a, stages(e - a)).0
             };
             v = v_star;
             log.events += 1;
             log.last_event = t + e;
-            let side = p.rule_at_zero(x, t + e);
+            let side = p.rule_at(x, forcing.at(e));
             if let Some(d) = tangent.as_deref_mut() {
                 if e > a {
-                    *d = slip_tangent(p, s, (x_a, v_a), *d, t_a, e - a);
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, e - a, stages(e - a));
                 }
-                let c = cos(m, t + e);
+                let c = forcing.at(e);
                 let before = m.accel_with(s * m.t0, x, v_star, v_star, p.point.gamma, c);
                 let after = if side == 0.0 {
                     0.0
