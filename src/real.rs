@@ -3,10 +3,10 @@
 //!
 //! Why a group type: the lane kernels step their lanes in groups
 //! ([`crate::integrate::rk4::GROUP`]), each group through the one generic RK4 step as a
-//! [`Wide`] value, instead of a loop over single lanes left for the compiler to vectorise.
-//! On an AMD EPYC (Zen 4) that made Fig. 3 about 1.4 times as fast on AVX2
-//! (docs/performance.md); the compiler's own vectorisation of the lane loop kept most
-//! operands in memory between operations.
+//! [`Wide`] value, instead of a loop over single lanes left for the compiler to vectorise,
+//! which kept most operands in memory between operations. The compiler vectorises the loop
+//! over the groups, so one register holds the same lane of several groups: several
+//! independent RK4 chains in flight (docs/performance.md, "What the speed comes from").
 //!
 //! Each operation of [`Wide`] applies the same IEEE operation to every lane, so a lane of a
 //! group gets the same bits as the `f64` version of the same formula: the grouping changes
