@@ -37,7 +37,7 @@ indicators: build
 	for m in fig3-indicators fig3-indicators-rk4; do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # Every manifest in experiments/ of every kind (Fig. 3 first, so that fig3-event's report
-# compares with it); the full fig3-indicators map takes about 75 s of it.
+# compares with it); the full fig3-indicators map takes about 50 s of it.
 figures: fig3
 	for m in $(FIGURE_MANIFESTS); do $(BIN) run $$m && $(BIN) report $$m || exit 1; done
 
