@@ -873,7 +873,11 @@ fn a_chunk_index_pointing_outside_the_file_is_an_error_not_a_panic() {
         let crc_at = bytes.len() - 8 - 4;
         bytes[crc_at..crc_at + 4].copy_from_slice(&[0; 4]);
         let e = stickslip::record::read::read(&bytes).expect_err(what);
-        assert!(e.to_string().contains("chunk"), "{what}: {e}");
+        assert!(
+            e.to_string()
+                .contains(&format!("the index of the chunk at offset {offset}")),
+            "{what}: {e}"
+        );
         let file = "map.mcap";
         d.write_bytes(file, &bytes);
         for args in [vec!["verify", file], vec!["inspect", file]] {
