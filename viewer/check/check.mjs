@@ -3,8 +3,9 @@
 // `foxglove` (Foxglove Studio 1.48.0 from npm, opened through its Open connection dialog)
 // or `lichtblick` (the Lichtblick web build in the folder LICHTBLICK, opened by URL).
 //
-//   node check.mjs VIEWER RECORD.mcap LAYOUT.json SCREENSHOT.png
+//   node check.mjs VIEWER RECORD.mcap LAYOUT.json SCREENSHOT.png [RECORD LAYOUT SCREENSHOT ...]
 //
+// The records are checked one after another in one browser, each in a page of its own.
 // Exit status 0 when every check passes, 1 when one fails (each is printed), 2 on bad
 // arguments. Expected values come from the record (read with @mcap/core) and from the
 // layout (series colours, the default point), never from numbers written here.
@@ -15,17 +16,19 @@ import { serve } from "./serve.mjs";
 import { readRecord } from "./record.mjs";
 import { components, count, crop, darkened, decodePng, hexToRgb, mask, punch, rows, turbo } from "./pixels.mjs";
 
-const [viewerName, mcapPath, layoutPath, screenshotPath] = process.argv.slice(2);
+const [viewerName, ...paths] = process.argv.slice(2);
 const lichtblickDir = process.env.LICHTBLICK;
+const checks = [];
+for (let i = 0; i + 2 < paths.length; i += 3) checks.push({ mcap: paths[i], layout: paths[i + 1], shot: paths[i + 2] });
 if (
   !["foxglove", "lichtblick"].includes(viewerName) ||
-  !screenshotPath ||
-  !existsSync(mcapPath) ||
-  !existsSync(layoutPath) ||
+  paths.length === 0 ||
+  paths.length % 3 !== 0 ||
+  !checks.every((c) => existsSync(c.mcap) && existsSync(c.layout)) ||
   (viewerName === "lichtblick" && !(lichtblickDir && existsSync(`${lichtblickDir}/index.html`)))
 ) {
   console.error(
-    "usage: [LICHTBLICK=DIR] node check.mjs foxglove|lichtblick RECORD.mcap LAYOUT.json SCREENSHOT.png (record and layout must exist; lichtblick needs LICHTBLICK)",
+    "usage: [LICHTBLICK=DIR] node check.mjs foxglove|lichtblick RECORD.mcap LAYOUT.json SCREENSHOT.png [RECORD LAYOUT SCREENSHOT ...] (records and layouts must exist; lichtblick needs LICHTBLICK)",
   );
   process.exit(2);
 }
@@ -47,30 +50,16 @@ const MAP_TOLERANCE = 30;
  * 60 Hz warning for live robot topics. Nothing is dropped; the plots draw every sample.
  */
 const EXPECTED_ALERTS = ["High frequency topics detected"];
+const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 
-const started = Date.now();
-const layout = JSON.parse(readFileSync(layoutPath, "utf8"));
-const point = layout.globalVariables.point;
-const record = await readRecord(mcapPath);
-const spec = kindSpec();
+// What the helpers below read of the record under check: set by `checkRecord` for each.
+let layout, point, record, spec, panelIds, results, started, base;
 
-const panelIds = [];
-(function walk(node) {
-  if (typeof node === "string") panelIds.push(node);
-  else {
-    walk(node.first);
-    walk(node.second);
-  }
-})(layout.layout);
-
-const results = [];
-function report(name, ok, detail) {
-  results.push({ name, ok, detail });
-  console.log(`${ok ? "ok  " : "FAIL"} ${viewerName} ${name}: ${detail}`);
-}
-
-const { server, origin } = await serve({ mcap: mcapPath, layout: layoutPath, lichtblick: lichtblickDir });
+const { server, origin } = await serve({ records: checks, lichtblick: lichtblickDir });
 const viewer = viewerName === "foxglove" ? foxglove() : lichtblick();
+// One browser for every record: the viewer's bundle is fetched and compiled once and then
+// comes from the browser's cache, while each record gets a new page and an empty storage
+// (below), as a user who opens the viewer afresh.
 const browser = await puppeteer.launch({
   executablePath: chromium,
   headless: true,
@@ -90,34 +79,89 @@ const browser = await puppeteer.launch({
   ],
   defaultViewport: { width: 1600, height: 1000, deviceScaleFactor: 1 },
 });
-const consoleErrors = [];
-const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+let failures = 0;
 try {
-  const page = await browser.newPage();
-  // The viewer's bundle takes seconds to load on an idle machine and more on a busy one:
-  // the page's navigation waits as long as the panels may.
-  page.setDefaultNavigationTimeout(timeoutMs);
-  page.setDefaultTimeout(timeoutMs);
-  page.on("console", (m) => {
-    if (m.type() === "error") consoleErrors.push(m.text());
-  });
-  page.on("pageerror", (e) => consoleErrors.push(`page error: ${e}`));
-  page.on("requestfailed", (r) => {
-    // The remote-file source cancels the rest of a range read once it has what it needs.
-    const cancelled = r.url().endsWith("/data/record.mcap") && r.failure()?.errorText === "net::ERR_ABORTED";
-    if (!cancelled) consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`);
-  });
-  if (process.env.VIEWER_CHECK_DEBUG) {
-    await page.evaluateOnNewDocument(() => localStorage.setItem("fox.studio-logs-settings", JSON.stringify({ globalLevel: "debug", disabledChannels: [] })));
-    page.on("console", (m) => {
-      if (/set subscriptions|Start state/.test(m.text())) {
-        const at = ((Date.now() - started) / 1000).toFixed(2);
-        Promise.all(m.args().map((a) => a.jsonValue().catch(() => "?"))).then((v) =>
-          console.log(`     ${at} ${v[0]} ${Array.isArray(v[1]) ? [...new Set(v[1].map((s) => `${s.topic}:${s.preloadType ?? "partial"}`))].join(" ") : ""}`),
-        );
-      }
-    });
+  for (const [i, c] of checks.entries()) {
+    console.log(`viewer-check: ${viewerName}: ${c.layout} on ${c.mcap}`);
+    failures += await checkRecord(i, c);
   }
+} finally {
+  await browser.close();
+  server.close();
+}
+process.exit(failures === 0 ? 0 : 1);
+
+/** Checks record `i` of the command line with its layout; returns how many checks failed. */
+async function checkRecord(i, { mcap, layout: layoutPath, shot: screenshotPath }) {
+  started = Date.now();
+  base = `/r/${i}`;
+  layout = JSON.parse(readFileSync(layoutPath, "utf8"));
+  point = layout.globalVariables.point;
+  record = await readRecord(mcap);
+  spec = kindSpec();
+  panelIds = [];
+  (function walk(node) {
+    if (typeof node === "string") panelIds.push(node);
+    else {
+      walk(node.first);
+      walk(node.second);
+    }
+  })(layout.layout);
+  results = [];
+  const consoleErrors = [];
+  const page = await browser.newPage();
+  try {
+    // Nothing of the previous record's visit stays: no layout, setting or sidebar state.
+    const cdp = await page.createCDPSession();
+    await cdp.send("Storage.clearDataForOrigin", {
+      origin,
+      storageTypes: "cookies,file_systems,indexeddb,local_storage,service_workers,cache_storage,websql",
+    });
+    // The viewer's bundle takes seconds to load on an idle machine and more on a busy one:
+    // the page's navigation waits as long as the panels may.
+    page.setDefaultNavigationTimeout(timeoutMs);
+    page.setDefaultTimeout(timeoutMs);
+    page.on("console", (m) => {
+      if (m.type() === "error") consoleErrors.push(m.text());
+    });
+    page.on("pageerror", (e) => consoleErrors.push(`page error: ${e}`));
+    page.on("requestfailed", (r) => {
+      // The remote-file source cancels the rest of a range read once it has what it needs.
+      const cancelled = r.url().endsWith("/data/record.mcap") && r.failure()?.errorText === "net::ERR_ABORTED";
+      if (!cancelled) consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`);
+    });
+    if (process.env.VIEWER_CHECK_DEBUG) {
+      await page.evaluateOnNewDocument(() => localStorage.setItem("fox.studio-logs-settings", JSON.stringify({ globalLevel: "debug", disabledChannels: [] })));
+      page.on("console", (m) => {
+        if (/set subscriptions|Start state/.test(m.text())) {
+          const at = ((Date.now() - started) / 1000).toFixed(2);
+          Promise.all(m.args().map((a) => a.jsonValue().catch(() => "?"))).then((v) =>
+            console.log(`     ${at} ${v[0]} ${Array.isArray(v[1]) ? [...new Set(v[1].map((s) => `${s.topic}:${s.preloadType ?? "partial"}`))].join(" ") : ""}`),
+          );
+        }
+      });
+    }
+    await checkPage(page, screenshotPath);
+  } catch (error) {
+    report("viewer", false, String(error));
+  } finally {
+    await page.close();
+  }
+  report("console", consoleErrors.length === 0, consoleErrors.length === 0 ? "no error" : consoleErrors.slice(0, 5).join(" | "));
+  const failed = results.filter((r) => !r.ok);
+  console.log(
+    `viewer-check (${viewerName}): ${results.length - failed.length} of ${results.length} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`,
+  );
+  return failed.length;
+}
+
+function report(name, ok, detail) {
+  results.push({ name, ok, detail });
+  console.log(`${ok ? "ok  " : "FAIL"} ${viewerName} ${name}: ${detail}`);
+}
+
+/** What a user looks at, in the open page: the topics, the problems, every panel, a second point. */
+async function checkPage(page, screenshotPath) {
   // One load, as a user's: the record keeps what the message panel and the 3D panel read
   // in the one message of /stickslip/map, which every viewer re-sends to a late panel.
   await viewer.open(page);
@@ -169,19 +213,7 @@ try {
     );
     report(`after point = ${spec.other}: separation far below the threshold`, sep.ok && !sep.crosses, sep.detail);
   }
-} catch (error) {
-  report("viewer", false, String(error));
-} finally {
-  await browser.close();
-  server.close();
 }
-report("console", consoleErrors.length === 0, consoleErrors.length === 0 ? "no error" : consoleErrors.slice(0, 5).join(" | "));
-
-const failed = results.filter((r) => !r.ok);
-console.log(
-  `viewer-check (${viewerName}): ${results.length - failed.length} of ${results.length} checks passed in ${((Date.now() - started) / 1000).toFixed(1)} s`,
-);
-process.exit(failed.length === 0 ? 0 : 1);
 
 /** Waits until every panel of the layout is on the page. */
 async function panelsUp(page) {
@@ -226,12 +258,12 @@ function foxglove() {
   return {
     gl: ["--disable-gpu"],
     async open(page) {
-      await page.goto(`${origin}/`);
+      await page.goto(`${origin}${base}/`);
       await panelsUp(page);
       await clickText(page, "Open connection");
       await clickText(page, "Remote file");
       const field = await page.waitForSelector('input[placeholder="https://example.com/file.bag"]', { timeout: 10000 });
-      await field.type(`${origin}/data/record.mcap`);
+      await field.type(`${origin}${base}/data/record.mcap`);
       await clickText(page, "Open");
     },
     topics: (page) => listsTopics(page, (t, s, n) => new RegExp(`${escape(t)}\\n${escape(s)}\\n${escape(n)}(\\n|$)`)),
@@ -268,7 +300,7 @@ function lichtblick() {
     gl: ["--use-gl=angle", "--use-angle=swiftshader"],
     async open(page) {
       const url = (p) => encodeURIComponent(`${origin}${p}`);
-      await page.goto(`${origin}/lichtblick/?ds=remote-file&ds.url=${url("/data/record.mcap")}&layoutUrl=${url("/data/layout.json")}`);
+      await page.goto(`${origin}/lichtblick/?ds=remote-file&ds.url=${url(`${base}/data/record.mcap`)}&layoutUrl=${url(`${base}/data/layout.json`)}`);
       await panelsUp(page);
       await page.click('[data-testid="topics-left"]');
     },

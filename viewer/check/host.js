@@ -1,6 +1,6 @@
 // The host page of the viewer check: what Foxglove Studio's own web entry point does, with
 // two services replaced so that a run is repeatable. The layout storage holds one layout,
-// viewer/stickslip-layout.json, selected through the user profile the app reads at start;
+// the record's (data/layout.json beside the page), selected through the user profile the app reads at start;
 // the app configuration lives in memory, so nothing leaks between runs.
 (async () => {
   const h = React.createElement;
@@ -47,7 +47,7 @@
     async migrateUnnamespacedLayouts() {}
   }
 
-  const data = await (await fetch("/data/layout.json")).json();
+  const data = await (await fetch("data/layout.json")).json();
   const layout = {
     id: "stickslip",
     name: "stickslip",

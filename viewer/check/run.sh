@@ -30,19 +30,19 @@ fi
 lichtblick="${LICHTBLICK:-}"
 [ -n "$lichtblick" ] && [ -f "$lichtblick/index.html" ] ||
   echo "viewer-check: no Lichtblick web build at $lichtblick (set LICHTBLICK=DIR); the Lichtblick half is skipped"
-# The two viewers run side by side, each over the records in turn: most of a check is the
-# viewer parsing the record in its own browser, one core each. Each viewer's lines are
-# printed together once both are done, with its time.
+# The two viewers run side by side, each over the records in turn in one browser: most of a
+# check is the viewer parsing the record, one core each. Each viewer's lines are printed
+# together once both are done, with its time.
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 check_all() {
-  local viewer="$1" suffix="$2" start=$SECONDS status=0
+  local viewer="$1" suffix="$2" start=$SECONDS status=0 triples=()
   for ((i = 0; i < ${#args[@]}; i += 3)); do
-    local record="${args[i]}" layout="${args[i+1]}" shot="${args[i+2]}"
+    local shot="${args[i+2]}"
     mkdir -p "$(dirname "$shot")"
-    echo "viewer-check: $viewer: $layout on $record"
-    node "$here/check.mjs" "$viewer" "$record" "$layout" "${shot%.png}$suffix.png" || status=1
+    triples+=("${args[i]}" "${args[i+1]}" "${shot%.png}$suffix.png")
   done
+  node "$here/check.mjs" "$viewer" "${triples[@]}" || status=1
   echo "viewer-check: $viewer took $((SECONDS - start)) s"
   return $status
 }

@@ -1,5 +1,5 @@
 // A static server on 127.0.0.1 for the viewer check. The remote-file data source reads the
-// MCAP with HTTP range requests, so /data/record.mcap answers them.
+// MCAP with HTTP range requests, so /r/<i>/data/record.mcap answers them.
 import { createServer } from "node:http";
 import { createReadStream, statSync } from "node:fs";
 import { extname, join, normalize } from "node:path";
@@ -21,17 +21,22 @@ const types = {
 };
 
 /**
- * Maps a URL path to a file, or undefined: the Foxglove host page, vendored React, the
- * studio bundle, the data, and (when `files.lichtblick` names its folder) the Lichtblick
- * web build under /lichtblick/.
+ * Maps a URL path to a file, or undefined: the Foxglove host page of record `i` at
+ * /r/<i>/ and its data under /r/<i>/data/, vendored React, the studio bundle, and (when
+ * `files.lichtblick` names its folder) the Lichtblick web build under /lichtblick/.
  */
 function resolve(path, files) {
-  if (path === "/" || path === "/index.html") return join(here, "host.html");
+  const record = /^\/r\/(\d+)\/(|index\.html|data\/record\.mcap|data\/layout\.json)$/.exec(path);
+  if (record) {
+    const r = files.records[Number(record[1])];
+    if (!r) return undefined;
+    if (record[2] === "data/record.mcap") return r.mcap;
+    if (record[2] === "data/layout.json") return r.layout;
+    return join(here, "host.html");
+  }
   if (path === "/host.js") return join(here, "host.js");
   if (path === "/vendor/react.js") return join(here, "node_modules/react/umd/react.production.min.js");
   if (path === "/vendor/react-dom.js") return join(here, "node_modules/react-dom/umd/react-dom.production.min.js");
-  if (path === "/data/record.mcap") return files.mcap;
-  if (path === "/data/layout.json") return files.layout;
   if (files.lichtblick && (path === "/lichtblick" || path.startsWith("/lichtblick/"))) {
     const rel = normalize(path.slice("/lichtblick/".length) || "index.html");
     if (rel.startsWith("..")) return undefined;
@@ -69,7 +74,9 @@ export function serve(files) {
     const headers = {
       "Content-Type": types[extname(file)] ?? "application/octet-stream",
       "Accept-Ranges": "bytes",
-      "Cache-Control": "no-store",
+      // The viewers' code is the same for every record and is cached by the browser; a
+      // record and its layout are read afresh each time.
+      "Cache-Control": url.pathname.startsWith("/r/") ? "no-store" : "max-age=3600",
     };
     const range = /^bytes=(\d*)-(\d*)$/.exec(req.headers.range ?? "");
     if (range) {
