@@ -11,7 +11,7 @@
 
 use crate::attractor::{period, PeriodRule};
 use crate::integrate::event::EventLanes;
-use crate::integrate::{Batch, Forcing, Lanes, Method, PaperLanes, TimeGrid};
+use crate::integrate::{Aligned, Batch, Forcing, Lanes, Method, PaperLanes, TimeGrid};
 use crate::model::{Model, Point};
 
 /// Grid points advanced together by the kernel.
@@ -178,7 +178,7 @@ impl Problem {
 /// reserved, not zeroed: pass 1 writes every sample before pass 2 reads it, and zeroing
 /// 12.8 MB (Fig. 3) for every rayon split cost 4% of a 16 x 16 map (callgrind).
 pub struct Workspace {
-    window: Vec<[f64; LANES]>,
+    window: Vec<Aligned<[f64; LANES]>>,
     section: Vec<([f64; LANES], [f64; LANES])>,
 }
 
@@ -231,7 +231,7 @@ pub fn classify_point(p: &Problem, point: Point) -> Verdict {
 crate::simd_dispatch! {
     /// The two passes over one full batch, compiled for each instruction set of
     /// [`crate::integrate::simd`] (the results are the same on each; only the speed differs).
-    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut Vec<[f64; LANES]>, section: &mut Vec<([f64; LANES], [f64; LANES])>) -> [Verdict; LANES] => by_method
+    fn batch_kernel(p: &Problem, v_star: &[f64; LANES], gamma: &[f64; LANES], window: &mut Vec<Aligned<[f64; LANES]>>, section: &mut Vec<([f64; LANES], [f64; LANES])>) -> [Verdict; LANES] => by_method
 }
 
 #[inline(always)]
@@ -239,7 +239,7 @@ fn by_method(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
-    window: &mut Vec<[f64; LANES]>,
+    window: &mut Vec<Aligned<[f64; LANES]>>,
     section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     match p.method {
@@ -286,7 +286,7 @@ fn passes<S: Lanes<LANES>>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
-    window: &mut Vec<[f64; LANES]>,
+    window: &mut Vec<Aligned<[f64; LANES]>>,
     section: &mut Vec<([f64; LANES], [f64; LANES])>,
 ) -> [Verdict; LANES] {
     let b = p.batch(*v_star, *gamma);
@@ -298,14 +298,14 @@ fn passes<S: Lanes<LANES>>(
     window.clear();
 
     // Pass 1: the reference, keeping x over the observed window.
-    let mut x = [p.x0; LANES];
-    let mut v = [p.v0; LANES];
+    let mut x = Aligned([p.x0; LANES]);
+    let mut v = Aligned([p.v0; LANES]);
     let mut lanes = S::start(&b, &x, &v, k1);
-    let mut lo = [f64::INFINITY; LANES];
-    let mut hi = [f64::NEG_INFINITY; LANES];
+    let mut lo = Aligned([f64::INFINITY; LANES]);
+    let mut hi = Aligned([f64::NEG_INFINITY; LANES]);
     // Blow-up flags are 0.0/1.0 in f64 lanes (as in `PaperLanes`): bool lanes beside the
     // f64 state kept these checks out of the vector registers.
-    let mut bad = [0.0f64; LANES];
+    let mut bad = Aligned([0.0f64; LANES]);
     for k in 0..=n {
         for l in 0..LANES {
             bad[l] = bad[l].max(flag(out_of_bounds(x[l], v[l])));
@@ -343,14 +343,14 @@ fn passes<S: Lanes<LANES>>(
     // decided. `k_star` is kept as f64 (exact for any sample index) so the loop stays in
     // one lane type.
     const NOT_YET: f64 = -1.0;
-    let mut x = [0.0; LANES];
+    let mut x = Aligned([0.0; LANES]);
     for l in 0..LANES {
         x[l] = p.x0 + p.wandering.delta_rel * amp[l];
     }
-    let mut v = [p.v0; LANES];
+    let mut v = Aligned([p.v0; LANES]);
     let mut lanes = S::start(&b, &x, &v, usize::MAX);
-    let mut k_star = [NOT_YET; LANES];
-    let mut max_sep = [0.0f64; LANES];
+    let mut k_star = Aligned([NOT_YET; LANES]);
+    let mut max_sep = Aligned([0.0f64; LANES]);
     let mut bad2 = bad;
     for k in 0..=n {
         // Only undecided lanes can still blow up: a lane that diverged keeps being

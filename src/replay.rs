@@ -7,7 +7,7 @@
 
 use crate::classify::{first_strobe, out_of_bounds, strobes_in_step, Problem, LANES};
 use crate::integrate::event::EventLanes;
-use crate::integrate::{Lanes, Method, PaperLanes};
+use crate::integrate::{Aligned, Lanes, Method, PaperLanes};
 use crate::model::Point;
 
 /// One recorded sample of a traced point: both trajectories at sample `k`.
@@ -128,15 +128,16 @@ fn replay<S: Lanes<LANES>>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
-    mut x: [f64; LANES],
+    x: [f64; LANES],
     decimate: usize,
 ) -> Vec<Trace> {
     const H: usize = TRACE_POINTS;
+    let mut x = Aligned(x);
     let b = p.batch(*v_star, *gamma);
     let m = &p.model;
     let tg = &p.time;
     let n = tg.n_steps;
-    let mut v = [p.v0; LANES];
+    let mut v = Aligned([p.v0; LANES]);
     let mut lanes = S::start(&b, &x, &v, usize::MAX);
     let strobe_period = 2.0 * std::f64::consts::PI / m.omega;
     let mut strobe_m = first_strobe(tg, strobe_period);

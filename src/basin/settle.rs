@@ -17,7 +17,7 @@
 use super::{Matching, Settled, Status};
 use crate::classify::{Problem, BOUND, LANES};
 use crate::integrate::event::EventLanes;
-use crate::integrate::{Batch, Lanes, Method, PaperLanes};
+use crate::integrate::{Aligned, Batch, Lanes, Method, PaperLanes};
 use crate::model::Point;
 
 /// How long starts are integrated and over how many forcing periods a window is read.
@@ -102,7 +102,7 @@ fn settle<S: Lanes<LANES>>(
     let m_max = (w.t_max.min(tg.t(n)) / strobe_period).floor() as usize;
     let m_first = (m_end + 1).saturating_sub(3 * per);
     let k_from = ((m_first as f64 * strobe_period) / tg.h).floor() as usize;
-    let (mut x, mut v) = (*x0, *v0);
+    let (mut x, mut v) = (Aligned(*x0), Aligned(*v0));
     let mut lanes = S::start(&b, &x, &v, k_from);
     let fresh = WindowStats {
         lo: f64::INFINITY,

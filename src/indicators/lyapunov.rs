@@ -10,7 +10,9 @@
 
 use crate::classify::{Problem, LANES};
 use crate::integrate::event::{advance_tangent, EventLanes, Params, StepLog};
-use crate::integrate::{rk4_step, rk4_step_tangent, Batch, BySign, Lanes, Method, PaperLanes};
+use crate::integrate::{
+    rk4_step, rk4_step_tangent, Aligned, Batch, BySign, Lanes, Method, PaperLanes,
+};
 use crate::model::Point;
 
 /// Sums `ln` of the growth at renormalisations that close an interval inside the window.
@@ -130,11 +132,11 @@ fn tangent_lanes<S: Lanes<LANES>>(
         v_star: *v_star,
         gamma: *gamma,
     };
-    let mut x = [p.x0; LANES];
-    let mut v = [p.v0; LANES];
+    let mut x = Aligned([p.x0; LANES]);
+    let mut v = Aligned([p.v0; LANES]);
     let mut lanes = S::start(&b, &x, &v, usize::MAX);
-    let mut dx = [0.0; LANES];
-    let mut dv = [0.0; LANES];
+    let mut dx = Aligned([0.0; LANES]);
+    let mut dv = Aligned([0.0; LANES]);
     for l in 0..LANES {
         let pt = Point {
             v_star: v_star[l],

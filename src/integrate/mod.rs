@@ -114,14 +114,38 @@ impl Forcing {
     }
 }
 
+/// `T` (lanes of `f64`) on a 64-byte boundary. The kernels load and store four or eight
+/// neighbouring lanes at once; on a boundary no such access straddles two cache lines,
+/// which an array of `f64` on the stack or the heap (8-byte aligned) does not promise, so
+/// the speed of a build would depend on where its stack frame happens to put each array.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub struct Aligned<T>(pub T);
+
+impl<T> std::ops::Deref for Aligned<T> {
+    type Target = T;
+    #[inline(always)]
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl<T> std::ops::DerefMut for Aligned<T> {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut T {
+        &mut self.0
+    }
+}
+
 /// What a batch of `L` lanes shares: model, time grid and forcing table, and each lane's
-/// grid point.
+/// grid point (the lanes first, on a 64-byte boundary: see [`Aligned`]).
+#[repr(C, align(64))]
 pub struct Batch<'a, const L: usize> {
+    pub v_star: [f64; L],
+    pub gamma: [f64; L],
     pub model: &'a Model,
     pub time: &'a TimeGrid,
     pub forcing: &'a Forcing,
-    pub v_star: [f64; L],
-    pub gamma: [f64; L],
 }
 
 /// `L` trajectories advanced together by one method; the classifier and the traces are

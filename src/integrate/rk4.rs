@@ -216,6 +216,7 @@ pub fn tangent_lanes<const L: usize, C: Coulomb>(
 /// that the proxy runs in the same vector lanes as the step instead of in byte and 32-bit
 /// lanes beside it: this bookkeeping in mixed lane types cost about 13% of the paper-mode
 /// kernel (callgrind, against commit `2d96cad`).
+#[repr(C, align(64))]
 pub struct PaperLanes<const L: usize> {
     y: [f64; L],
     in_run: [f64; L],

@@ -203,3 +203,27 @@ fn lanes_in_groups_and_the_remainder_are_the_bits_of_the_scalar_step() {
         }
     }
 }
+
+/// The lanes the kernels load four or eight at a time start on 64-byte boundaries: the
+/// batch's parameters, both methods' per-lane state, and the arrays the kernels keep on the
+/// stack (`integrate::Aligned`). An 8-byte-aligned array lets a build's stack layout split
+/// those loads across cache lines, which moved the speed of Fig. 3 by about 10% with a
+/// change elsewhere in the crate (docs/performance.md).
+#[test]
+fn the_lane_arrays_start_on_cache_line_boundaries() {
+    use std::mem::{align_of, offset_of};
+    use stickslip::classify::LANES;
+    use stickslip::integrate::event::EventLanes;
+    use stickslip::integrate::{Aligned, Batch, PaperLanes};
+    assert_eq!(align_of::<Aligned<[f64; LANES]>>(), 64);
+    assert_eq!(align_of::<Batch<'static, LANES>>(), 64);
+    assert_eq!(offset_of!(Batch<'static, LANES>, v_star) % 64, 0);
+    assert_eq!(offset_of!(Batch<'static, LANES>, gamma) % 64, 0);
+    assert_eq!(align_of::<PaperLanes<LANES>>(), 64);
+    assert_eq!(align_of::<EventLanes<LANES>>(), 64);
+    // Every row of a vector of lanes, as the observed window is kept.
+    let rows = vec![Aligned([0.0f64; LANES]); 3];
+    for r in &rows {
+        assert_eq!(r.0.as_ptr() as usize % 64, 0);
+    }
+}

@@ -22,13 +22,14 @@ type Tangent<'a, const L: usize> = (
 /// and no store under a condition: the check then compiles to vector code on AVX2 as on
 /// AVX-512. With modes as an array of structs and `bool` event flags it compiled to a
 /// scalar loop with a branch per lane, and the exact stick cost about 1.5 times paper mode.
+#[repr(C, align(64))]
 pub struct EventLanes<const L: usize> {
     side: [f64; L],
     x_e: [f64; L],
     t_e: [f64; L],
     coulomb: [Fixed; L],
-    zeno: [bool; L],
     stick_time: [f64; L],
+    zeno: [bool; L],
     stick_starts: [u32; L],
     stats_from: usize,
 }
