@@ -5,7 +5,7 @@ MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 # Every manifest that is not a study or a schema (maps and the other kinds) but the onset
-# map (`make onset`, about half an hour), and the kinds beside the map alone (friction, orbit,
+# map (`make onset`, about 23 minutes), and the kinds beside the map alone (friction, orbit,
 # portrait).
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json experiments/onset.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
@@ -103,7 +103,7 @@ basins: build
 	for m in $(BASINS); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # The onset map: 8 columns of v* x 9 values of gamma across each column's gamma_c, the
-# basins and the uncertainty exponent at each (about 34 minutes on 2 cores; the same
+# basins and the uncertainty exponent at each (about 23 minutes on 2 cores; the same
 # manifest runs as a Slurm job array: examples/slurm/). Its report draws fig3-event's
 # chaotic points.
 onset: fig3-event
