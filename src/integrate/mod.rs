@@ -155,8 +155,16 @@ pub trait Lanes<const L: usize>: Sized {
     /// sample `stats_from` on (`usize::MAX`: none).
     fn start(b: &Batch<L>, x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self;
 
-    /// Advance every lane from sample `k` to sample `k + 1`.
-    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]);
+    /// Advance every lane from sample `k` to sample `k + 1`. The lanes the kernels load
+    /// and store at every step are [`Aligned`] by their type, so that no caller can hand
+    /// them an array at whatever offset its stack frame gives.
+    fn step(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        x: &mut Aligned<[f64; L]>,
+        v: &mut Aligned<[f64; L]>,
+    );
 
     /// [`Lanes::step`] carrying a tangent vector `(dx, dv)` per lane, by the variational
     /// equations of the method (with the saltation jump at events). The state is the same
@@ -165,8 +173,8 @@ pub trait Lanes<const L: usize>: Sized {
         &mut self,
         b: &Batch<L>,
         k: usize,
-        state: (&mut [f64; L], &mut [f64; L]),
-        tangent: (&mut [f64; L], &mut [f64; L]),
+        state: (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
+        tangent: (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
     );
 
     /// The state at time `ts` in `[t_k, t_k+1)`, reached from sample `k` without changing

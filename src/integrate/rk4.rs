@@ -1,7 +1,7 @@
 //! The RK4 step, scalar and lane by lane, with the Coulomb part of friction as a
 //! parameter so that paper mode and the event integrator share it.
 
-use super::{Batch, Lanes};
+use super::{Aligned, Batch, Lanes};
 use crate::model::Model;
 use crate::real::{Real, Wide};
 
@@ -144,8 +144,8 @@ pub fn step_lanes<const L: usize, C: Coulomb>(
     coulomb: &[C; L],
     v_star: &[f64; L],
     gamma: &[f64; L],
-    x: &mut [f64; L],
-    v: &mut [f64; L],
+    x: &mut Aligned<[f64; L]>,
+    v: &mut Aligned<[f64; L]>,
     h: f64,
     c: [f64; 3],
 ) {
@@ -189,8 +189,8 @@ pub fn tangent_lanes<const L: usize, C: Coulomb>(
     coulomb: &[C; L],
     v_star: &[f64; L],
     gamma: &[f64; L],
-    (x, v): (&mut [f64; L], &mut [f64; L]),
-    (dx, dv): (&mut [f64; L], &mut [f64; L]),
+    (x, v): (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
+    (dx, dv): (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
     h: f64,
     c: [f64; 3],
 ) {
@@ -240,7 +240,13 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
 
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // lane loops index several arrays alike
-    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]) {
+    fn step(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        x: &mut Aligned<[f64; L]>,
+        v: &mut Aligned<[f64; L]>,
+    ) {
         step_lanes(
             b.model,
             &[BySign; L],
@@ -269,8 +275,8 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
         &mut self,
         b: &Batch<L>,
         k: usize,
-        state: (&mut [f64; L], &mut [f64; L]),
-        tangent: (&mut [f64; L], &mut [f64; L]),
+        state: (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
+        tangent: (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
     ) {
         tangent_lanes(
             b.model,
@@ -292,7 +298,7 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
         v: &[f64; L],
         ts: f64,
     ) -> ([f64; L], [f64; L]) {
-        let (mut sx, mut sv) = (*x, *v);
+        let (mut sx, mut sv) = (Aligned(*x), Aligned(*v));
         let t = b.time.t(k);
         let dt = ts - t;
         if dt > 0.0 {
@@ -313,7 +319,7 @@ impl<const L: usize> Lanes<L> for PaperLanes<L> {
                 c,
             );
         }
-        (sx, sv)
+        (sx.0, sv.0)
     }
 
     fn failed(&self) -> [bool; L] {

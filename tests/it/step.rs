@@ -170,7 +170,7 @@ fn the_tangent_step_is_the_derivative_of_the_step() {
 #[test]
 fn lanes_in_groups_and_the_remainder_are_the_bits_of_the_scalar_step() {
     use stickslip::integrate::rk4::GROUP;
-    use stickslip::integrate::step_lanes;
+    use stickslip::integrate::{step_lanes, Aligned};
     const L: usize = 2 * GROUP + 3;
     let m = Model::FIG3;
     let f = Forcing::new(m.omega, &TimeGrid::new(0.003, 1.0, 0.0));
@@ -183,9 +183,9 @@ fn lanes_in_groups_and_the_remainder_are_the_bits_of_the_scalar_step() {
     let fixed: [Fixed; L] = std::array::from_fn(|l| Fixed([0.3, -0.3, 0.0][l % 3]));
     for k in [0, 7] {
         let c = f.stage(k);
-        let (mut x, mut v) = (x0, v0);
+        let (mut x, mut v) = (Aligned(x0), Aligned(v0));
         step_lanes(&m, &[BySign; L], &v_star, &gamma, &mut x, &mut v, 0.003, c);
-        let (mut xf, mut vf) = (x0, v0);
+        let (mut xf, mut vf) = (Aligned(x0), Aligned(v0));
         step_lanes(&m, &fixed, &v_star, &gamma, &mut xf, &mut vf, 0.003, c);
         for l in 0..L {
             let want = rk4_step(&m, BySign, v_star[l], gamma[l], x0[l], v0[l], 0.003, c);

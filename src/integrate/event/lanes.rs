@@ -4,8 +4,12 @@
 
 use super::{stages, step, Fixed, Mode, Params, StepLog, Zeno};
 use crate::integrate::rk4::{step_lanes, tangent_lanes};
-use crate::integrate::{Batch, Lanes};
+use crate::integrate::{Aligned, Batch, Lanes};
 use crate::model::Point;
+
+/// Lanes whose stick test [`EventLanes::settle`] takes or skips together: one AVX2
+/// register of `f64`, half an AVX-512 one.
+const SETTLE_GROUP: usize = 4;
 
 /// A tangent vector's lanes at the start of a step and where the step writes them.
 type Tangent<'a, const L: usize> = (
@@ -59,7 +63,7 @@ impl<const L: usize> EventLanes<L> {
     }
 
     /// Hand lane `l` to [`advance`] (or [`advance_tangent`] with `tangent`) for step `k`
-    /// from `(x, v)`.
+    /// from `(x, v)`; `slipped` is the lane's RK4 step when it slips (the batch's).
     #[cold]
     #[inline(never)]
     fn resolve(
@@ -69,13 +73,14 @@ impl<const L: usize> EventLanes<L> {
         k: usize,
         (x, v): (f64, f64),
         tangent: Option<&mut (f64, f64)>,
+        slipped: Option<(f64, f64)>,
     ) -> (f64, f64) {
         let p = Self::params(b, l);
         let mut mode = self.mode(l);
         let mut log = StepLog::default();
         // The forcing table holds `stages(model, t_k, h)`, bit for bit.
         let within = (b.time.t(k), b.time.h, b.forcing.stage(k));
-        match step(&p, &mut mode, x, v, within, &mut log, tangent) {
+        match step(&p, &mut mode, x, v, within, &mut log, tangent, slipped) {
             Ok(xv) => {
                 self.set_mode(b, l, mode);
                 if k >= self.stats_from {
@@ -115,41 +120,53 @@ impl<const L: usize> EventLanes<L> {
             0.0
         };
         let mut event = [0.0; L];
-        // With every lane slipping only the crossing test is left: the stick part below
-        // would be computed and thrown away (a slipping lane keeps its state and its stick
-        // time), and it costs about a third of an RK4 step. An OR of compares, as in
-        // `resolve_events`, so that the test vectorises.
-        if !self.side.iter().fold(false, |a, &s| a | (s == 0.0)) {
-            for l in 0..L {
-                let crosses = self.side[l] * (v[l] - b.v_star[l]) <= 0.0;
-                event[l] = if crosses { 1.0 } else { 0.0 };
+        // Group by group of `SETTLE_GROUP` lanes: in a group where every lane slips only the
+        // crossing test is left, as the stick part below would be computed and thrown away
+        // (a slipping lane keeps its state and its stick time), and it costs about a third
+        // of an RK4 step. A batch's lanes are neighbouring grid points, whose sticks come
+        // and go together, so most groups take the short way even while some lane of the
+        // batch sticks. Correctness does not rest on the grouping: a sticking lane that took
+        // the short way would be flagged (its side is 0), and the exact step would take it.
+        // An OR of compares, as in `resolve_events`, so that the test vectorises.
+        for g in (0..L).step_by(SETTLE_GROUP) {
+            let lanes = g..(g + SETTLE_GROUP).min(L);
+            if !self.side[lanes.clone()]
+                .iter()
+                .fold(false, |a, &s| a | (s == 0.0))
+            {
+                for l in lanes {
+                    let crosses = self.side[l] * (v[l] - b.v_star[l]) <= 0.0;
+                    event[l] = if crosses { 1.0 } else { 0.0 };
+                }
+                continue;
             }
-            return event;
+            // New arrays, not `x[l] = if .. { .. } else { x[l] }`: the compiler turns a
+            // select of the old value back into a masked store.
+            let (mut nx, mut nv) = ([0.0; SETTLE_GROUP], [0.0; SETTLE_GROUP]);
+            for l in lanes.clone() {
+                let md = Mode {
+                    side: self.side[l],
+                    x_e: self.x_e[l],
+                    t_e: self.t_e[l],
+                };
+                let stick = md.side == 0.0;
+                let vs = b.v_star[l];
+                let x_mid = md.stuck_x(vs, t + 0.5 * h);
+                let x_end = md.stuck_x(vs, t + h);
+                let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
+                let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
+                let leaves = (g_mid > 0.0) | (g_end > 0.0);
+                let crosses = md.side * (v[l] - vs) <= 0.0;
+                let e = if stick { leaves } else { crosses };
+                nx[l - g] = if stick { x_end } else { x[l] };
+                nv[l - g] = if stick { vs } else { v[l] };
+                self.stick_time[l] += if stick & !e { count } else { 0.0 };
+                event[l] = if e { 1.0 } else { 0.0 };
+            }
+            let n = lanes.len();
+            x[lanes.clone()].copy_from_slice(&nx[..n]);
+            v[lanes].copy_from_slice(&nv[..n]);
         }
-        // New arrays, not `x[l] = if .. { .. } else { x[l] }`: the compiler turns a select
-        // of the old value back into a masked store.
-        let (mut nx, mut nv) = ([0.0; L], [0.0; L]);
-        for l in 0..L {
-            let md = Mode {
-                side: self.side[l],
-                x_e: self.x_e[l],
-                t_e: self.t_e[l],
-            };
-            let stick = md.side == 0.0;
-            let vs = b.v_star[l];
-            let x_mid = md.stuck_x(vs, t + 0.5 * h);
-            let x_end = md.stuck_x(vs, t + h);
-            let g_mid = m.applied(x_mid, b.gamma[l], c[1]).abs() - limit;
-            let g_end = m.applied(x_end, b.gamma[l], c[2]).abs() - limit;
-            let leaves = (g_mid > 0.0) | (g_end > 0.0);
-            let crosses = md.side * (v[l] - vs) <= 0.0;
-            let e = if stick { leaves } else { crosses };
-            nx[l] = if stick { x_end } else { x[l] };
-            nv[l] = if stick { vs } else { v[l] };
-            self.stick_time[l] += if stick & !e { count } else { 0.0 };
-            event[l] = if e { 1.0 } else { 0.0 };
-        }
-        (*x, *v) = (nx, nv);
         event
     }
 
@@ -172,10 +189,15 @@ impl<const L: usize> EventLanes<L> {
         }
         for l in (0..L).filter(|&l| event[l] != 0.0) {
             match tangent.as_mut() {
-                None => (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), None),
+                None => {
+                    // A slipping lane's `(x, v)` is its RK4 step, which the exact step
+                    // would take first (the settle keeps it).
+                    let slipped = (self.side[l] != 0.0).then_some((x[l], v[l]));
+                    (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), None, slipped);
+                }
                 Some((dx0, dv0, dx, dv)) => {
                     let mut d = (dx0[l], dv0[l]);
-                    (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), Some(&mut d));
+                    (x[l], v[l]) = self.resolve(b, l, k, (x0[l], v0[l]), Some(&mut d), None);
                     (dx[l], dv[l]) = d;
                 }
             }
@@ -203,7 +225,13 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
     }
 
     #[inline(always)]
-    fn step(&mut self, b: &Batch<L>, k: usize, x: &mut [f64; L], v: &mut [f64; L]) {
+    fn step(
+        &mut self,
+        b: &Batch<L>,
+        k: usize,
+        x: &mut Aligned<[f64; L]>,
+        v: &mut Aligned<[f64; L]>,
+    ) {
         let (x0, v0) = (*x, *v);
         let c = b.forcing.stage(k);
         step_lanes(
@@ -225,8 +253,8 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
         &mut self,
         b: &Batch<L>,
         k: usize,
-        (x, v): (&mut [f64; L], &mut [f64; L]),
-        (dx, dv): (&mut [f64; L], &mut [f64; L]),
+        (x, v): (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
+        (dx, dv): (&mut Aligned<[f64; L]>, &mut Aligned<[f64; L]>),
     ) {
         let (x0, v0, dx0, dv0) = (*x, *v, *dx, *dv);
         tangent_lanes(
@@ -272,6 +300,7 @@ impl<const L: usize> Lanes<L> for EventLanes<L> {
                 v[l],
                 within,
                 &mut log,
+                None,
                 None,
             )
             .unwrap_or((f64::NAN, f64::NAN));

@@ -23,6 +23,7 @@ pub use lanes::EventLanes;
 
 use super::rk4::{rk4_step, rk4_step_tangent, Fixed};
 use crate::model::{Model, Point};
+use std::cell::Cell;
 
 /// Width of the time bracket an event is located to.
 pub const EVENT_TOL: f64 = 1e-13;
@@ -143,15 +144,52 @@ fn stages(m: &Model, t: f64, tau: f64) -> [f64; 3] {
 /// same argument, so the same bits) and from `libm` elsewhere. Locating an event evaluates
 /// the forcing again and again at the same few times; a lane's exact step gets those
 /// values from the forcing table, and a strobe's from one evaluation for the whole batch.
-#[derive(Debug, Clone, Copy)]
+/// The values `libm` gave last are kept by their argument (`cos` is a pure function, so a
+/// kept value is the bits a new evaluation would give): the end of a located event is
+/// where the search evaluated last, and the mode's rule and the next segment ask for the
+/// forcing there again.
+#[derive(Debug, Clone)]
 struct StepCos<'a> {
     m: &'a Model,
     t: f64,
     len: f64,
     c: [f64; 3],
+    kept: Cell<[(f64, f64); 2]>,
 }
 
-impl StepCos<'_> {
+impl<'a> StepCos<'a> {
+    fn new(m: &'a Model, t: f64, len: f64, c: [f64; 3]) -> Self {
+        StepCos {
+            m,
+            t,
+            len,
+            c,
+            kept: Cell::new([(f64::NAN, 0.0); 2]),
+        }
+    }
+
+    /// `cos(omega t)`, from the kept values when `t` is one of their arguments.
+    #[inline(always)]
+    fn cos(&self, t: f64) -> f64 {
+        let kept = self.kept.get();
+        if kept[0].0 == t {
+            return kept[0].1;
+        }
+        if kept[1].0 == t {
+            return kept[1].1;
+        }
+        let c = cos(self.m, t);
+        self.keep(t, c);
+        c
+    }
+
+    /// Keep `c`, which is `cos(omega t)` bit for bit.
+    #[inline(always)]
+    fn keep(&self, t: f64, c: f64) {
+        let kept = self.kept.get();
+        self.kept.set([(t, c), kept[0]]);
+    }
+
     #[inline(always)]
     fn at(&self, tau: f64) -> f64 {
         if tau == self.len {
@@ -161,7 +199,7 @@ impl StepCos<'_> {
         } else if tau == 0.0 {
             self.c[0]
         } else {
-            cos(self.m, self.t + tau)
+            self.cos(self.t + tau)
         }
     }
 
@@ -173,7 +211,7 @@ impl StepCos<'_> {
             return self.c;
         }
         let t_a = self.t + a;
-        [c_a, cos(self.m, t_a + 0.5 * tau), cos(self.m, t_a + tau)]
+        [c_a, self.cos(t_a + 0.5 * tau), self.cos(t_a + tau)]
     }
 }
 
@@ -295,7 +333,7 @@ pub fn advance(
     log: &mut StepLog,
 ) -> Result<(f64, f64), Zeno> {
     let c = stages(&p.model, t, len);
-    step(p, mode, x, v, (t, len, c), log, None)
+    step(p, mode, x, v, (t, len, c), log, None, None)
 }
 
 /// [`advance`] carrying a tangent vector `(dx, dv)` along: the variational equations of the
@@ -318,11 +356,14 @@ pub fn advance_tangent(
     tangent: &mut (f64, f64),
 ) -> Result<(f64, f64), Zeno> {
     let c = stages(&p.model, t, len);
-    step(p, mode, x, v, (t, len, c), log, Some(tangent))
+    step(p, mode, x, v, (t, len, c), log, Some(tangent), None)
 }
 
 /// [`advance`] or [`advance_tangent`] over `[t, t + len]`, given `c = stages(model, t, len)`
 /// (bit for bit: a caller may take it from the forcing table or share it between lanes).
+/// `slipped`, when given, is the whole step's RK4 step in the starting slip mode from
+/// `(x, v)`, bit for bit (the lane shortcut has taken it already).
+#[allow(clippy::too_many_arguments)]
 fn step(
     p: &Params,
     mode: &mut Mode,
@@ -331,10 +372,11 @@ fn step(
     (t, len, c): (f64, f64, [f64; 3]),
     log: &mut StepLog,
     mut tangent: Option<&mut (f64, f64)>,
+    mut slipped: Option<(f64, f64)>,
 ) -> Result<(f64, f64), Zeno> {
     let v_star = p.point.v_star;
     let m = &p.model;
-    let forcing = StepCos { m, t, len, c };
+    let forcing = StepCos::new(m, t, len, c);
     let (mut x, mut v) = (x, v);
     // Offset within the step where the current segment begins.
     let mut a = 0.0;
@@ -374,7 +416,12 @@ fn step(
             // The segment's start: every partial step of it, and its tangent, run from here.
             let (x_a, v_a, c_a) = (x, v, forcing.at(a));
             let stages = |tau: f64| forcing.partial(a, c_a, tau);
-            let (xe, ve) = slip_step(p, s, x_a, v_a, len - a, stages(len - a));
+            let whole = || slip_step(p, s, x_a, v_a, len - a, stages(len - a));
+            // Only the first segment (from `a = 0`, in the starting mode) is the step given.
+            let (xe, ve) = match slipped.take() {
+                Some(xv) if a == 0.0 => xv,
+                _ => whole(),
+            };
             if s * (ve - v_star) > 0.0 {
                 if let Some(d) = tangent.as_deref_mut() {
                     *d = slip_tangent(p, s, (x_a, v_a), *d, len - a, stages(len - a));
@@ -382,8 +429,20 @@ fn step(
                 (x, v) = (xe, ve);
                 break;
             }
-            // y reaches 0 in (a, len]: bracket it from a point still on side s.
-            let g = |tau: f64| s * (slip_step(p, s, x_a, v_a, tau - a, stages(tau - a)).1 - v_star);
+            // y reaches 0 in (a, len]: bracket it from a point still on side s. The partial
+            // step last evaluated at or past the crossing is kept: the located event is the
+            // end of the final bracket, where the search evaluated it.
+            let past = Cell::new((f64::NAN, 0.0, [0.0; 3]));
+            let g = |tau: f64| {
+                let c = stages(tau - a);
+                let (x_tau, v_tau) = slip_step(p, s, x_a, v_a, tau - a, c);
+                let g = s * (v_tau - v_star);
+                // Where `locate` moves the bracket's end (`g > 0` fails, NaN included).
+                if g <= 0.0 || g.is_nan() {
+                    past.set((tau, x_tau, c));
+                }
+                g
+            };
             let mut lo = None;
             if s * (v_a - v_star) > 0.0 {
                 lo = Some((a, s * (v_a - v_star)));
@@ -415,18 +474,24 @@ fn step(
                 }
                 None => a,
             };
-            x = if e == len {
-                xe
-            } else {
-                slip_step(p, s, x_a, v_a, e - a, stages(e - a)).0
+            // The partial step to `e` and its stages, as the search evaluated them.
+            let (x_e, c_e) = match past.get() {
+                (tau, x_tau, c) if tau == e => (x_tau, c),
+                _ if e == len => (xe, stages(len - a)),
+                _ => {
+                    let c = stages(e - a);
+                    (slip_step(p, s, x_a, v_a, e - a, c).0, c)
+                }
             };
+            forcing.keep(forcing.t + a + (e - a), c_e[2]);
+            x = x_e;
             v = v_star;
             log.events += 1;
             log.last_event = t + e;
             let side = p.rule_at(x, forcing.at(e));
             if let Some(d) = tangent.as_deref_mut() {
                 if e > a {
-                    *d = slip_tangent(p, s, (x_a, v_a), *d, e - a, stages(e - a));
+                    *d = slip_tangent(p, s, (x_a, v_a), *d, e - a, c_e);
                 }
                 let c = forcing.at(e);
                 let before = m.accel_with(s * m.t0, x, v_star, v_star, p.point.gamma, c);

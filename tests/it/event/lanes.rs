@@ -38,6 +38,49 @@ fn the_lane_kernel_gives_the_scalar_integrator_bit_for_bit() {
     }
 }
 
+/// A batch whose lanes stick at different times: two sticking points among slipping ones, so
+/// that some of the lane groups the per-step check takes together hold a sticking lane and
+/// others do not. Each lane must still be its own scalar integration, bit for bit.
+#[test]
+fn a_batch_of_sticking_and_slipping_lanes_gives_each_lane_its_scalar_integration() {
+    use stickslip::replay::{trace_batch, TRACE_POINTS};
+    let mut p = fig3_problem(300.0, 150.0, Method::Rk4Event);
+    p.time = TimeGrid::new(H, 30.0, 15.0);
+    p.forcing = stickslip::integrate::Forcing::new(p.model.omega, &p.time);
+    // A belt faster than the mass ever moves: it slips on one side throughout.
+    let slipping = Point {
+        v_star: 1.05,
+        gamma: 0.1,
+    };
+    let points: Vec<Point> = (0..TRACE_POINTS)
+        .map(|l| {
+            if l == 5 || l == 14 {
+                STICKING
+            } else {
+                slipping
+            }
+        })
+        .collect();
+    let items: Vec<(Point, f64)> = points.iter().map(|&pt| (pt, 0.5)).collect();
+    let traces = trace_batch(&p, &items, 1);
+    for (l, (pt, tr)) in points.iter().zip(&traces).enumerate() {
+        let params = Params::new(p.model, *pt);
+        let mut k = 0;
+        let mut sticks = 0;
+        run_lane(&params, p.x0, p.v0, H, p.time.n_steps, |_, x, v, _, log| {
+            k += 1;
+            sticks += log.stick_starts;
+            let s = &tr.samples[k];
+            assert_eq!((s.x, s.v), (x, v), "lane {l} ({pt:?}), sample {k}");
+        });
+        assert_eq!(
+            sticks > 0,
+            *pt == STICKING,
+            "lane {l} ({pt:?}) sticks {sticks} times"
+        );
+    }
+}
+
 /// A stick whose force passes the limit only around the middle of one step. F = 3x - x^3
 /// peaks at x = 1, which the stuck mass reaches at step 10's middle; the limit lies just
 /// under the peak, above F at every step's ends. Only the lane shortcut's test at the middle
