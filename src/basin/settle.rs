@@ -68,12 +68,14 @@ fn settle_by_method(
     }
 }
 
-/// One lane's statistics over the window being read.
+/// Every lane's statistics over the window being read, lane by lane in arrays so that the
+/// per-step update of `lo` and `hi` is a vector min and max (as an array of structs it
+/// compiled to a scalar loop).
 #[derive(Clone, Copy)]
 struct WindowStats {
-    lo: f64,
-    hi: f64,
-    stick_at_start: f64,
+    lo: [f64; LANES],
+    hi: [f64; LANES],
+    stick_at_start: [f64; LANES],
 }
 
 #[inline(always)]
@@ -104,15 +106,19 @@ fn settle<S: Lanes<LANES>>(
     let k_from = ((m_first as f64 * strobe_period) / tg.h).floor() as usize;
     let (mut x, mut v) = (Aligned(*x0), Aligned(*v0));
     let mut lanes = S::start(&b, &x, &v, k_from);
-    let fresh = WindowStats {
-        lo: f64::INFINITY,
-        hi: f64::NEG_INFINITY,
-        stick_at_start: 0.0,
+    let mut cur = WindowStats {
+        lo: [f64::INFINITY; LANES],
+        hi: [f64::NEG_INFINITY; LANES],
+        stick_at_start: [0.0; LANES],
     };
-    let mut cur = [fresh; LANES];
     let mut amplitudes = [[0.0f64; 2]; LANES];
     let mut bad = [false; LANES];
+    // Lanes already decided as unbounded, kept apart from `done` so that the per-step test
+    // for a newly unbounded lane is an OR over plain arrays, which vectorises; a loop over
+    // `done` every step was about a tenth of the kernel's time.
+    let mut marked = [false; LANES];
     let mut done: Vec<Option<Settled>> = vec![None; LANES];
+    let mut open = LANES;
     let mut section: Vec<([f64; LANES], [f64; LANES])> = Vec::new();
     let mut s = m_first;
     for k in 0..=n {
@@ -121,8 +127,8 @@ fn settle<S: Lanes<LANES>>(
         }
         if k >= k_from {
             for l in 0..LANES {
-                cur[l].lo = cur[l].lo.min(x[l]);
-                cur[l].hi = cur[l].hi.max(x[l]);
+                cur.lo[l] = cur.lo[l].min(x[l]);
+                cur.hi[l] = cur.hi[l].max(x[l]);
             }
             let t = tg.t(k);
             loop {
@@ -137,18 +143,16 @@ fn settle<S: Lanes<LANES>>(
                 if i.is_multiple_of(per) {
                     // A window starts: its statistics start here.
                     let (stick, _) = lanes.stick();
-                    for l in 0..LANES {
-                        cur[l] = WindowStats {
-                            lo: point.0[l],
-                            hi: point.0[l],
-                            stick_at_start: stick[l],
-                        };
-                    }
+                    cur = WindowStats {
+                        lo: point.0,
+                        hi: point.0,
+                        stick_at_start: stick,
+                    };
                 }
                 if i % per == per - 1 {
                     let window = i / per;
                     let more = s + per <= m_max;
-                    decide(
+                    open -= decide(
                         m,
                         &section,
                         window,
@@ -165,12 +169,22 @@ fn settle<S: Lanes<LANES>>(
             }
         }
         let failed = lanes.failed();
+        let mut hit = false;
         for l in 0..LANES {
-            if done[l].is_none() && (bad[l] || failed[l]) {
-                done[l] = Some(Settled::outside(Status::Unbounded));
+            hit |= (bad[l] | failed[l]) & !marked[l];
+        }
+        if hit {
+            for l in 0..LANES {
+                if (bad[l] || failed[l]) && !marked[l] {
+                    marked[l] = true;
+                    if done[l].is_none() {
+                        done[l] = Some(Settled::outside(Status::Unbounded));
+                        open -= 1;
+                    }
+                }
             }
         }
-        if k == n || done.iter().all(Option::is_some) {
+        if k == n || open == 0 {
             break;
         }
         lanes.step(&b, k, &mut x, &mut v);
@@ -182,6 +196,7 @@ fn settle<S: Lanes<LANES>>(
 
 /// At the end of window `window`, settle every undecided lane whose last three windows
 /// pass [`Matching::settled`]; with no further window to come, the rest are unsettled.
+/// Returns how many lanes it decided.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
 fn decide<S: Lanes<LANES>>(
@@ -190,13 +205,14 @@ fn decide<S: Lanes<LANES>>(
     window: usize,
     per: usize,
     more: bool,
-    cur: &[WindowStats; LANES],
+    cur: &WindowStats,
     amplitudes: &mut [[f64; 2]; LANES],
     lanes: &S,
     bad: &[bool; LANES],
     done: &mut [Option<Settled>],
-) {
+) -> usize {
     let (stick, _) = lanes.stick();
+    let mut decided = 0;
     let failed = lanes.failed();
     let lane_window = |l: usize, i: usize| -> Vec<(f64, f64)> {
         section[i * per..(i + 1) * per]
@@ -205,7 +221,7 @@ fn decide<S: Lanes<LANES>>(
             .collect()
     };
     for l in 0..LANES {
-        let amplitude = 0.5 * (cur[l].hi - cur[l].lo);
+        let amplitude = 0.5 * (cur.hi[l] - cur.lo[l]);
         let [before, last] = amplitudes[l];
         amplitudes[l] = [last, amplitude];
         if done[l].is_some() || bad[l] || failed[l] || window < 2 {
@@ -226,11 +242,14 @@ fn decide<S: Lanes<LANES>>(
                 status: Status::Settled,
                 section: windows[2].clone(),
                 amplitude,
-                x_range: (cur[l].lo, cur[l].hi),
-                stick_time: stick[l] - cur[l].stick_at_start,
+                x_range: (cur.lo[l], cur.hi[l]),
+                stick_time: stick[l] - cur.stick_at_start[l],
             });
+            decided += 1;
         } else if !more {
             done[l] = Some(Settled::outside(Status::Unsettled));
+            decided += 1;
         }
     }
+    decided
 }

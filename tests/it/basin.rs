@@ -332,6 +332,31 @@ fn a_start_that_has_not_settled_by_t_max_is_unsettled() {
     let out = settle_batch(&p, pt, &starts, &later, &m);
     assert!(out.iter().all(|s| s.status == Status::Settled), "{out:?}");
 }
+/// A start that leaves the bounds is unbounded, never unsettled or settled, and the starts
+/// beside it in its batch settle as they do alone: one start beyond the bound from the
+/// first step, one that the cubic spring throws out within a few steps.
+#[test]
+fn a_start_that_leaves_the_bounds_is_unbounded_and_its_batch_settles_as_alone() {
+    let (p, pt) = damped_two_well();
+    let m = Matching::new(PeriodRule::default(), 3.0, 0.05);
+    let w = Windows {
+        periods: 2,
+        t_end: 100.0,
+        t_max: 100.0,
+    };
+    let settling = [(0.3, 0.0), (1.4, 0.1), (-0.5, 0.3)];
+    let starts = [settling[0], (2e6, 0.0), settling[1], (500.0, 0.0), settling[2]];
+    let out = settle_batch(&p, pt, &starts, &w, &m);
+    assert_eq!(out[1].status, Status::Unbounded, "{:?}", out[1]);
+    assert_eq!(out[3].status, Status::Unbounded, "{:?}", out[3]);
+    let alone: Vec<_> = settling
+        .iter()
+        .map(|&s| settle_batch(&p, pt, &[s], &w, &m).remove(0))
+        .collect();
+    assert_eq!([&out[0], &out[2], &out[4]], [&alone[0], &alone[1], &alone[2]]);
+    assert!(alone.iter().all(|s| s.status == Status::Settled), "{alone:?}");
+}
+
 pub(crate) mod kind {
     use crate::common::*;
 
