@@ -17,7 +17,7 @@
 use super::{Matching, Settled, Status};
 use crate::classify::{Problem, BOUND, LANES};
 use crate::integrate::event::EventLanes;
-use crate::integrate::{Aligned, Batch, Lanes, Method, PaperLanes};
+use crate::integrate::{Aligned, Lanes, Method, PaperLanes};
 use crate::model::Point;
 
 /// How long starts are integrated and over how many forcing periods a window is read.
@@ -89,13 +89,7 @@ fn settle<S: Lanes<LANES>>(
 ) -> Vec<Settled> {
     let tg = &p.time;
     let n = tg.n_steps;
-    let b = Batch {
-        model: &p.model,
-        time: &p.time,
-        forcing: &p.forcing,
-        v_star: [pt.v_star; LANES],
-        gamma: [pt.gamma; LANES],
-    };
+    let b = p.batch([pt.v_star; LANES], [pt.gamma; LANES]);
     let strobe_period = 2.0 * std::f64::consts::PI / p.model.omega;
     let per = w.periods.max(1);
     // Strobe indices: the first window starts at `m_first`; window i is

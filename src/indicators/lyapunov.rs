@@ -10,9 +10,7 @@
 
 use crate::classify::{Problem, LANES};
 use crate::integrate::event::{advance_tangent, EventLanes, Params, StepLog};
-use crate::integrate::{
-    rk4_step, rk4_step_tangent, Aligned, Batch, BySign, Lanes, Method, PaperLanes,
-};
+use crate::integrate::{rk4_step, rk4_step_tangent, Aligned, BySign, Lanes, Method, PaperLanes};
 use crate::model::Point;
 
 /// Sums `ln` of the growth at renormalisations that close an interval inside the window.
@@ -125,13 +123,7 @@ fn tangent_lanes<S: Lanes<LANES>>(
     every: f64,
 ) -> [Option<f64>; LANES] {
     let tg = &p.time;
-    let b = Batch {
-        model: &p.model,
-        time: &p.time,
-        forcing: &p.forcing,
-        v_star: *v_star,
-        gamma: *gamma,
-    };
+    let b = p.batch(*v_star, *gamma);
     let mut x = Aligned([p.x0; LANES]);
     let mut v = Aligned([p.v0; LANES]);
     let mut lanes = S::start(&b, &x, &v, usize::MAX);

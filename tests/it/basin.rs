@@ -345,7 +345,13 @@ fn a_start_that_leaves_the_bounds_is_unbounded_and_its_batch_settles_as_alone() 
         t_max: 100.0,
     };
     let settling = [(0.3, 0.0), (1.4, 0.1), (-0.5, 0.3)];
-    let starts = [settling[0], (2e6, 0.0), settling[1], (500.0, 0.0), settling[2]];
+    let starts = [
+        settling[0],
+        (2e6, 0.0),
+        settling[1],
+        (500.0, 0.0),
+        settling[2],
+    ];
     let out = settle_batch(&p, pt, &starts, &w, &m);
     assert_eq!(out[1].status, Status::Unbounded, "{:?}", out[1]);
     assert_eq!(out[3].status, Status::Unbounded, "{:?}", out[3]);
@@ -353,8 +359,14 @@ fn a_start_that_leaves_the_bounds_is_unbounded_and_its_batch_settles_as_alone() 
         .iter()
         .map(|&s| settle_batch(&p, pt, &[s], &w, &m).remove(0))
         .collect();
-    assert_eq!([&out[0], &out[2], &out[4]], [&alone[0], &alone[1], &alone[2]]);
-    assert!(alone.iter().all(|s| s.status == Status::Settled), "{alone:?}");
+    assert_eq!(
+        [&out[0], &out[2], &out[4]],
+        [&alone[0], &alone[1], &alone[2]]
+    );
+    assert!(
+        alone.iter().all(|s| s.status == Status::Settled),
+        "{alone:?}"
+    );
 }
 
 pub(crate) mod kind {

@@ -211,7 +211,14 @@ impl<'a> StepCos<'a> {
             return self.c;
         }
         let t_a = self.t + a;
-        [c_a, self.cos(t_a + 0.5 * tau), self.cos(t_a + tau)]
+        [c_a, self.cos(t_a + 0.5 * tau), self.cos(self.end(a, tau))]
+    }
+
+    /// The time at the end of a partial step of length `tau` from offset `a`: the argument
+    /// of [`StepCos::partial`]'s last value, so that a value kept for it is found again.
+    #[inline(always)]
+    fn end(&self, a: f64, tau: f64) -> f64 {
+        self.t + a + tau
     }
 }
 
@@ -483,7 +490,7 @@ fn step(
                     (slip_step(p, s, x_a, v_a, e - a, c).0, c)
                 }
             };
-            forcing.keep(forcing.t + a + (e - a), c_e[2]);
+            forcing.keep(forcing.end(a, e - a), c_e[2]);
             x = x_e;
             v = v_star;
             log.events += 1;
