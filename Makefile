@@ -5,7 +5,7 @@ MANIFESTS := $(wildcard experiments/*.json)
 
 STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 # Every manifest that is not a study or a schema (maps and the other kinds) but the onset
-# map (`make onset`, about 23 minutes), and the kinds beside the map alone (friction, orbit,
+# map (`make onset`, about 22 minutes), and the kinds beside the map alone (friction, orbit,
 # portrait).
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json experiments/onset.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
