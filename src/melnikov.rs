@@ -13,7 +13,7 @@ use crate::model::Model;
 pub fn forcing_integral(m: &Model) -> f64 {
     let sa = m.a.sqrt();
     m.omega * (2.0 / m.b).sqrt() * std::f64::consts::PI
-        / (std::f64::consts::PI * m.omega / (2.0 * sa)).cosh()
+        / libm::cosh(std::f64::consts::PI * m.omega / (2.0 * sa))
 }
 
 /// The belt speed at the cusp, `a / sqrt(2b)`: the largest speed on the homoclinic orbit.
@@ -24,8 +24,8 @@ pub fn cusp(m: &Model) -> f64 {
 /// The friction integral `J(v_star) = integral of v_h T(v_h - v_star) dt` in closed form.
 pub fn friction_integral(m: &Model, v_star: f64) -> f64 {
     let (a, b) = (m.a, m.b);
-    let smooth = m.beta * 16.0 * a.powf(3.5) / (35.0 * b * b)
-        - (m.alpha - 3.0 * m.beta * v_star * v_star) * 4.0 * a.powf(1.5) / (3.0 * b);
+    let smooth = m.beta * 16.0 * libm::pow(a, 3.5) / (35.0 * b * b)
+        - (m.alpha - 3.0 * m.beta * v_star * v_star) * 4.0 * libm::pow(a, 1.5) / (3.0 * b);
     let stick = if v_star < cusp(m) {
         let r = (1.0 - 2.0 * b * v_star * v_star / (a * a)).sqrt();
         let x_plus = ((a / b) * (1.0 + r)).sqrt();
@@ -70,7 +70,7 @@ pub fn quadrature(m: &Model, v_star: f64, span: f64, intervals: usize) -> (f64, 
     let amp = (2.0 * m.a / m.b).sqrt();
     let v_h = |t: f64| {
         let u = sa * t;
-        -amp * sa * u.tanh() / u.cosh()
+        -amp * sa * libm::tanh(u) / libm::cosh(u)
     };
     let t_max = span / sa;
     const COARSE: usize = 4096;
@@ -121,7 +121,7 @@ pub fn quadrature(m: &Model, v_star: f64, span: f64, intervals: usize) -> (f64, 
                 2.0
             };
             let vh = v_h(t);
-            fp += wgt * vh * (m.omega * t).sin();
+            fp += wgt * vh * libm::sin(m.omega * t);
             jp += wgt * vh * m.friction_with(side, vh - v_star);
         }
         f += fp * dt / 3.0;

@@ -32,7 +32,7 @@ fn entropy_of(labels: &mut Vec<u32>) -> f64 {
     while i < labels.len() {
         let j = i + labels[i..].iter().take_while(|&&l| l == labels[i]).count();
         let p = (j - i) as f64 / n;
-        h -= p * p.ln();
+        h -= p * libm::log(p);
         i = j;
     }
     h
@@ -151,7 +151,7 @@ pub fn ball_test(
     let mean = found.iter().sum::<f64>() / n.max(1.0);
     let var = found.iter().map(|h| (h - mean) * (h - mean)).sum::<f64>() / (n - 1.0).max(1.0);
     let sigma = (var / n.max(1.0)).sqrt();
-    let bias = 0.224 * (radius as f64).powf(-1.006);
+    let bias = 0.224 * libm::pow(radius as f64, -1.006);
     let verdict = if found.len() * 10 < balls || found.len() < 2 {
         Verdict::NoBoundary
     } else if mean < SMOOTH_BALL_ENTROPY - sigma || mean > SMOOTH_BALL_ENTROPY + sigma + bias {

@@ -98,8 +98,10 @@ impl Design {
         out
     }
 
+    /// `10^level` by products, exact for any level a design has (`f64::powi` is documented
+    /// as free to round differently by platform).
     fn spacing(&self, level: usize) -> f64 {
-        self.epsilon_max / 10f64.powi(level as i32)
+        self.epsilon_max / (0..level).fold(1.0, |p, _| p * 10.0)
     }
 
     /// Level j's spacing in units of the finest.
@@ -390,7 +392,7 @@ fn exponent_of(eps: &[f64], f: &[f64], set: &[usize]) -> Option<f64> {
     let pts: Vec<(f64, f64)> = set
         .iter()
         .filter(|&&e| f[e] > 0.0)
-        .map(|&e| (eps[e].ln(), f[e].ln()))
+        .map(|&e| (libm::log(eps[e]), libm::log(f[e])))
         .collect();
     (pts.len() >= 2).then(|| slope(&pts))
 }
@@ -501,7 +503,7 @@ fn fit(
     let local_slope = (0..eps.len().saturating_sub(1))
         .map(|i| {
             (fraction[i] > 0.0 && fraction[i + 1] > 0.0)
-                .then(|| (fraction[i] / fraction[i + 1]).ln() / (eps[i] / eps[i + 1]).ln())
+                .then(|| libm::log(fraction[i] / fraction[i + 1]) / libm::log(eps[i] / eps[i + 1]))
         })
         .collect();
     Estimate {

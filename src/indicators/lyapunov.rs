@@ -45,7 +45,7 @@ impl Average {
     /// contraction of -708.
     fn add(&mut self, j: usize, growth: f64) {
         if self.last >= self.k1 {
-            self.sum += growth.ln();
+            self.sum += libm::log(growth);
         }
         self.last = j;
     }
@@ -149,7 +149,7 @@ fn tangent_lanes<S: Lanes<LANES>>(
         let j = k + 1;
         if avg[0].due(j) {
             for l in 0..LANES {
-                let norm = dx[l].hypot(dv[l]);
+                let norm = libm::hypot(dx[l], dv[l]);
                 avg[l].add(j, norm);
                 (dx[l], dv[l]) = renormalised((dx[l], dv[l]), norm);
             }
@@ -199,7 +199,7 @@ pub fn variational(p: &Problem, pt: Point, every: f64) -> Option<f64> {
         }
         let j = k + 1;
         if avg.due(j) {
-            let norm = d.0.hypot(d.1);
+            let norm = libm::hypot(d.0, d.1);
             avg.add(j, norm);
             d = renormalised(d, norm);
         }
@@ -224,7 +224,7 @@ pub fn two_trajectory(p: &Problem, pt: Point, d0: f64, every: f64) -> Option<f64
         let j = k + 1;
         if avg.due(j) {
             let (dx, dv) = (xn - x, vn - v);
-            let dist = dx.hypot(dv);
+            let dist = libm::hypot(dx, dv);
             avg.add(j, dist / d0);
             let s = if dist > 0.0 { d0 / dist } else { 0.0 };
             (xn, vn) = if dist > 0.0 {

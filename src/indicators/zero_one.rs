@@ -9,6 +9,11 @@ use crate::model::Point;
 use crate::replay::section_batch;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
+/// `x * x`: `f64::powi` is documented as free to round differently by platform.
+fn square(x: f64) -> f64 {
+    x * x
+}
+
 /// `count` values of c in (pi/5, 4 pi/5) from a ChaCha8 stream seeded with `seed` (its
 /// output is fixed for a seed, so K is reproducible).
 pub fn c_values(seed: u64, count: usize) -> Vec<f64> {
@@ -45,9 +50,11 @@ pub fn displacement(phi: &[f64], c: f64) -> (Vec<f64>, f64) {
     let n_cut = (n / 10).max(2);
     let (mut p, mut q) = (vec![0.0; n + 1], vec![0.0; n + 1]);
     for (j, &f) in phi.iter().enumerate() {
-        let jc = (j + 1) as f64 * c;
-        p[j + 1] = p[j] + f * jc.cos();
-        q[j + 1] = q[j] + f * jc.sin();
+        // The `libm` crate's, not the platform's: glibc's `sin` and `cos` differ by CPU.
+        // `sincos` shares one argument reduction and gives `sin`'s and `cos`'s bits.
+        let (sin, cos) = libm::sincos((j + 1) as f64 * c);
+        p[j + 1] = p[j] + f * cos;
+        q[j + 1] = q[j] + f * sin;
     }
     let mean = phi.iter().sum::<f64>() / n as f64;
     let mut size = 0.0f64;
@@ -55,10 +62,10 @@ pub fn displacement(phi: &[f64], c: f64) -> (Vec<f64>, f64) {
         .map(|s| {
             let terms = n - s;
             let m: f64 = (1..=terms)
-                .map(|j| (p[j + s] - p[j]).powi(2) + (q[j + s] - q[j]).powi(2))
+                .map(|j| square(p[j + s] - p[j]) + square(q[j + s] - q[j]))
                 .sum::<f64>()
                 / terms as f64;
-            let osc = mean * mean * (1.0 - (s as f64 * c).cos()) / (1.0 - c.cos());
+            let osc = mean * mean * (1.0 - libm::cos(s as f64 * c)) / (1.0 - libm::cos(c));
             size = size.max(m + osc);
             m - osc
         })
@@ -78,7 +85,7 @@ pub fn growth(d: &[f64], size: f64) -> f64 {
         saa += (x - ma) * (x - ma);
         sbb += (y - mb) * (y - mb);
     }
-    if sbb <= (FLAT * n * size).powi(2) * n || saa == 0.0 {
+    if sbb <= square(FLAT * n * size) * n || saa == 0.0 {
         0.0
     } else {
         sab / (saa * sbb).sqrt()

@@ -41,7 +41,7 @@ pub fn esc(s: &str) -> String {
 /// Tick spacing giving about 6 to 12 ticks over a span.
 pub fn tick_step(span: f64) -> f64 {
     let raw = span / 8.0;
-    let p = 10f64.powf(raw.log10().floor());
+    let p = libm::pow(10.0, libm::log10(raw).floor());
     [1.0, 2.0, 2.5, 5.0, 10.0]
         .iter()
         .map(|m| m * p)

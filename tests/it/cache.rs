@@ -311,6 +311,83 @@ fn the_simd_paths_supported_are_the_ones_the_cpu_reports() {
     assert!(SimdPath::Baseline.supported());
 }
 
+/// Nor may a record or a report depend on the platform's maths library. glibc picks its
+/// `sin`, `cos`, `log` and `hypot` by CPU (a build with fused multiply-adds where the CPU
+/// has them), and the builds give other bits for a few per cent of arguments; told the CPU
+/// has neither FMA nor AVX2 (`GLIBC_TUNABLES`), glibc runs the plain ones. The kernels'
+/// own path comes from CPUID and does not change. The 0-1 test, the Lyapunov exponent, the
+/// uncertainty exponent, the entropy and the report's scales take their functions from the
+/// `libm` crate, so both runs write the same bytes. Off glibc the variable does nothing.
+#[test]
+fn the_platform_maths_library_reaches_no_record_and_no_report() {
+    let d = Dir::new();
+    let map = small_manifest(6, 5, 60.0)
+        .replace("\"method\": \"rk4\"", "\"method\": \"rk4-event\"")
+        .replace(
+            "\"decimate\": 20 }",
+            "\"decimate\": 20 },\n  \"indicators\": { \"lyapunov\": { \"every\": 1.0, \"threshold\": 0.02 }, \"zero_one\": { \"periods\": 200, \"c_values\": 20, \"seed\": 1, \"threshold\": 0.5 } }",
+        );
+    assert!(map.contains("zero_one"), "{map}");
+    d.write("m.json", &map);
+    d.write(
+        "b.json",
+        &crate::basin::kind::basin(
+            r#", "at": { "v_star": 0.11, "gamma": 0.5 }, "uncertainty": { "epsilon_max": 0.03, "budget": 300, "min_uncertain": 5 }"#,
+        ),
+    );
+    let plain = "glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA";
+    let mut outputs: Vec<Vec<(String, Vec<u8>)>> = Vec::new();
+    for (i, tunables) in [None, Some(plain)].into_iter().enumerate() {
+        let mut out = Vec::new();
+        for m in ["m.json", "b.json"] {
+            let results = format!("r{i}");
+            for args in [
+                vec!["run", m, "--results", &results],
+                vec!["report", m, "--results", &results],
+            ] {
+                let mut c = d.cmd(&args);
+                if let Some(t) = tunables {
+                    c.env("GLIBC_TUNABLES", t);
+                }
+                let o = c.output().unwrap();
+                assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+            }
+            let key = d.key(m);
+            out.push((
+                format!("{m} record"),
+                d.read(&format!("{results}/{key}.mcap")),
+            ));
+        }
+        // Every file of both reports (CSV, SVG, Markdown), then out of the way of the next run.
+        for f in d
+            .files()
+            .into_iter()
+            .filter(|f| f.starts_with("reports/") && d.path().join(f).is_file())
+        {
+            out.push((f.clone(), d.read(&f)));
+        }
+        std::fs::remove_dir_all(d.path().join("reports")).unwrap();
+        let mut c = d.cmd(&["melnikov", "m.json"]);
+        if let Some(t) = tunables {
+            c.env("GLIBC_TUNABLES", t);
+        }
+        out.push(("melnikov".into(), c.output().unwrap().stdout));
+        outputs.push(out);
+    }
+    let svgs = outputs[0]
+        .iter()
+        .filter(|(f, _)| f.ends_with(".svg"))
+        .count();
+    assert!(
+        svgs >= 2,
+        "both reports drew their figures: {svgs} SVG files"
+    );
+    assert_eq!(outputs[0].len(), outputs[1].len());
+    for ((what, a), (_, b)) in outputs[0].iter().zip(&outputs[1]) {
+        assert!(a == b, "{what} differs when glibc runs its plain maths");
+    }
+}
+
 #[test]
 fn every_simd_path_gives_the_same_bytes() {
     // Shards may run on nodes with different CPUs: the record must not depend on the

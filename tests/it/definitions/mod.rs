@@ -31,8 +31,8 @@ fn k_and_the_exponent_keep_their_bits() {
     assert_eq!(l.to_bits(), EXPONENT_BITS, "exponent = {l}");
 }
 
-const K_BITS: u64 = 0x3fef_ee2d_786b_eac7;
-const EXPONENT_BITS: u64 = 0x3fdc_c504_8cd7_ba27;
+const K_BITS: u64 = 0x3fef_ee2d_786b_eac9;
+const EXPONENT_BITS: u64 = 0x3fdc_c504_8cd7_ba2a;
 
 /// An indicator asked for with an empty object gets the defaults docs/indicators.md gives.
 #[test]
