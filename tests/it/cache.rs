@@ -339,17 +339,20 @@ fn the_platform_maths_library_reaches_no_record_and_no_report() {
     let mut outputs: Vec<Vec<(String, Vec<u8>)>> = Vec::new();
     for (i, tunables) in [None, Some(plain)].into_iter().enumerate() {
         let mut out = Vec::new();
+        let cmd = |args: &[&str]| {
+            let mut c = d.cmd(args);
+            if let Some(t) = tunables {
+                c.env("GLIBC_TUNABLES", t);
+            }
+            c
+        };
         for m in ["m.json", "b.json"] {
             let results = format!("r{i}");
             for args in [
                 vec!["run", m, "--results", &results],
                 vec!["report", m, "--results", &results],
             ] {
-                let mut c = d.cmd(&args);
-                if let Some(t) = tunables {
-                    c.env("GLIBC_TUNABLES", t);
-                }
-                let o = c.output().unwrap();
+                let o = cmd(&args).output().unwrap();
                 assert!(o.status.success(), "{args:?}: {}", stderr(&o));
             }
             let key = d.key(m);
@@ -367,11 +370,10 @@ fn the_platform_maths_library_reaches_no_record_and_no_report() {
             out.push((f.clone(), d.read(&f)));
         }
         std::fs::remove_dir_all(d.path().join("reports")).unwrap();
-        let mut c = d.cmd(&["melnikov", "m.json"]);
-        if let Some(t) = tunables {
-            c.env("GLIBC_TUNABLES", t);
-        }
-        out.push(("melnikov".into(), c.output().unwrap().stdout));
+        out.push((
+            "melnikov".into(),
+            cmd(&["melnikov", "m.json"]).output().unwrap().stdout,
+        ));
         outputs.push(out);
     }
     let svgs = outputs[0]
