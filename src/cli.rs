@@ -13,9 +13,8 @@ const VERIFY_DEFAULT: &str = stickslip::run::verify::DEFAULT_SAMPLE_TEXT;
     version,
     about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method",
     long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
-        Environment: STICKSLIP_SIMD=avx512|avx2|baseline forces the kernels' instruction \
-        set (the bytes of every output are the same on each); RAYON_NUM_THREADS sets the \
-        default thread count.\n\n\
+        Environment: STICKSLIP_SIMD is --simd's default, SLURM_CPUS_PER_TASK --threads' \
+        default of `run`; RAYON_NUM_THREADS sets the default thread count otherwise.\n\n\
         `run` integrates every grid point of a manifest and records the results in \
         results/<key>.mcap; `report` turns that file into CSV, SVG and Markdown under \
         reports/<name>/. A manifest with a `kind` of \"friction\" (Fig. 2), \"orbit\" (an orbit \
@@ -30,8 +29,22 @@ const VERIFY_DEFAULT: &str = stickslip::run::verify::DEFAULT_SAMPLE_TEXT;
         array that is not a plain range, an unknown STICKSLIP_SIMD)."
 )]
 pub struct Cli {
+    /// Force the kernels' instruction set: avx512, avx2 or baseline (default: the best
+    /// this CPU has). The bytes of every output are the same on each.
+    #[arg(long, global = true, value_name = "PATH", env = "STICKSLIP_SIMD", value_parser = parse_simd)]
+    pub simd: Option<stickslip::integrate::simd::SimdPath>,
     #[command(subcommand)]
     pub command: Command,
+}
+
+fn parse_simd(s: &str) -> Result<stickslip::integrate::simd::SimdPath, String> {
+    use stickslip::integrate::simd::SimdPath;
+    SimdPath::parse(s).ok_or_else(|| {
+        format!(
+            "{s:?} is not a path: use one of {} (the value of --simd, or of STICKSLIP_SIMD)",
+            SimdPath::NAMES.join(", ")
+        )
+    })
 }
 
 #[derive(Subcommand)]
@@ -156,6 +169,17 @@ fn parse_node(s: &str) -> Result<(usize, usize), String> {
     Ok((p(i)?, p(j)?))
 }
 
+/// A thread count of at least 1; the message names both places it may come from, as clap
+/// does not say whether it read the option or the environment.
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "{s:?} is not a whole number of threads of at least 1 (the value of --threads, or of SLURM_CPUS_PER_TASK under Slurm)"
+        )),
+    }
+}
+
 /// The arguments of `stickslip run`.
 #[derive(Args)]
 pub struct RunArgs {
@@ -174,7 +198,7 @@ pub struct RunArgs {
     pub allow_large: bool,
     /// Worker threads (default: SLURM_CPUS_PER_TASK under Slurm, else every core, or
     /// RAYON_NUM_THREADS).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", env = "SLURM_CPUS_PER_TASK", value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// Compute only shard K of N into results/<key>.shard-K-of-N.mcap: of a map, every
     /// N-th batch of 32 points from batch K-1; of another kind, every N-th part from part

@@ -1,6 +1,7 @@
-//! What a command was given, loaded: a map manifest, a study, or a manifest of a kind
-//! behind one object ([`AnyFigure`]), so that the CLI runs, merges, keys and reports every
-//! kind by the same calls. The one place where a kind's generic `Figure<K>` is erased.
+//! What a command was given, loaded: a study, or one manifest of any kind, the map
+//! included, behind one object ([`AnyFigure`]), so that the CLI runs, merges, keys and
+//! reports every kind by the same calls and never asks which kind it holds. The one place
+//! where a kind's generic `Figure<K>` (and the map's [`Manifest`]) is erased.
 
 use crate::experiment::{Figure, Kind};
 use crate::kinds::{with_figure, OnFigure};
@@ -8,7 +9,7 @@ use crate::manifest::{Experiment, Manifest, Result, Study};
 use crate::run::{self, shard::Shard, Options, Outcome};
 use std::path::{Path, PathBuf};
 
-/// A loaded manifest of a kind, whichever it is.
+/// A loaded manifest of any kind, the map's included.
 pub trait AnyFigure {
     /// The value of its `kind`.
     fn kind(&self) -> &'static str;
@@ -20,11 +21,13 @@ pub trait AnyFigure {
         -> run::Result<Outcome>;
     /// Merge its shards ([`run::shard::merge`]).
     fn merge(&self, opts: &Options, log: &dyn Fn(&str)) -> run::Result<Outcome>;
-    /// The names of its parts ([`Kind::parts`]).
-    fn parts(&self) -> Vec<String>;
+    /// How many slots its run computes, and what they are: a map's grid points, another
+    /// kind's parts ([`run::Job::slots`]).
+    fn slots(&self) -> (usize, run::Unit);
     /// The channels of its record ([`Kind::channels`]).
     fn channels(&self) -> Vec<crate::experiment::Channel>;
-    /// Trajectory-steps of its whole work ([`Kind::trajectory_steps`]).
+    /// Trajectory-steps of its whole work ([`Kind::trajectory_steps`], a map's
+    /// [`run::estimate`]).
     fn trajectory_steps(&self) -> f64;
     /// Write its report from its verified record ([`crate::report::figure::report`]).
     fn report(&self, results_dir: &Path, reports_dir: &Path)
@@ -64,8 +67,8 @@ impl<K: Kind> AnyFigure for Figure<K> {
         run::shard::merge(self, opts, log)
     }
 
-    fn parts(&self) -> Vec<String> {
-        K::parts(&self.config)
+    fn slots(&self) -> (usize, run::Unit) {
+        (run::Job::slots(self), <Self as run::Job>::UNIT)
     }
 
     fn trajectory_steps(&self) -> f64 {
@@ -85,10 +88,62 @@ impl<K: Kind> AnyFigure for Figure<K> {
     }
 }
 
-/// A map manifest, a study, or a manifest of a kind.
-#[allow(clippy::large_enum_variant)] // one per command; boxing would buy nothing
+impl AnyFigure for Manifest {
+    fn kind(&self) -> &'static str {
+        crate::kinds::NAMES[0]
+    }
+
+    fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn key(&self) -> String {
+        Manifest::key(self)
+    }
+
+    fn canonical(&self) -> String {
+        self.config.canonical()
+    }
+
+    fn run(
+        &self,
+        opts: &Options,
+        shard: Option<Shard>,
+        log: &dyn Fn(&str),
+    ) -> run::Result<Outcome> {
+        match shard {
+            Some(s) => run::shard::run_shard(self, opts, s, log),
+            None => run::run(self, opts, log),
+        }
+    }
+
+    fn merge(&self, opts: &Options, log: &dyn Fn(&str)) -> run::Result<Outcome> {
+        run::shard::merge(self, opts, log)
+    }
+
+    fn slots(&self) -> (usize, run::Unit) {
+        (run::Job::slots(self), <Self as run::Job>::UNIT)
+    }
+
+    fn channels(&self) -> Vec<crate::experiment::Channel> {
+        crate::record::jsonschema::channels_for(&self.config)
+    }
+
+    fn trajectory_steps(&self) -> f64 {
+        run::estimate(&self.config, 1).trajectory_steps
+    }
+
+    fn report(
+        &self,
+        results_dir: &Path,
+        reports_dir: &Path,
+    ) -> crate::report::Result<Vec<PathBuf>> {
+        crate::report::report(self, results_dir, reports_dir)
+    }
+}
+
+/// A study, or one manifest of any kind.
 pub enum Loaded {
-    Map(Manifest),
     Study(Study),
     Figure(Box<dyn AnyFigure>),
 }
@@ -105,7 +160,7 @@ impl Loaded {
             }
         }
         Ok(match Experiment::load(path)? {
-            Experiment::Manifest(m) => Loaded::Map(m),
+            Experiment::Manifest(m) => Loaded::Figure(Box::new(m)),
             Experiment::Study(s) => Loaded::Study(s),
             Experiment::Kind(file) => Loaded::Figure(with_figure(&file, Boxed)?),
         })
@@ -115,7 +170,6 @@ impl Loaded {
     /// study.
     pub fn keys(&self) -> Vec<String> {
         match self {
-            Loaded::Map(m) => vec![m.key()],
             Loaded::Study(s) => s.variants.iter().map(|v| v.manifest.key()).collect(),
             Loaded::Figure(f) => vec![f.key()],
         }

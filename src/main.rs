@@ -128,22 +128,17 @@ fn print_outcome(o: &run::Outcome) {
     }
 }
 
-/// `STICKSLIP_SIMD=avx512|avx2|baseline` forces the kernels' instruction set.
-fn simd_from_env() -> Result<(), ExitCode> {
-    use stickslip::integrate::simd::{self, SimdPath};
-    let Ok(name) = std::env::var("STICKSLIP_SIMD") else {
-        return Ok(());
-    };
-    let path = SimdPath::parse(&name).ok_or_else(|| {
-        fail(
-            2,
-            format!(
-                "STICKSLIP_SIMD = {name:?} is not a path: use one of {}",
-                SimdPath::NAMES.join(", ")
-            ),
-        )
-    })?;
-    simd::force(path).map_err(|e| fail(2, format!("STICKSLIP_SIMD = {name:?}: {e}")))
+/// Force the kernels' instruction set, when asked (`--simd`, `STICKSLIP_SIMD`).
+fn force_simd(path: Option<stickslip::integrate::simd::SimdPath>) -> Result<(), ExitCode> {
+    match path {
+        Some(p) => stickslip::integrate::simd::force(p).map_err(|e| {
+            fail(
+                2,
+                format!("--simd (or STICKSLIP_SIMD) = {}: {e}", p.as_str()),
+            )
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Run the global thread pool on `threads` workers, when given.
@@ -184,19 +179,6 @@ fn run_command(args: RunArgs) -> ExitCode {
             Err(e) => return fail(2, e),
         },
     };
-    let threads = match (threads, env("SLURM_CPUS_PER_TASK")) {
-        (Some(n), _) => Some(n),
-        (None, Some(v)) => match v.trim().parse() {
-            Ok(n) => Some(n),
-            Err(_) => {
-                return fail(
-                    2,
-                    format!("SLURM_CPUS_PER_TASK = {v:?} is not a whole number"),
-                )
-            }
-        },
-        (None, None) => None,
-    };
     if let Err(c) = set_threads(threads) {
         return c;
     }
@@ -211,12 +193,10 @@ fn run_command(args: RunArgs) -> ExitCode {
     };
     let log = |line: &str| eprintln!("{line}");
     let outcomes = match (&exp, shard) {
-        (Loaded::Map(m), Some(sh)) => run::shard::run_shard(m, &opts, sh, &log).map(|o| vec![o]),
         (Loaded::Figure(f), sh) => f.run(&opts, sh, &log).map(|o| vec![o]),
         (Loaded::Study(_), Some(_)) => {
             return fail(2, "--shard takes a manifest, not a study: run the study's variants one by one (`stickslip key STUDY` lists them)")
         }
-        (Loaded::Map(m), None) => run::run(m, &opts, &log).map(|o| vec![o]),
         (Loaded::Study(s), None) => run::study::run_study(s, &opts, &log)
             .map(|v| v.into_iter().map(|(_, o)| o).collect()),
     };
@@ -252,7 +232,6 @@ fn merge_command(
     };
     let log = |line: &str| eprintln!("{line}");
     let merged = match &exp {
-        Loaded::Map(m) => run::shard::merge(m, &opts, &log),
         Loaded::Figure(f) => f.merge(&opts, &log),
         Loaded::Study(_) => {
             return fail(
@@ -288,7 +267,6 @@ fn report_command(
         }
     }
     let written = match &exp {
-        Loaded::Map(m) => report::report(m, &results, &reports),
         Loaded::Study(s) => report::study::report(s, &results, &reports),
         Loaded::Figure(f) => f.report(&results, &reports),
     };
@@ -312,8 +290,6 @@ fn key_command(manifest: PathBuf, canonical: bool) -> ExitCode {
     match (&exp, canonical) {
         (Loaded::Figure(f), true) => println!("{}", f.canonical()),
         (Loaded::Figure(f), false) => println!("{}", f.key()),
-        (Loaded::Map(m), true) => println!("{}", m.config.canonical()),
-        (Loaded::Map(m), false) => println!("{}", m.key()),
         (Loaded::Study(s), true) => s
             .variants
             .iter()
@@ -420,7 +396,7 @@ fn inspect_command(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if let Err(code) = simd_from_env() {
+    if let Err(code) = force_simd(cli.simd) {
         return code;
     }
     match cli.command {

@@ -350,9 +350,6 @@ fn fuzz_the_manifest_kind_and_study_parsers() {
                 // What a run computes first from a loaded manifest: its keys and estimate.
                 let _ = e.keys();
                 match &e {
-                    stickslip::loaded::Loaded::Map(m) => {
-                        let _ = stickslip::run::estimate(&m.config, 2);
-                    }
                     stickslip::loaded::Loaded::Study(s) => {
                         for v in &s.variants {
                             let _ = stickslip::run::estimate(&v.manifest.config, 2);
@@ -360,7 +357,7 @@ fn fuzz_the_manifest_kind_and_study_parsers() {
                     }
                     stickslip::loaded::Loaded::Figure(f) => {
                         let _ = f.trajectory_steps();
-                        let _ = f.parts();
+                        let _ = f.slots();
                     }
                 }
             }

@@ -97,6 +97,11 @@ fn the_shipped_figure_manifests_load_and_match_their_schema() {
         serde_json::from_slice(&std::fs::read(root().join("experiments/fig3.json")).unwrap())
             .unwrap();
     assert!(!v.is_valid(&fig3));
+    // It loads behind the same object as every other kind, under the registry's first name.
+    match Loaded::load(&root().join("experiments/fig3.json")).unwrap() {
+        Loaded::Figure(f) => assert_eq!(f.kind(), stickslip::kinds::NAMES[0]),
+        Loaded::Study(_) => panic!("fig3.json loaded as a study"),
+    }
 }
 
 pub(crate) const ORBIT: &str = r#"{

@@ -198,6 +198,12 @@ fn a_slurm_array_task_is_a_shard_and_other_arrays_are_refused() {
     let o = s.d.run(&["run", "m.json", "--shard", "4/3"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("1 <= K <= N"), "{}", stderr(&o));
+    // A thread count Slurm gives that is not one is refused, naming the variable.
+    for bad in ["two", "0"] {
+        let o = slurm(&s.d, &[("SLURM_CPUS_PER_TASK", bad)]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("SLURM_CPUS_PER_TASK"), "{}", stderr(&o));
+    }
 }
 
 #[test]

@@ -374,7 +374,7 @@ fn layouts() -> Vec<(&'static str, Value, BTreeMap<&'static str, Value>)> {
         let path = root.join("experiments").join(manifest);
         let stickslip::loaded::Loaded::Figure(f) = stickslip::loaded::Loaded::load(&path).unwrap()
         else {
-            panic!("{manifest} is not a kind's manifest")
+            panic!("{manifest} is a study, not a manifest")
         };
         f.channels().into_iter().map(|(t, _, s)| (t, s)).collect()
     };
@@ -382,7 +382,7 @@ fn layouts() -> Vec<(&'static str, Value, BTreeMap<&'static str, Value>)> {
         (
             "stickslip-layout.json",
             read("stickslip-layout.json"),
-            channels().into_iter().map(|(t, _, s)| (t, s)).collect(),
+            kind("fig3.json"),
         ),
         (
             "portrait-layout.json",
