@@ -4,11 +4,11 @@
 //! same bytes. Its shard files are [`super::figure_shard`]'s.
 
 use super::figure_shard::{check_shard, owned, write_shard};
+use super::resume::{complete, resume};
 use super::shard::Shard;
 use super::{io, progress_bar, write_with, Job, Options, Result, RunError, Unit};
 use crate::experiment::{record, Figure, Kind, Stored, FIGURE_ENGINE};
 use crate::record::RecordError;
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 fn checkpoint(dir: &Path, part: &str) -> PathBuf {
@@ -75,20 +75,13 @@ fn compute_parts<K: Kind>(
     log: &dyn Fn(&str),
 ) -> Result<(Vec<K::Part>, usize)> {
     let names = K::parts(&fig.config);
-    let mut parts: Vec<Option<K::Part>> = owned
-        .iter()
-        .map(|&k| match load::<K>(partial, key, &names[k]) {
-            None => None,
-            Some(Ok(p)) => Some(p),
-            Some(Err(why)) => {
-                log(&format!(
-                    "checkpoint {} is not usable ({why}); recomputing it",
-                    checkpoint(partial, &names[k]).display()
-                ));
-                None
-            }
-        })
-        .collect();
+    let name = |i: usize| &names[owned[i]];
+    let parts = resume(
+        owned.len(),
+        |i| load::<K>(partial, key, name(i)),
+        |i| checkpoint(partial, name(i)),
+        log,
+    );
     let resumed = parts.iter().filter(|p| p.is_some()).count();
     if resumed > 0 {
         log(&format!(
@@ -97,37 +90,28 @@ fn compute_parts<K: Kind>(
             partial.display()
         ));
     }
-    let missing: Vec<usize> = (0..owned.len()).filter(|&i| parts[i].is_none()).collect();
-    let total = missing
-        .iter()
-        .map(|&i| K::work(&fig.config, &names[owned[i]]))
+    let total = (0..owned.len())
+        .filter(|&i| parts[i].is_none())
+        .map(|i| K::work(&fig.config, name(i)))
         .sum();
     let bar = progress_bar(opts.progress, total, &format!("{} {}", K::NAME, fig.name));
     let tick = |n: u64| bar.inc(n);
-    let computed: Vec<(usize, K::Part)> = missing
-        .par_iter()
-        .map(|&i| {
-            let name = &names[owned[i]];
-            let part = K::compute(&fig.config, name, &tick);
+    let parts = complete(
+        parts,
+        || (),
+        |(), i| {
             let stored = Stored::<K> {
                 key: key.to_string(),
-                part: name.clone(),
-                data: part,
+                part: name(i).clone(),
+                data: K::compute(&fig.config, name(i), &tick),
             };
-            let path = checkpoint(partial, name);
+            let path = checkpoint(partial, name(i));
             let bytes = serde_json::to_vec(&stored).expect("a part serialises");
             super::write_atomic(&path, &bytes).map_err(io(&path))?;
-            Ok((i, stored.data))
-        })
-        .collect::<Result<_>>()?;
+            Ok(stored.data)
+        },
+    )?;
     bar.finish_and_clear();
-    for (i, p) in computed {
-        parts[i] = Some(p);
-    }
-    let parts = parts
-        .into_iter()
-        .map(|p| p.expect("every part done"))
-        .collect();
     Ok((parts, resumed))
 }
 

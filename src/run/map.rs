@@ -4,6 +4,7 @@
 //! the whole map), so a merged set of shards writes the bytes of a whole run.
 
 use super::checkpoint;
+use super::resume::{complete, resume};
 use super::shard::Shard;
 use super::{
     io, progress_bar, write_with, Job, MapStats, Options, Result, RunError, Unit,
@@ -118,29 +119,22 @@ fn compute(
     let block = block_size(grid.len());
     let blocks = n.div_ceil(block);
     let span = |b: usize| (b * block, ((b + 1) * block).min(n));
-    let mut verdicts: Vec<Option<Vec<Verdict>>> = vec![None; blocks];
-    let mut resumed = 0;
-    for (b, slot) in verdicts.iter_mut().enumerate() {
-        let (first, end) = span(b);
-        match checkpoint::load(partial, key, b, first, end - first) {
-            None => {}
-            Some(Ok(v)) => {
-                resumed += v.len();
-                *slot = Some(v);
-            }
-            Some(Err(why)) => log(&format!(
-                "checkpoint {} is not usable ({why}); recomputing its points",
-                checkpoint::path(partial, b).display()
-            )),
-        }
-    }
+    let verdicts = resume(
+        blocks,
+        |b| {
+            let (first, end) = span(b);
+            checkpoint::load(partial, key, b, first, end - first)
+        },
+        |b| checkpoint::path(partial, b),
+        log,
+    );
+    let resumed: usize = verdicts.iter().flatten().map(Vec::len).sum();
     if resumed > 0 {
         log(&format!(
             "resumed {resumed} of {n} points from {}",
             partial.display()
         ));
     }
-    let missing: Vec<usize> = (0..blocks).filter(|&b| verdicts[b].is_none()).collect();
     let bar = match &opts.bar {
         Some(shared) => {
             shared.inc(resumed as u64);
@@ -152,34 +146,25 @@ fn compute(
     let indicators = config
         .indicators
         .map(|spec| crate::indicators::Prepared::new(&problem, spec));
-    let computed: Vec<(usize, Vec<Verdict>)> = missing
-        .par_iter()
-        .map_init(
-            || Workspace::new(&problem.time),
-            |ws, &b| {
-                let (first, end) = span(b);
-                let mut out = Vec::with_capacity(end - first);
-                for chunk in ids[first..end].chunks(LANES) {
-                    out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
-                    bar.inc(chunk.len() as u64);
-                }
-                checkpoint::save(partial, key, b, first, &out)
-                    .map_err(io(&checkpoint::path(partial, b)))?;
-                Ok((b, out))
-            },
-        )
-        .collect::<Result<_>>()?;
+    let verdicts = complete(
+        verdicts,
+        || Workspace::new(&problem.time),
+        |ws, b| {
+            let (first, end) = span(b);
+            let mut out = Vec::with_capacity(end - first);
+            for chunk in ids[first..end].chunks(LANES) {
+                out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
+                bar.inc(chunk.len() as u64);
+            }
+            checkpoint::save(partial, key, b, first, &out)
+                .map_err(io(&checkpoint::path(partial, b)))?;
+            Ok(out)
+        },
+    )?;
     if opts.bar.is_none() {
         bar.finish_and_clear();
     }
-    for (b, v) in computed {
-        verdicts[b] = Some(v);
-    }
-    let verdicts = verdicts
-        .into_iter()
-        .flat_map(|v| v.expect("every block done"))
-        .collect();
-    Ok((verdicts, resumed))
+    Ok((verdicts.into_iter().flatten().collect(), resumed))
 }
 
 /// The verdicts of one batch of grid points `ids` (at most [`LANES`]), with the

@@ -13,6 +13,7 @@ pub mod figure_shard;
 mod files;
 mod map;
 pub mod provenance;
+mod resume;
 pub mod shard;
 pub mod study;
 pub mod verify;
