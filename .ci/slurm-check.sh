@@ -27,6 +27,9 @@ chmod 400 "$w/munge.key"
 munged --force --key-file="$w/munge.key" --socket="$w/munge.socket" --pid-file="$w/munged.pid" \
   --log-file="$w/munged.log" --seed-file="$w/munge.seed"
 cpus=$(nproc)
+# The scheduler starts a job as soon as it can (no batching delay, a pass every second
+# rather than every minute): the checks' jobs take a second each, and with Slurm's
+# defaults each waited about 3 s for a pass, a third of this check's time.
 cat > "$w/slurm.conf" <<CONF
 ClusterName=stickslip-ci
 SlurmctldHost=$node
@@ -48,6 +51,7 @@ TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 SchedulerType=sched/builtin
+SchedulerParameters=batch_sched_delay=0,sched_interval=1,sched_min_interval=0
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 DependencyParameters=kill_invalid_depend
