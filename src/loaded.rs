@@ -34,21 +34,32 @@ pub trait AnyFigure {
         -> crate::report::Result<Vec<PathBuf>>;
 }
 
-impl<K: Kind> AnyFigure for Figure<K> {
+/// What a manifest knows of itself beside its run ([`run::Job`]): the map's [`Manifest`]
+/// and every `Figure<K>` answer it, and [`AnyFigure`] is written once over both.
+trait Describe {
+    fn kind(&self) -> &'static str;
+    fn canonical(&self) -> String;
+    fn channels(&self) -> Vec<crate::experiment::Channel>;
+    fn trajectory_steps(&self) -> f64;
+    fn report(&self, results_dir: &Path, reports_dir: &Path)
+        -> crate::report::Result<Vec<PathBuf>>;
+}
+
+impl<T: run::Job + Describe> AnyFigure for T {
     fn kind(&self) -> &'static str {
-        K::NAME
+        Describe::kind(self)
     }
 
     fn path(&self) -> &Path {
-        &self.path
+        self.input()
     }
 
     fn key(&self) -> String {
-        Figure::key(self)
+        run::Job::key(self)
     }
 
     fn canonical(&self) -> String {
-        Figure::canonical(self)
+        Describe::canonical(self)
     }
 
     fn run(
@@ -68,15 +79,41 @@ impl<K: Kind> AnyFigure for Figure<K> {
     }
 
     fn slots(&self) -> (usize, run::Unit) {
-        (run::Job::slots(self), <Self as run::Job>::UNIT)
+        (run::Job::slots(self), T::UNIT)
+    }
+
+    fn channels(&self) -> Vec<crate::experiment::Channel> {
+        Describe::channels(self)
     }
 
     fn trajectory_steps(&self) -> f64 {
-        K::trajectory_steps(&self.config)
+        Describe::trajectory_steps(self)
+    }
+
+    fn report(
+        &self,
+        results_dir: &Path,
+        reports_dir: &Path,
+    ) -> crate::report::Result<Vec<PathBuf>> {
+        Describe::report(self, results_dir, reports_dir)
+    }
+}
+
+impl<K: Kind> Describe for Figure<K> {
+    fn kind(&self) -> &'static str {
+        K::NAME
+    }
+
+    fn canonical(&self) -> String {
+        Figure::canonical(self)
     }
 
     fn channels(&self) -> Vec<crate::experiment::Channel> {
         K::channels(&self.config)
+    }
+
+    fn trajectory_steps(&self) -> f64 {
+        K::trajectory_steps(&self.config)
     }
 
     fn report(
@@ -88,41 +125,13 @@ impl<K: Kind> AnyFigure for Figure<K> {
     }
 }
 
-impl AnyFigure for Manifest {
+impl Describe for Manifest {
     fn kind(&self) -> &'static str {
         crate::kinds::NAMES[0]
     }
 
-    fn path(&self) -> &Path {
-        &self.path
-    }
-
-    fn key(&self) -> String {
-        Manifest::key(self)
-    }
-
     fn canonical(&self) -> String {
         self.config.canonical()
-    }
-
-    fn run(
-        &self,
-        opts: &Options,
-        shard: Option<Shard>,
-        log: &dyn Fn(&str),
-    ) -> run::Result<Outcome> {
-        match shard {
-            Some(s) => run::shard::run_shard(self, opts, s, log),
-            None => run::run(self, opts, log),
-        }
-    }
-
-    fn merge(&self, opts: &Options, log: &dyn Fn(&str)) -> run::Result<Outcome> {
-        run::shard::merge(self, opts, log)
-    }
-
-    fn slots(&self) -> (usize, run::Unit) {
-        (run::Job::slots(self), <Self as run::Job>::UNIT)
     }
 
     fn channels(&self) -> Vec<crate::experiment::Channel> {
