@@ -4,7 +4,7 @@
 //! file holds comes from its metadata, through the registry (`crate::kinds`); a kind no
 //! registered module has is an error, like any other damage.
 
-use super::{check_cost, check_key, diff_values, sample, Difference, Result, VerifyError};
+use super::{check_cost, check_key, diff_values, sample, Difference, Found, Result, VerifyError};
 use crate::experiment::record::{read, recorded_parts};
 use crate::experiment::{key, Kind, FIGURE_ENGINE};
 use crate::record::RecordError;
@@ -12,18 +12,6 @@ use crate::run::figure_shard::{is_figure_shard, read_shard};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
-
-/// What checking a file found: its key, the engine, the unit, the units checked of how
-/// many, the traces checked, and the differences.
-pub type Found = (
-    String,
-    &'static str,
-    &'static str,
-    usize,
-    usize,
-    usize,
-    Vec<Difference>,
-);
 
 /// Check `n` parts (drawn with `seed`) of the kind's record or shard file `bytes` at `path`,
 /// whose metadata is `meta`; with `progress`, a bar on a terminal.

@@ -2,15 +2,16 @@
 //! recomputed and compared field by field, and a sampled recorded point's trajectory and
 //! stroboscopic samples replayed and compared message by message.
 
-use super::{diff_fields, sample, Difference};
+use super::{check_cost, check_key, diff_fields, sample, Difference, Found, Result, VerifyError};
 use crate::classify::{Verdict, Workspace, LANES};
-use crate::manifest::Config;
+use crate::manifest::{Config, ENGINE};
 use crate::record::read::Trace as RecordedTrace;
 use crate::record::schema::PointMsg;
 use crate::record::shard::ShardRecord;
 use crate::record::{self, RecordError, Recorded};
 use crate::replay::{trace_batch, Trace, TRACE_POINTS};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 
 /// How a point is named in a difference.
 fn unit(id: usize, (i, j): (usize, usize)) -> String {
@@ -156,9 +157,47 @@ fn compare(recorded: &PointMsg, recomputed: &PointMsg) -> Vec<Difference> {
     )
 }
 
+/// Check `n` points (drawn with `seed`) of the map's record or shard file `bytes` at
+/// `path`, whose metadata is `meta` (a shard file has none): the key and the cost come from
+/// the config alone, before anything is read further or integrated.
+pub fn check_file(
+    path: &Path,
+    bytes: &[u8],
+    meta: Option<&BTreeMap<String, String>>,
+    (n, seed): (usize, u64),
+) -> Result<Found> {
+    let rerr = |source| VerifyError::Record {
+        path: path.into(),
+        source,
+    };
+    let threads = rayon::current_num_threads();
+    match meta {
+        Some(m) => {
+            let config = config_of(m.clone()).map_err(rerr)?;
+            let key = m.get("key").map_or("", String::as_str);
+            check_key(path, key, config.key(), ENGINE)?;
+            let est = crate::run::estimate(&config, threads);
+            check_cost(path, est, n, config.grid().len(), "points")?;
+            let (rec, checked, traced, d) = check(bytes, n, seed).map_err(rerr)?;
+            check_key(path, &rec.key, rec.config.key(), ENGINE)?;
+            let total = rec.points.len();
+            Ok((rec.key, ENGINE, "points", checked, total, traced, d))
+        }
+        None => {
+            let shard = record::shard::read_shard(bytes).map_err(rerr)?;
+            check_key(path, &shard.key, shard.config.key(), ENGINE)?;
+            let est = crate::run::estimate(&shard.config, threads);
+            check_cost(path, est, n, shard.config.grid().len(), "points")?;
+            let (checked, d) = check_shard(&shard, n, seed);
+            let total = shard.verdicts.len();
+            Ok((shard.key, ENGINE, "points", checked, total, 0, d))
+        }
+    }
+}
+
 /// The config of a map record's metadata `fields`, once its format version is this
 /// program's and the config passes a manifest's checks.
-pub fn config_of(
+fn config_of(
     fields: std::collections::BTreeMap<String, String>,
 ) -> Result<crate::manifest::Config, RecordError> {
     let meta = record::read::Meta::new("metadata", fields);
@@ -176,7 +215,7 @@ pub fn config_of(
 /// points checked, how many of them were traced, and the differences. The sample is drawn
 /// from the grid of the metadata's config and recomputed while the file is read (every CRC,
 /// the points, and the sampled points' traces, in one pass).
-pub fn check(
+fn check(
     bytes: &[u8],
     n: usize,
     seed: u64,
@@ -215,7 +254,7 @@ pub fn check(
 }
 
 /// Check `n` points (drawn with `seed`) of a shard: the points checked and the differences.
-pub fn check_shard(shard: &ShardRecord, n: usize, seed: u64) -> (usize, Vec<Difference>) {
+fn check_shard(shard: &ShardRecord, n: usize, seed: u64) -> (usize, Vec<Difference>) {
     let picks = sample(shard.verdicts.len(), n, seed);
     let ids: Vec<usize> = picks.iter().map(|&k| shard.verdicts[k].0).collect();
     let mut differences = Vec::new();

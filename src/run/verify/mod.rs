@@ -16,7 +16,6 @@ pub mod kind;
 pub mod map;
 
 use super::provenance::{self, environment, instrument, machine, utc};
-use crate::manifest::ENGINE;
 use crate::record::{self, RecordError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde_json::{json, Value};
@@ -68,6 +67,18 @@ pub enum VerifyError {
 }
 
 pub type Result<T, E = VerifyError> = std::result::Result<T, E>;
+
+/// What checking a file found: its key, the engine, the unit, the units checked of how
+/// many, the traces checked, and the differences.
+pub type Found = (
+    String,
+    &'static str,
+    &'static str,
+    usize,
+    usize,
+    usize,
+    Vec<Difference>,
+);
 
 /// Refuse to recompute `n` of `total` units whose whole costs `est` (every unit alike).
 fn check_cost(
@@ -292,10 +303,6 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
         path: path.into(),
         source,
     })?;
-    let rerr = |source| VerifyError::Record {
-        path: path.into(),
-        source,
-    };
     let meta = record::read::metadata(&bytes).ok();
     let (found, sha256) = rayon::join(
         || -> Result<_> {
@@ -303,36 +310,7 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
                 Some(m) if m.contains_key("kind") => {
                     kind::check_file(path, &bytes, m, (n, seed, progress))
                 }
-                Some(m) => {
-                    // The key and the cost from the config alone, before anything is read
-                    // further or integrated.
-                    let config = map::config_of(m.clone()).map_err(rerr)?;
-                    let key = m.get("key").map_or("", String::as_str);
-                    check_key(path, key, config.key(), ENGINE)?;
-                    let est = super::estimate(&config, rayon::current_num_threads());
-                    check_cost(path, est, n, config.grid().len(), "points")?;
-                    let (rec, checked, traced, d) = map::check(&bytes, n, seed).map_err(rerr)?;
-                    check_key(path, &rec.key, rec.config.key(), ENGINE)?;
-                    Ok((
-                        rec.key,
-                        ENGINE,
-                        "points",
-                        checked,
-                        rec.points.len(),
-                        traced,
-                        d,
-                    ))
-                }
-                None => {
-                    let shard = record::shard::read_shard(&bytes).map_err(rerr)?;
-                    check_key(path, &shard.key, shard.config.key(), ENGINE)?;
-                    let est = super::estimate(&shard.config, rayon::current_num_threads());
-                    let total = shard.config.grid().len();
-                    check_cost(path, est, n, total, "points")?;
-                    let (checked, d) = map::check_shard(&shard, n, seed);
-                    let total = shard.verdicts.len();
-                    Ok((shard.key, ENGINE, "points", checked, total, 0, d))
-                }
+                m => map::check_file(path, &bytes, m.as_ref(), (n, seed)),
             }
         },
         || provenance::sha256_hex(&bytes),
