@@ -8,6 +8,12 @@
 //! text estimated wider than its room is set in a smaller font, so that a title never runs
 //! off its picture. Legends are laid out in rows below a panel, never over its data.
 
+mod legend;
+mod text;
+
+pub use legend::{legend, legend_height, Mark};
+pub use text::{esc, px, text, text_width};
+
 use super::coord;
 use std::fmt::Write;
 
@@ -23,20 +29,6 @@ const TITLE_SIZE: f64 = 14.0;
 const SUBTITLE_SIZE: f64 = 10.0;
 const LABEL_SIZE: f64 = 13.0;
 const TICK_SIZE: f64 = 11.0;
-const LEGEND_SIZE: f64 = 12.0;
-/// The height of one row of a legend.
-const LEGEND_ROW: f64 = 17.0;
-
-/// Round to 0.01 px so the text stays short and stable.
-pub fn px(x: f64) -> String {
-    coord((x * 100.0).round() / 100.0)
-}
-
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
 
 /// Tick spacing giving about 6 to 12 ticks over a span.
 pub fn tick_step(span: f64) -> f64 {
@@ -47,33 +39,6 @@ pub fn tick_step(span: f64) -> f64 {
         .map(|m| m * p)
         .find(|&s| s >= raw)
         .unwrap_or(10.0 * p)
-}
-
-/// The width `s` takes at font size `size`, estimated on the wide side (0.58 em per
-/// character; sans-serif averages about 0.5).
-pub fn text_width(s: &str, size: f64) -> f64 {
-    0.58 * size * s.chars().count() as f64
-}
-
-/// A `<text>` at `(x, y)` of font size `size`, or smaller when at that size it is
-/// estimated wider than `room` pixels; `attrs` are further attributes (anchor, colour,
-/// transform).
-pub fn text(x: f64, y: f64, size: f64, room: f64, attrs: &str, s: &str) -> String {
-    let wide = text_width(s, size);
-    let size = if wide > room {
-        // Down to whole tenths of a pixel, so the text stays short and stable.
-        (size * room.max(1.0) / wide * 10.0).floor() / 10.0
-    } else {
-        size
-    };
-    format!(
-        r#"<text x="{}" y="{}" font-size="{}"{}{attrs}>{}</text>"#,
-        px(x),
-        px(y),
-        coord(size.max(1.0)),
-        if attrs.is_empty() { "" } else { " " },
-        esc(s)
-    )
 }
 
 /// Values `lo..=hi` padded by 4% each side (or by 1 around a single value), for a range
@@ -128,112 +93,6 @@ pub fn page(w: f64, h: f64, title: &str) -> String {
 /// A line of grey small print at `(x, y)`, fitted into `room` pixels: a figure's caption.
 pub fn caption(x: f64, y: f64, room: f64, s: &str) -> String {
     text(x, y, TICK_SIZE, room, r##"fill="#444""##, s)
-}
-
-/// The mark of a legend entry.
-#[derive(Debug, Clone, Copy)]
-pub enum Mark<'a> {
-    /// A filled dot.
-    Dot(&'a str),
-    /// An open ring.
-    Ring(&'a str),
-    /// A filled square with a dark edge: a cell's colour.
-    Square(&'a str),
-    /// A short line of the given width.
-    Line(&'a str, f64),
-    /// A filled diamond.
-    Diamond(&'a str),
-    /// No mark: a line of the legend that goes on from the one above.
-    Blank,
-}
-
-impl Mark<'_> {
-    /// The mark centred at `(x, y)`.
-    pub fn draw(self, x: f64, y: f64) -> String {
-        match self {
-            Mark::Dot(fill) => format!(
-                r#"<circle cx="{}" cy="{}" r="3" fill="{fill}"/>"#,
-                px(x),
-                px(y)
-            ),
-            Mark::Ring(stroke) => format!(
-                r#"<circle cx="{}" cy="{}" r="3" fill="none" stroke="{stroke}"/>"#,
-                px(x),
-                px(y)
-            ),
-            Mark::Square(fill) => format!(
-                r##"<rect x="{}" y="{}" width="10" height="10" fill="{fill}" stroke="#333"/>"##,
-                px(x - 5.0),
-                px(y - 5.0)
-            ),
-            Mark::Line(stroke, width) => format!(
-                r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{stroke}" stroke-width="{}"/>"#,
-                px(x - 9.0),
-                px(y),
-                px(x + 9.0),
-                px(y),
-                coord(width)
-            ),
-            Mark::Diamond(fill) => format!(
-                r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="{fill}"/>"#,
-                px(x),
-                px(y - 5.0),
-                px(x + 5.0),
-                px(y),
-                px(x),
-                px(y + 5.0),
-                px(x - 5.0),
-                px(y)
-            ),
-            Mark::Blank => String::new(),
-        }
-    }
-}
-
-/// Where each entry of a legend goes in a band `width` wide: `(row, x offset)`, entries
-/// side by side while they fit, a new row when the next does not.
-fn legend_layout(width: f64, entries: &[(Mark, String)]) -> Vec<(usize, f64)> {
-    let mut out = Vec::with_capacity(entries.len());
-    let (mut row, mut x) = (0, 0.0);
-    for (_, label) in entries {
-        let w = 24.0 + text_width(label, LEGEND_SIZE) + 14.0;
-        if x > 0.0 && x + w > width {
-            row += 1;
-            x = 0.0;
-        }
-        out.push((row, x));
-        x += w;
-    }
-    out
-}
-
-/// The height a legend of `entries` takes in a band `width` wide.
-pub fn legend_height(width: f64, entries: &[(Mark, String)]) -> f64 {
-    legend_layout(width, entries)
-        .last()
-        .map_or(0.0, |&(row, _)| (row + 1) as f64 * LEGEND_ROW + 6.0)
-}
-
-/// A legend in a band `width` wide whose top left is `(x, y)`: a mark and a label per entry,
-/// in rows. Returns the height it took (as [`legend_height`]).
-pub fn legend(o: &mut String, (x, y): (f64, f64), width: f64, entries: &[(Mark, String)]) -> f64 {
-    for (&(row, dx), (mark, label)) in legend_layout(width, entries).iter().zip(entries) {
-        let cy = y + 9.0 + row as f64 * LEGEND_ROW;
-        let _ = writeln!(
-            o,
-            "{}{}",
-            mark.draw(x + dx + 10.0, cy),
-            text(
-                x + dx + 24.0,
-                cy + 4.0,
-                LEGEND_SIZE,
-                width - dx - 24.0,
-                "",
-                label
-            )
-        );
-    }
-    legend_height(width, entries)
 }
 
 /// A panel's axes: the ranges and their labels.
