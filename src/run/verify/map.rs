@@ -197,9 +197,7 @@ pub fn check_file(
 
 /// The config of a map record's metadata `fields`, once its format version is this
 /// program's and the config passes a manifest's checks.
-fn config_of(
-    fields: std::collections::BTreeMap<String, String>,
-) -> Result<crate::manifest::Config, RecordError> {
+fn config_of(fields: BTreeMap<String, String>) -> Result<Config, RecordError> {
     let meta = record::read::Meta::new("metadata", fields);
     let found = meta.get("format_version")?;
     if found != record::schema::FORMAT_VERSION {
