@@ -53,19 +53,20 @@ GOLDEN := golden-indicators golden-basin golden-onset
 golden: fig3-event
 	for m in $(GOLDEN); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
-# Unit, integration and doc tests (benches are run by `make bench` only): the default tier.
+# The integration tests (the workspace's tests/it package) and the doc tests (benches are
+# run by `make bench` only): the default tier.
 test:
-	$(CARGO) test --release --locked
+	$(CARGO) test --release --locked --workspace
 
 # The slow tier: the long known-answer runs, marked #[ignore] (docs/architecture.md).
 test-slow:
-	$(CARGO) test --release --locked --test it -- --ignored
+	$(CARGO) test --release --locked -p stickslip-it --test it -- --ignored
 
 # The record and manifest fuzzers (tests/it/fuzz.rs) for FUZZ_SECONDS each (make test-slow
 # runs them for 30 s); a panicking input is saved under target/fuzz-crashes/.
 FUZZ_SECONDS ?= 600
 fuzz:
-	FUZZ_SECONDS=$(FUZZ_SECONDS) $(CARGO) test --release --locked --test it fuzz -- --ignored --nocapture
+	FUZZ_SECONDS=$(FUZZ_SECONDS) $(CARGO) test --release --locked -p stickslip-it --test it fuzz -- --ignored --nocapture
 
 # A one-node Slurm cluster (Debian's slurm-wlm and munge): the example job array, the merge,
 # a killed and resubmitted shard, a failed shard that cancels the merge.
@@ -121,13 +122,13 @@ onset: fig3-event
 MUTATED ?= src/indicators/*.rs src/classify.rs src/melnikov.rs src/real.rs src/integrate/*.rs src/integrate/event/*.rs
 MUTANT_TESTS ?=
 mutants:
-	cargo mutants --profile mutants $(foreach f,$(wildcard $(MUTATED)),--file '$(f)') \
+	cargo mutants --profile mutants --test-workspace=true $(foreach f,$(wildcard $(MUTATED)),--file '$(f)') \
 	  $(if $(ITERATE),--iterate) \
 	  $(if $(NEXTEST),--test-tool nextest -- --locked --max-fail=1:immediate $(MUTANT_TESTS),-- --locked $(if $(MUTANT_TESTS),-- $(MUTANT_TESTS)))
 
 lint:
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --release --locked --all-targets -- -D warnings
+	$(CARGO) clippy --release --locked --workspace --all-targets -- -D warnings
 
 clean:
 	rm -rf results

@@ -10,7 +10,10 @@ const VERIFY_DEFAULT: &str = stickslip::run::verify::DEFAULT_SAMPLE_TEXT;
 #[derive(Parser)]
 #[command(
     name = "stickslip",
-    version,
+    // What users type, whichever name the binary was built under (the tests build it
+    // as `stickslip-cli`, tests/it/Cargo.toml).
+    bin_name = "stickslip",
+    version = stickslip::VERSION,
     about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method",
     long_about = "Chaos maps of a stick-slip Duffing oscillator by the wandering-trajectories method.\n\n\
         Environment: STICKSLIP_SIMD is --simd's default, SLURM_CPUS_PER_TASK --threads' \

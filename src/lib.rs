@@ -59,3 +59,7 @@ pub mod replay;
 pub mod report;
 pub mod results;
 pub mod run;
+
+/// The crate's version, which `--version` prints whichever package builds `src/main.rs`
+/// (the tests build it in their own package, `tests/it`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

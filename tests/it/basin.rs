@@ -699,8 +699,7 @@ pub(crate) mod census {
 fn the_shipped_sweep_finds_a_smooth_boundary_below_the_threshold() {
     use stickslip::experiment::{Figure, Kind};
     use stickslip::kinds::basin::Basin;
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/basins-gamma.json");
+    let path = crate::common::root().join("experiments/basins-gamma.json");
     let mut c = Figure::<Basin>::load(&path)
         .expect("a basin manifest")
         .config;

@@ -230,10 +230,8 @@ fn a_run_too_long_is_refused_with_its_estimate_unless_allowed() {
 /// `--allow-large`; a shard of it is held to the size of the merged record.
 #[test]
 fn a_run_whose_record_is_too_large_is_refused_unless_allowed() {
-    let fig3 = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/fig3.json"),
-    )
-    .unwrap();
+    let fig3 =
+        std::fs::read_to_string(crate::common::root().join("experiments/fig3.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&fig3).unwrap();
     set(&mut v, &["grid", "v_star", "n"], 1000.into());
     set(&mut v, &["grid", "gamma", "n"], 1000.into());
@@ -445,7 +443,7 @@ fn a_blow_up_is_counted_as_unbounded_and_the_run_goes_on() {
 
 #[test]
 fn the_manifest_schema_accepts_fig3_and_rejects_what_the_loader_rejects() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let schema: serde_json::Value = serde_json::from_slice(
         &std::fs::read(root.join("experiments/manifest.schema.json")).unwrap(),
     )

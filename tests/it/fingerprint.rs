@@ -10,7 +10,7 @@ use key::*;
 use std::path::Path;
 
 fn root(p: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+    crate::common::root().join(p)
 }
 
 fn read(p: &str) -> String {
@@ -41,15 +41,14 @@ fn names(locked: &str) -> Vec<&str> {
         .collect()
 }
 
-/// The lock and manifest with a dev-dependency `itoa` added, as `cargo add --dev` writes it.
+/// The lock with a test-only dependency `itoa` added to the test package (tests/it), as
+/// `cargo add --dev` writes it there; the crate's own manifest does not change.
 fn with_dev_dependency(lock: &str, manifest: &str) -> (String, String) {
-    let manifest = manifest.replace("[dev-dependencies]\n", "[dev-dependencies]\nitoa = \"1\"\n");
-    let lock = lock.replacen(
-        "name = \"stickslip\"\nversion = \"0.1.0\"\ndependencies = [\n",
-        "name = \"stickslip\"\nversion = \"0.1.0\"\ndependencies = [\n \"itoa\",\n",
-        1,
-    ) + "\n[[package]]\nname = \"itoa\"\nversion = \"1.0.15\"\nsource = \"registry+https://github.com/rust-lang/crates.io-index\"\nchecksum = \"4a5f13b858c8d314ee3e8f639011f7ccefe71f97f96e50151fb991f267928e2c\"\n";
-    (lock, manifest)
+    let entry = "name = \"stickslip-it\"\nversion = \"0.1.0\"\ndependencies = [\n";
+    assert!(lock.contains(entry), "the test package is in the lock");
+    let lock = lock.replacen(entry, &format!("{entry} \"itoa\",\n"), 1)
+        + "\n[[package]]\nname = \"itoa\"\nversion = \"1.0.15\"\nsource = \"registry+https://github.com/rust-lang/crates.io-index\"\nchecksum = \"4a5f13b858c8d314ee3e8f639011f7ccefe71f97f96e50151fb991f267928e2c\"\n";
+    (lock, manifest.to_string())
 }
 
 #[test]

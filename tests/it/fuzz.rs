@@ -45,7 +45,7 @@ fn one_in(rng: &mut Rng, k: u64) -> bool {
 }
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    crate::common::root()
 }
 
 /// Values that sit on or past the edges of every range a manifest or record has.

@@ -7,10 +7,9 @@
 //! moves with any edit, and CI compares it.
 
 use crate::common::{stderr, Dir};
-use std::path::Path;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+fn root() -> std::path::PathBuf {
+    crate::common::root()
 }
 
 /// Run and report `name` in a scratch folder holding a copy of `experiments/`, then compare

@@ -5,14 +5,13 @@
 use crate::common;
 
 use common::{stderr, stdout, Dir};
-use std::path::Path;
 use stickslip::experiment::orbit::{compute, Sweep};
 use stickslip::experiment::{Figure, Kind};
 use stickslip::kinds::{orbit::Orbit, portrait::Portrait};
 use stickslip::loaded::Loaded;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+fn root() -> std::path::PathBuf {
+    crate::common::root()
 }
 
 fn load<K: Kind>(name: &str) -> Figure<K> {
@@ -457,6 +456,12 @@ fn the_help_names_every_kind() {
     let d = Dir::new();
     let help = String::from_utf8(d.run(&["--help"]).stdout).unwrap();
     let run = String::from_utf8(d.run(&["run", "--help"]).stdout).unwrap();
+    // The binary under test is built under another name (tests/it/Cargo.toml): it must
+    // still call itself what users type, and print the crate's version.
+    assert!(help.contains("Usage: stickslip [OPTIONS]"), "{help}");
+    assert!(run.contains("Usage: stickslip run "), "{run}");
+    let version = String::from_utf8(d.run(&["--version"]).stdout).unwrap();
+    assert_eq!(version.trim(), format!("stickslip {}", stickslip::VERSION));
     for kind in &stickslip::kinds::NAMES[1..] {
         assert!(
             help.contains(&format!("\"{kind}\"")),
@@ -488,11 +493,11 @@ fn the_turning_point_is_a_stationary_point_of_the_sampled_law() {
 /// out of either.
 #[test]
 fn every_kind_has_a_schema_branch_and_a_manifest_that_make_figures_runs() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let schema = std::fs::read_to_string(root.join("experiments/figure.schema.json")).unwrap();
     let make = std::process::Command::new("make")
         .args(["-n", "figures"])
-        .current_dir(root)
+        .current_dir(&root)
         .output()
         .expect("make");
     let figures = String::from_utf8(make.stdout).unwrap();

@@ -11,8 +11,8 @@ use stickslip::experiment::Figure;
 use stickslip::kinds::basin::Basin;
 use stickslip::manifest::basin::BasinConfig;
 
-fn root() -> &'static std::path::Path {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+fn root() -> std::path::PathBuf {
+    crate::common::root()
 }
 
 const ONSET: &str = r#", "onset": { "v_star": [0.11, 0.3], "ratio": { "min": 0.8, "max": 1.2, "n": 3 } }, "uncertainty": { "epsilon_max": 0.03, "budget": 300, "min_uncertain": 5 }"#;

@@ -252,7 +252,7 @@ fn unknown_keys_of_the_study_file_itself_are_refused() {
 
 #[test]
 fn the_study_schema_accepts_the_shipped_studies() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let schema: serde_json::Value =
         serde_json::from_slice(&std::fs::read(root.join("experiments/study.schema.json")).unwrap())
             .unwrap();

@@ -737,7 +737,7 @@ fn a_kind_record_with_an_invalid_config_is_refused_naming_the_field() {
 /// Every shipped manifest of a kind passes its own check when read back from a record.
 #[test]
 fn a_shipped_kind_config_passes_the_check_of_a_record() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let dir = crate::common::root().join("experiments");
     let mut seen = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
@@ -804,7 +804,7 @@ fn a_bare_verify_recomputes_the_default_sample() {
 #[test]
 fn a_metadata_index_pointing_outside_the_file_is_an_error_not_a_panic() {
     let d = Dir::new();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     for name in ["map", "orbit"] {
         let mut bytes =
             std::fs::read(root.join(format!("tests/fuzz/records/{name}.mcap"))).unwrap();
@@ -854,7 +854,7 @@ fn summary_records(bytes: &[u8]) -> Vec<(u8, usize)> {
 #[test]
 fn a_chunk_index_pointing_outside_the_file_is_an_error_not_a_panic() {
     let d = Dir::new();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let good = std::fs::read(root.join("tests/fuzz/records/map.mcap")).unwrap();
     // A ChunkIndex (opcode 0x08): start and end times, then the chunk's offset and length.
     let (_, body) = *summary_records(&good)

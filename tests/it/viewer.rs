@@ -6,7 +6,6 @@
 use crate::common::*;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
 use stickslip::record::jsonschema::channels;
 use stickslip::record::schema::*;
 
@@ -87,7 +86,7 @@ fn schema_rules_reject_what_lichtblick_rejects() {
 #[test]
 #[ignore = "slow tier: the real Fig. 3 record, a full run"]
 fn the_fig3_record_is_valid_for_viewers() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let d = Dir::new();
     d.write(
         "experiments/fig3.json",
@@ -366,7 +365,7 @@ fn message_paths_walk_fields_slices_and_filters() {
 
 /// Each layout of `viewer/` with the channels of the record it is for.
 fn layouts() -> Vec<(&'static str, Value, BTreeMap<&'static str, Value>)> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::common::root();
     let read = |name: &str| -> Value {
         serde_json::from_slice(&std::fs::read(root.join("viewer").join(name)).unwrap()).unwrap()
     };

@@ -8,7 +8,18 @@ pub mod reference;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-pub const BIN: &str = env!("CARGO_BIN_EXE_stickslip");
+/// The command line under test: `src/main.rs` built in this package (see its Cargo.toml).
+pub const BIN: &str = env!("CARGO_BIN_EXE_stickslip-cli");
+
+/// The project's root, where `experiments/`, `Cargo.toml` and `src/` are (this package is
+/// `tests/it`).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .expect("tests/it has a grandparent")
+        .to_path_buf()
+}
 
 /// Fig. 3's model, start and wandering settings at step 3e-3, to `t_end` with the window
 /// opening at `t_transient`, under `method`.

@@ -60,11 +60,8 @@ fn an_indicator_left_empty_gets_the_documented_defaults() {
 
     // The manifest schema gives the same defaults.
     let schema: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("experiments/manifest.schema.json"),
-        )
-        .unwrap(),
+        &std::fs::read_to_string(crate::common::root().join("experiments/manifest.schema.json"))
+            .unwrap(),
     )
     .unwrap();
     let mut from_schema = serde_json::Map::new();
