@@ -14,8 +14,9 @@ KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MA
 
 all: fig3
 
+# The crate alone: the test package's copy of the command line is built by `make test`.
 build:
-	$(CARGO) build --release --locked
+	$(CARGO) build --release --locked -p stickslip
 
 # Runs (or reuses the verified cached result of) experiments/fig3.json, then writes reports/fig3/.
 fig3: build

@@ -197,7 +197,6 @@ async function checkPage(page, screenshotPath) {
   // Change the layout variable to a regular point, as a user does in the Variables sidebar.
   if (spec.other !== undefined) {
     await viewer.setPoint(page, spec.other);
-    await sleep(2000);
     const want = spec.verdict(spec.other);
     const after = await poll(async () => {
       const sep = separation(await snapshot(page));
@@ -394,7 +393,9 @@ async function snapshot(page) {
     }
     return out;
   }, Object.keys(layout.configById));
-  const png = decodePng(await page.screenshot({ type: "png", captureBeyondViewport: false }));
+  // Encoded for speed, not size: the same pixels, lossless, in a fraction of the CPU time,
+  // which the viewer preloading the record beside this poll needs.
+  const png = decodePng(await page.screenshot({ type: "png", captureBeyondViewport: false, optimizeForSpeed: true }));
   return { png, panels: layoutOf };
 }
 
