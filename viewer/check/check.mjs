@@ -393,9 +393,7 @@ async function snapshot(page) {
     }
     return out;
   }, Object.keys(layout.configById));
-  // Encoded for speed, not size: the same pixels, lossless, in a fraction of the CPU time,
-  // which the viewer preloading the record beside this poll needs.
-  const png = decodePng(await page.screenshot({ type: "png", captureBeyondViewport: false, optimizeForSpeed: true }));
+  const png = decodePng(await page.screenshot({ type: "png", captureBeyondViewport: false }));
   return { png, panels: layoutOf };
 }
 
