@@ -25,11 +25,13 @@ fn load_any(path: &std::path::Path) -> Result<Loaded, ExitCode> {
     Loaded::load(path).map_err(|e| fail(2, e))
 }
 
-fn run_failed(e: run::RunError) -> ExitCode {
+/// A run refused for what its manifest asks (exit status 2, naming the manifest), or one
+/// that failed (1).
+fn run_failed(manifest: &std::path::Path, e: run::RunError) -> ExitCode {
     match e {
         e @ (run::RunError::TooLong { .. }
         | run::RunError::TooBig { .. }
-        | run::RunError::TooLarge { .. }) => fail(2, e),
+        | run::RunError::TooLarge { .. }) => fail(2, format!("{}: {e}", manifest.display())),
         e => fail(1, e),
     }
 }
@@ -205,7 +207,7 @@ fn run_command(args: RunArgs) -> ExitCode {
             outcomes.iter().for_each(print_outcome);
             ExitCode::SUCCESS
         }
-        Err(e) => run_failed(e),
+        Err(e) => run_failed(&manifest, e),
     }
 }
 
@@ -245,7 +247,7 @@ fn merge_command(
             print_outcome(&o);
             ExitCode::SUCCESS
         }
-        Err(e) => run_failed(e),
+        Err(e) => run_failed(&manifest, e),
     }
 }
 

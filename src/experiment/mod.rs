@@ -91,6 +91,14 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
     /// Trajectory-steps of the whole work, for the cost estimate of a run.
     fn trajectory_steps(config: &Self::Config) -> f64;
 
+    /// The memory a run holds and the size of its record, estimated from the config
+    /// before anything is computed, so that a manifest asking for more than the machine
+    /// or the disk can take is refused with the fields to change. The default is for a
+    /// kind whose manifest's ranges keep both small.
+    fn size(_config: &Self::Config) -> Size {
+        Size::default()
+    }
+
     /// Compute the part named `part`; `tick(n)` reports `n` units of progress.
     fn compute(config: &Self::Config, part: &str, tick: Tick) -> Self::Part;
 
@@ -141,6 +149,30 @@ fn tagged<K: Kind>(config: &K::Config) -> Tagged<'_, K::Config> {
         kind: K::NAME,
         config,
     }
+}
+
+/// What a run of a kind holds and writes ([`Kind::size`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Size {
+    /// Memory each thread holds while it computes a part (its lanes' observed window and
+    /// the forcing table, as a map's run holds them).
+    pub per_thread_bytes: f64,
+    /// Memory held once for the whole run: the parts, then the record's messages.
+    pub held_bytes: f64,
+    /// The record's size on disk.
+    pub record_bytes: f64,
+    /// What makes the record that large, with the fields that set it (for the message of a
+    /// refused run).
+    pub record_what: String,
+    /// The fields to change for less memory or a smaller record.
+    pub shrink: &'static str,
+}
+
+/// Memory each thread holds while it integrates points of `tg` in SIMD lanes: the observed
+/// window of every lane and the forcing table ([`Size::per_thread_bytes`]).
+pub fn lanes_bytes(tg: &crate::integrate::TimeGrid) -> f64 {
+    let lanes = crate::classify::LANES as f64;
+    tg.window_len() as f64 * lanes * 8.0 + tg.n_steps as f64 * 24.0
 }
 
 /// A loaded, validated manifest of a kind.

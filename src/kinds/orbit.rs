@@ -7,7 +7,9 @@ use crate::experiment::channels::{
     TOPIC_ORBIT_MELNIKOV,
 };
 use crate::experiment::orbit::{compute, OrbitMsg, Sweep};
-use crate::experiment::{Channel, Figure, Files, Heading, Kind, Message, Messages, Tick};
+use crate::experiment::{
+    lanes_bytes, Channel, Figure, Files, Heading, Kind, Message, Messages, Size, Tick,
+};
 use crate::manifest::kinds::{parse_orbit, OrbitConfig};
 use crate::record::channels::to_json;
 use crate::record::read::parse;
@@ -17,6 +19,13 @@ use std::path::Path;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Orbit;
+
+/// Bytes a run holds per section point (the parts, then the record's messages) and bytes of
+/// the record per section point, measured on `orbit-gamma` with 200 values at t_end = 300
+/// and 1500 (28,600 and 258,000 section points: 93 and 184 MB of peak memory, 0.5 and
+/// 4.0 MB of record), rounded up.
+const HELD_BYTES_PER_STROBE: f64 = 400.0;
+const RECORD_BYTES_PER_STROBE: f64 = 20.0;
 
 /// Marks of points on the line.
 const LINE_MARKS: usize = 60;
@@ -106,6 +115,25 @@ impl Kind for Orbit {
         // in every sweep, at a full SIMD batch each for the sequential sweeps.
         let n = c.sweep.n as f64;
         steps * (3.0 * n + 2.0 * n * crate::classify::LANES as f64)
+    }
+
+    fn size(c: &OrbitConfig) -> Size {
+        let it = &c.dynamics.integration;
+        let tg = crate::integrate::TimeGrid::new(it.step, it.t_end, it.t_transient);
+        let window = (it.t_end - it.t_transient).max(0.0);
+        let strobes =
+            (window * c.dynamics.model.omega / std::f64::consts::TAU).floor() as usize + 1;
+        let total = (3 * c.sweep.n * strobes) as f64;
+        Size {
+            per_thread_bytes: lanes_bytes(&tg),
+            held_bytes: total * HELD_BYTES_PER_STROBE,
+            record_bytes: total * RECORD_BYTES_PER_STROBE,
+            record_what: format!(
+                "3 sweeps of {} values x {strobes} section points each ((integration.t_end - integration.t_transient) x omega / 2 pi)",
+                c.sweep.n
+            ),
+            shrink: "shorten integration.t_end - integration.t_transient or take fewer sweep.n values",
+        }
     }
 
     fn compute(c: &OrbitConfig, part: &str, tick: Tick) -> Vec<OrbitMsg> {

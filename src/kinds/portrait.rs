@@ -6,7 +6,9 @@ use crate::experiment::channels::{
 };
 use crate::experiment::portrait::{compute, Portrait as Point, PortraitMsg};
 use crate::experiment::record::nanos;
-use crate::experiment::{Channel, Figure, Files, Heading, Kind, Message, Messages, Tick};
+use crate::experiment::{
+    lanes_bytes, Channel, Figure, Files, Heading, Kind, Message, Messages, Size, Tick,
+};
 use crate::manifest::kinds::{parse_portrait, PortraitConfig};
 use crate::record::channels::to_json;
 use crate::record::read::parse;
@@ -23,6 +25,13 @@ use std::path::Path;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Portrait;
+
+/// Bytes a run holds per recorded sample (the part's trajectory messages, then the record's
+/// messages) and bytes of the record per sample, measured on `fig3-points` at t_end = 300
+/// and 3000 (25,005 and 250,005 samples: 69 and 540 MB of peak memory, 2.6 and 25.2 MB of
+/// record), rounded up.
+const HELD_BYTES_PER_SAMPLE: f64 = 2100.0;
+const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
 
 impl Kind for Portrait {
     const NAME: &'static str = "portrait";
@@ -51,6 +60,23 @@ impl Kind for Portrait {
     fn trajectory_steps(c: &PortraitConfig) -> f64 {
         let steps = (c.dynamics.integration.t_end / c.dynamics.integration.step).round();
         steps * c.points.len() as f64 * crate::classify::LANES as f64
+    }
+
+    fn size(c: &PortraitConfig) -> Size {
+        let it = &c.dynamics.integration;
+        let tg = crate::integrate::TimeGrid::new(it.step, it.t_end, it.t_transient);
+        let samples = tg.n_steps / c.decimate.max(1) + 1;
+        let total = (samples * c.points.len()) as f64;
+        Size {
+            per_thread_bytes: lanes_bytes(&tg),
+            held_bytes: total * HELD_BYTES_PER_SAMPLE,
+            record_bytes: total * RECORD_BYTES_PER_SAMPLE,
+            record_what: format!(
+                "{} points x {samples} samples per point (integration.t_end / integration.step / decimate)",
+                c.points.len()
+            ),
+            shrink: "shorten integration.t_end or raise decimate",
+        }
     }
 
     fn compute(c: &PortraitConfig, part: &str, tick: Tick) -> Point {

@@ -32,10 +32,28 @@ fn load<K: Kind>(
     })
 }
 
-/// Refuse a run of `share` of `fig`'s parts that is estimated too long (unless allowed);
-/// otherwise the estimate in seconds, logged before anything is computed.
+/// Refuse a run of `share` of `fig`'s parts that would need more memory than a run may,
+/// write a record too large (unless allowed; a shard is held to its merge's record) or is
+/// estimated too long (unless allowed); otherwise the estimate in seconds, logged before
+/// anything is computed.
 fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<f64> {
     let threads = rayon::current_num_threads();
+    let gib = |b: f64| b / (1u64 << 30) as f64;
+    let size = K::size(&fig.config);
+    let memory = size.per_thread_bytes * threads as f64 + size.held_bytes;
+    if memory > super::MAX_MEMORY_BYTES {
+        return Err(RunError::TooBig {
+            gib: gib(memory),
+            shrink: size.shrink.into(),
+        });
+    }
+    if size.record_bytes > super::LARGE_RECORD_BYTES && !opts.allow_large {
+        return Err(RunError::TooLarge {
+            gib: gib(size.record_bytes),
+            what: size.record_what,
+            shrink: size.shrink.into(),
+        });
+    }
     let steps = K::trajectory_steps(&fig.config) * share;
     let seconds = steps / (super::STEPS_PER_SECOND * threads as f64);
     if seconds > super::LONG_RUN_SECONDS && !opts.allow_long {

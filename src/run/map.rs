@@ -85,6 +85,7 @@ fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<Estimate
     if est.memory_bytes > MAX_MEMORY_BYTES {
         return Err(RunError::TooBig {
             gib: est.memory_bytes / (1u64 << 30) as f64,
+            shrink: "shrink integration.t_end / integration.step or the grid".into(),
         });
     }
     if est.seconds > LONG_RUN_SECONDS && !opts.allow_long {
@@ -97,8 +98,11 @@ fn check_cost(config: &Config, points: usize, opts: &Options) -> Result<Estimate
     if est.record_bytes > LARGE_RECORD_BYTES && !opts.allow_large {
         return Err(RunError::TooLarge {
             gib: est.record_bytes / (1u64 << 30) as f64,
-            recorded: est.recorded_points,
-            samples: est.samples_per_point,
+            what: format!(
+                "up to {} recorded points (record.stride, record.points, record.edge_points) x {} samples per point (integration.t_end / integration.step / record.decimate)",
+                est.recorded_points, est.samples_per_point
+            ),
+            shrink: "record fewer points or decimate more".into(),
         });
     }
     Ok(est)

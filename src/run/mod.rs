@@ -63,13 +63,15 @@ pub enum RunError {
     },
     #[error("cannot merge the shards of {key}: {problems}; nothing was written")]
     Merge { key: String, problems: String },
-    #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); shrink integration.t_end / integration.step or the grid")]
-    TooBig { gib: f64 },
-    #[error("this run would write a record of about {gib:.1} GiB: up to {recorded} recorded points (record.stride, record.points, record.edge_points) x {samples} samples per point (integration.t_end / integration.step / record.decimate); pass --allow-large to write it anyway, or record fewer points or decimate more")]
+    /// `shrink` says which fields to change.
+    #[error("this run would need about {gib:.1} GiB of memory (at most 8 GiB); {shrink}")]
+    TooBig { gib: f64, shrink: String },
+    /// `what` says what makes the record that large, `shrink` which fields to change.
+    #[error("this run would write a record of about {gib:.1} GiB: {what}; pass --allow-large to write it anyway, or {shrink}")]
     TooLarge {
         gib: f64,
-        recorded: usize,
-        samples: usize,
+        what: String,
+        shrink: String,
     },
 }
 

@@ -254,6 +254,59 @@ fn a_run_whose_record_is_too_large_is_refused_unless_allowed() {
     }
 }
 
+/// A portrait or an orbit diagram whose parts would not fit in memory is refused before
+/// anything is computed, naming the manifest and the fields to change, with nothing
+/// written: each sample of a portrait and each section point of an orbit diagram is held
+/// until the record is written.
+#[test]
+fn a_kind_whose_parts_would_not_fit_in_memory_is_refused() {
+    let d = Dir::new();
+    for base in ["fig3.json", "fig3-event.json"] {
+        let text = std::fs::read_to_string(crate::common::root().join("experiments").join(base));
+        d.write(base, &text.unwrap());
+    }
+    let read = |name: &str| -> serde_json::Value {
+        let path = crate::common::root().join("experiments").join(name);
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let long = serde_json::json!({ "method": "rk4-event", "step": 0.003, "t_end": 3000.0, "t_transient": 150.0 });
+    let mut portrait = read("fig3-points.json");
+    portrait["decimate"] = 1.into();
+    portrait["integration"] = long.clone();
+    let mut orbit = read("orbit-gamma.json");
+    orbit["sweep"]["n"] = 100_000.into();
+    orbit["integration"] = long;
+    let written = vec![
+        "fig3-event.json".to_string(),
+        "fig3.json".to_string(),
+        "m.json".to_string(),
+    ];
+    for (m, want) in [
+        (
+            portrait,
+            ["about 10.3 GiB of memory", "integration.t_end", "decimate"],
+        ),
+        (
+            orbit,
+            [
+                "about 102.0 GiB of memory",
+                "integration.t_transient",
+                "sweep.n",
+            ],
+        ),
+    ] {
+        d.write("m.json", &m.to_string());
+        let o = d.run(&["run", "--threads", "2", "m.json"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains("m.json: this run would need"), "{e}");
+        for w in want {
+            assert!(e.contains(w), "{w:?}: {e}");
+        }
+        assert_eq!(d.files(), written);
+    }
+}
+
 /// The memory estimate counts the observed window `k_1..=N`, 32 lanes of 8 bytes a sample
 /// on each thread, beside 24 bytes a step for the forcing: with N = 1e8 steps on one
 /// thread a whole window needs 26.1 GiB, half of one 14.2 GiB, and a window of two samples

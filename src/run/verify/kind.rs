@@ -48,9 +48,14 @@ pub fn check_file(
             };
             check_key(self.path, &file_key, key::<K>(&config), FIGURE_ENGINE)?;
             let threads = rayon::current_num_threads() as f64;
+            // Every part of a kind costs alike, in time and in what it holds.
+            let share = held.len() as f64 / total.max(1) as f64;
+            let size = K::size(&config);
             let est = crate::run::Estimate {
                 seconds: K::trajectory_steps(&config) / (crate::run::STEPS_PER_SECOND * threads)
-                    * (held.len() as f64 / total.max(1) as f64),
+                    * share,
+                memory_bytes: size.per_thread_bytes * threads
+                    + size.held_bytes * self.n.min(held.len()) as f64 / total.max(1) as f64,
                 ..Default::default()
             };
             check_cost(self.path, est, self.n, held.len(), "parts")?;
