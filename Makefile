@@ -55,8 +55,9 @@ golden: fig3-event
 	for m in $(GOLDEN); do $(BIN) run experiments/$$m.json && $(BIN) report experiments/$$m.json || exit 1; done
 
 # The integration tests (the workspace's tests/it package) and the doc tests (benches are
-# run by `make bench` only): the default tier.
-test:
+# run by `make bench` only): the default tier. The tests run their own build of the command
+# line, so `build` first keeps target/release/stickslip as current as the library they test.
+test: build
 	$(CARGO) test --release --locked --workspace
 
 # The slow tier: the long known-answer runs, marked #[ignore] (docs/architecture.md).
