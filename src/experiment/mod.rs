@@ -93,8 +93,8 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
 
     /// The memory a run holds and the size of its record, estimated from the config
     /// before anything is computed, so that a manifest asking for more than the machine
-    /// or the disk can take is refused with the fields to change. The default is for a
-    /// kind whose manifest's ranges keep both small.
+    /// or the disk can take is refused with the fields to change. The default (nothing) is
+    /// for a kind whose manifest's ranges keep both small, as the friction curve's do.
     fn size(_config: &Self::Config) -> Size {
         Size::default()
     }

@@ -11,7 +11,7 @@ use crate::experiment::channels::{
     TOPIC_UNCERTAINTY_X, TOPIC_WELL_UNCERTAINTY,
 };
 use crate::experiment::onset::{columns, OnsetMsg};
-use crate::experiment::{Channel, Figure, Files, Heading, Kind, Message, Messages, Tick};
+use crate::experiment::{Channel, Figure, Files, Heading, Kind, Message, Messages, Size, Tick};
 use crate::manifest::basin::BasinConfig;
 use crate::manifest::kinds::parse_basin;
 use crate::record::channels::to_json;
@@ -26,6 +26,13 @@ use std::path::Path;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Basin;
+
+/// Bytes a run holds per start of every value (its labels in both partitions, then the
+/// record's messages) and bytes of the record per start, measured on `basins-gamma` with 4
+/// drawn values of 100 x 100 and 300 x 300 starts (23 and 62 MB of peak memory, 31 and
+/// 117 KB of record), rounded up.
+const HELD_BYTES_PER_START: f64 = 130.0;
+const RECORD_BYTES_PER_START: f64 = 1.0;
 
 /// The basin of one value as a `foxglove.Grid` in frame `basin`: one cell per start, laid
 /// out over (x0, v0) with the box's corner as origin, float32 fields `attractor` (the id; 0
@@ -176,6 +183,21 @@ impl Kind for Basin {
 
     fn trajectory_steps(c: &BasinConfig) -> f64 {
         crate::experiment::basin::trajectory_steps(c)
+    }
+
+    fn size(c: &BasinConfig) -> Size {
+        let values = Self::parts(c).len();
+        let starts = c.starts.x.n * c.starts.v.n;
+        let total = (values * starts) as f64;
+        Size {
+            per_thread_bytes: 0.0,
+            held_bytes: total * HELD_BYTES_PER_START,
+            record_bytes: total * RECORD_BYTES_PER_START,
+            record_what: format!(
+                "{values} values x {starts} starts each (starts.x.n x starts.v.n)"
+            ),
+            shrink: "take fewer starts (starts.x.n, starts.v.n) or fewer values",
+        }
     }
 
     fn compute(c: &BasinConfig, part: &str, tick: Tick) -> BasinPart {

@@ -254,10 +254,10 @@ fn a_run_whose_record_is_too_large_is_refused_unless_allowed() {
     }
 }
 
-/// A portrait or an orbit diagram whose parts would not fit in memory is refused before
-/// anything is computed, naming the manifest and the fields to change, with nothing
-/// written: each sample of a portrait and each section point of an orbit diagram is held
-/// until the record is written.
+/// A portrait, an orbit diagram or a basin whose parts would not fit in memory is refused
+/// before anything is computed, even with `--allow-long`, naming the manifest and the fields
+/// to change, with nothing written: each sample of a portrait, each section point of an
+/// orbit diagram and each start of a basin is held until the record is written.
 #[test]
 fn a_kind_whose_parts_would_not_fit_in_memory_is_refused() {
     let d = Dir::new();
@@ -276,6 +276,9 @@ fn a_kind_whose_parts_would_not_fit_in_memory_is_refused() {
     let mut orbit = read("orbit-gamma.json");
     orbit["sweep"]["n"] = 100_000.into();
     orbit["integration"] = long;
+    let mut onset = read("onset.json");
+    onset["starts"]["x"]["n"] = 2000.into();
+    onset["starts"]["v"]["n"] = 2000.into();
     let written = vec![
         "fig3-event.json".to_string(),
         "fig3.json".to_string(),
@@ -294,9 +297,13 @@ fn a_kind_whose_parts_would_not_fit_in_memory_is_refused() {
                 "sweep.n",
             ],
         ),
+        (
+            onset,
+            ["about 34.9 GiB of memory", "starts.x.n", "fewer values"],
+        ),
     ] {
         d.write("m.json", &m.to_string());
-        let o = d.run(&["run", "--threads", "2", "m.json"]);
+        let o = d.run(&["run", "--threads", "2", "--allow-long", "m.json"]);
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{e}");
         assert!(e.contains("m.json: this run would need"), "{e}");
