@@ -6,8 +6,8 @@
 use super::figure_shard::{check_shard, owned, write_shard};
 use super::resume::{complete, resume};
 use super::shard::Shard;
-use super::{io, progress_bar, write_with, Job, Options, Result, RunError, Unit};
-use crate::experiment::{record, Figure, Kind, Size, Stored, FIGURE_ENGINE};
+use super::{io, progress_bar, write_with, Estimate, Job, Options, Result, RunError, Unit};
+use crate::experiment::{record, Figure, Kind, Stored, FIGURE_ENGINE};
 use crate::record::RecordError;
 use std::path::{Path, PathBuf};
 
@@ -34,12 +34,12 @@ fn load<K: Kind>(
 
 /// Refuse a run of `share` of `fig`'s parts that would need more memory than a run may,
 /// write a record too large (unless allowed; a shard is held to its merge's record) or is
-/// estimated too long (unless allowed); otherwise the estimate in seconds, logged before
-/// anything is computed.
-fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<(f64, Size)> {
+/// estimated too long (unless allowed); otherwise its estimate (time, memory, record), logged
+/// before anything is computed.
+fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Estimate> {
     let threads = rayon::current_num_threads();
     let gib = |b: f64| b / (1u64 << 30) as f64;
-    let mut size = K::size(&fig.config);
+    let size = K::size(&fig.config);
     let memory = size.per_thread_bytes * threads as f64 + size.held_bytes;
     if memory > super::MAX_MEMORY_BYTES {
         return Err(RunError::TooBig {
@@ -54,8 +54,6 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<(f
             shrink: size.shrink.into(),
         });
     }
-    // What the estimate line reports: the memory of this run on its threads.
-    size.held_bytes = memory;
     let steps = K::trajectory_steps(&fig.config) * share;
     let seconds = steps / (super::STEPS_PER_SECOND * threads as f64);
     if seconds > super::LONG_RUN_SECONDS && !opts.allow_long {
@@ -65,30 +63,37 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<(f
             threads,
         });
     }
-    Ok((seconds, size))
+    Ok(Estimate {
+        seconds,
+        memory_bytes: memory,
+        record_bytes: size.record_bytes,
+        ..Default::default()
+    })
 }
 
-/// The estimate counts every start and the exponent's whole budget to `settle.t_end`; a
-/// start still unsettled runs on to `settle.t_max`, and the last batch of lines may pass the
-/// budget, so a basin near its onset can take a few times as long.
-/// With the memory and the record's size when the kind estimates them ([`Kind::size`]).
-fn estimate_line(seconds: f64, size: &Size, parts: usize, of: usize) -> String {
+/// The line logged before a kind's run: its time, and its memory and record size when the
+/// kind estimates them ([`Kind::size`]). A basin's time counts every start and the
+/// exponent's whole budget to `settle.t_end`; a start still unsettled runs on to
+/// `settle.t_max`, and the last batch of lines may pass the budget, so a basin near its
+/// onset can take a few times as long.
+fn estimate_line(est: &Estimate, parts: usize, of: usize) -> String {
     let share = if parts == of {
         format!("{parts} parts")
     } else {
         format!("{parts} of the {of} parts")
     };
-    let sized = if size.record_bytes > 0.0 {
+    let sized = if est.record_bytes > 0.0 {
         format!(
             ", {:.2} GiB of memory, a record of about {:.0} MB",
-            size.held_bytes / (1u64 << 30) as f64,
-            size.record_bytes / 1e6
+            est.memory_bytes / (1u64 << 30) as f64,
+            est.record_bytes / 1e6
         )
     } else {
         String::new()
     };
     format!(
-        "estimated: {seconds:.0} s for {share} on {} threads{sized}",
+        "estimated: {:.0} s for {share} on {} threads{sized}",
+        est.seconds,
         rayon::current_num_threads()
     )
 }
@@ -171,8 +176,8 @@ impl<K: Kind> Job for Figure<K> {
 
     fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
         let of = self.slots();
-        let (seconds, size) = check_cost(self, owned as f64 / of.max(1) as f64, opts)?;
-        Ok(estimate_line(seconds, &size, owned, of))
+        let est = check_cost(self, owned as f64 / of.max(1) as f64, opts)?;
+        Ok(estimate_line(&est, owned, of))
     }
 
     fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
