@@ -10,7 +10,8 @@ use super::{
     io, progress_bar, write_with, Job, MapStats, Options, Result, RunError, Unit,
     LARGE_RECORD_BYTES, LONG_RUN_SECONDS, MAX_MEMORY_BYTES, STEPS_PER_SECOND,
 };
-use crate::classify::{classify_batch, Class, Verdict, Workspace, LANES};
+use crate::classify::{Class, Verdict, Workspace, LANES};
+use crate::indicators;
 use crate::manifest::{Config, Manifest};
 use crate::record::shard::{read_shard, write_shard};
 use crate::record::{self, RunData};
@@ -147,9 +148,9 @@ fn compute(
         None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
     };
     let problem = config.problem();
-    let indicators = config
+    let prepared = config
         .indicators
-        .map(|spec| crate::indicators::Prepared::new(&problem, spec));
+        .map(|spec| indicators::Prepared::new(&problem, spec));
     let verdicts = complete(
         verdicts,
         || Workspace::new(&problem.time),
@@ -157,7 +158,13 @@ fn compute(
             let (first, end) = span(b);
             let mut out = Vec::with_capacity(end - first);
             for chunk in ids[first..end].chunks(LANES) {
-                out.extend(verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws));
+                out.extend(indicators::verdicts(
+                    &problem,
+                    prepared.as_ref(),
+                    &grid,
+                    chunk,
+                    ws,
+                ));
                 bar.inc(chunk.len() as u64);
             }
             checkpoint::save(partial, key, b, first, &out)
@@ -169,25 +176,6 @@ fn compute(
         bar.finish_and_clear();
     }
     Ok((verdicts.into_iter().flatten().collect(), resumed))
-}
-
-/// The verdicts of one batch of grid points `ids` (at most [`LANES`]), with the
-/// indicators when the manifest asks for them: what a run records of each point.
-pub(crate) fn verdicts_of(
-    problem: &crate::classify::Problem,
-    indicators: Option<&crate::indicators::Prepared>,
-    grid: &crate::grid::Grid,
-    ids: &[usize],
-    ws: &mut Workspace,
-) -> Vec<Verdict> {
-    let pts: Vec<_> = ids.iter().map(|&id| grid.point(id)).collect();
-    let mut verdicts = classify_batch(problem, &pts, ws);
-    if let Some(ind) = indicators {
-        for (v, values) in verdicts.iter_mut().zip(ind.values(problem, &pts)) {
-            v.indicators = values;
-        }
-    }
-    verdicts
 }
 
 /// Trace the recorded points of a finished grid and write the whole record to `path`.

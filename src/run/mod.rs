@@ -26,7 +26,6 @@ use std::time::Instant;
 
 use files::{lock, reusable, reuse, tmp_name, write_with};
 pub use files::{write_atomic, VERIFY_SEED};
-pub(crate) use map::verdicts_of;
 pub use map::{block_size, estimate, Estimate};
 
 /// Trajectory-steps per second per thread assumed by [`Estimate`]: Fig. 3 counts 2e9 of

@@ -29,7 +29,9 @@ fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
     ids.par_chunks(LANES)
         .map_init(
             || Workspace::new(&problem.time),
-            |ws, chunk| crate::run::verdicts_of(&problem, indicators.as_ref(), &grid, chunk, ws),
+            |ws, chunk| {
+                crate::indicators::verdicts(&problem, indicators.as_ref(), &grid, chunk, ws)
+            },
         )
         .flatten_iter()
         .collect()
