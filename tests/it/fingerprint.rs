@@ -122,3 +122,44 @@ fn a_comment_does_not_re_key() {
         normalise_source("let a = 1;\nlet b = 2;\n")
     );
 }
+
+/// What a map records of a point is decided inside the fingerprint: no source outside
+/// `ENGINE_FILES` and `FIGURE_FILES` makes a verdict (`classify_batch`) or sets the
+/// indicator values it carries, so a change to either re-keys every record it shapes.
+#[test]
+fn no_file_outside_the_key_makes_a_verdict() {
+    fn walk(p: &Path, out: &mut Vec<std::path::PathBuf>) {
+        if p.is_dir() {
+            for e in std::fs::read_dir(p).unwrap() {
+                walk(&e.unwrap().path(), out);
+            }
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p.to_path_buf());
+        }
+    }
+    let mut files = Vec::new();
+    walk(&root("src"), &mut files);
+    let keyed: Vec<std::path::PathBuf> = ENGINE_FILES
+        .iter()
+        .chain(FIGURE_FILES)
+        .map(|f| root(f))
+        .collect();
+    let outside: Vec<_> = files
+        .iter()
+        .filter(|f| !keyed.iter().any(|k| f.starts_with(k)))
+        .collect();
+    assert!(
+        outside.iter().any(|f| f.ends_with("run/map.rs")),
+        "src/run is outside the key"
+    );
+    for f in outside {
+        let text = normalise_source(&std::fs::read_to_string(f).unwrap());
+        for call in ["classify_batch(", ".indicators = "] {
+            assert!(
+                !text.contains(call),
+                "{} calls {call:?} outside the fingerprinted files: move it into them",
+                f.display()
+            );
+        }
+    }
+}
