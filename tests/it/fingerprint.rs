@@ -17,21 +17,22 @@ fn read(p: &str) -> String {
     std::fs::read_to_string(root(p)).unwrap_or_else(|e| panic!("{p}: {e}"))
 }
 
+/// Every file under `p` (or `p` itself when it is a file).
+fn files_under(p: &Path) -> Vec<std::path::PathBuf> {
+    if !p.is_dir() {
+        return vec![p.to_path_buf()];
+    }
+    std::fs::read_dir(p)
+        .unwrap()
+        .flat_map(|e| files_under(&e.unwrap().path()))
+        .collect()
+}
+
 fn sources(dirs: &[&str]) -> Vec<String> {
-    fn walk(p: &Path, out: &mut Vec<String>) {
-        if p.is_dir() {
-            for e in std::fs::read_dir(p).unwrap() {
-                walk(&e.unwrap().path(), out);
-            }
-        } else {
-            out.push(normalise_source(&std::fs::read_to_string(p).unwrap()));
-        }
-    }
-    let mut out = Vec::new();
-    for d in dirs {
-        walk(&root(d), &mut out);
-    }
-    out
+    dirs.iter()
+        .flat_map(|d| files_under(&root(d)))
+        .map(|f| normalise_source(&std::fs::read_to_string(f).unwrap()))
+        .collect()
 }
 
 fn names(locked: &str) -> Vec<&str> {
@@ -128,17 +129,10 @@ fn a_comment_does_not_re_key() {
 /// indicator values it carries, so a change to either re-keys every record it shapes.
 #[test]
 fn no_file_outside_the_key_makes_a_verdict() {
-    fn walk(p: &Path, out: &mut Vec<std::path::PathBuf>) {
-        if p.is_dir() {
-            for e in std::fs::read_dir(p).unwrap() {
-                walk(&e.unwrap().path(), out);
-            }
-        } else if p.extension().is_some_and(|e| e == "rs") {
-            out.push(p.to_path_buf());
-        }
-    }
-    let mut files = Vec::new();
-    walk(&root("src"), &mut files);
+    let files: Vec<_> = files_under(&root("src"))
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "rs"))
+        .collect();
     let keyed: Vec<std::path::PathBuf> = ENGINE_FILES
         .iter()
         .chain(FIGURE_FILES)
