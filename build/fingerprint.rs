@@ -13,9 +13,10 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-/// The engine of a map: the numerics, the record writer, and the manifest code that turns a
+/// The engine of a map: the numerics, the record writer, the manifest code that turns a
 /// config into the problem the numerics solve (`Config::problem`, `Dynamics::problem`, a
-/// sweep's values and the parameter each one sets), beside its checks and messages.
+/// sweep's values and the parameter each one sets), beside its checks and messages, and
+/// the map's own computations (`kinds/map.rs`: a batch's verdicts, the traced points).
 pub const ENGINE_FILES: &[&str] = &[
     "src/manifest",
     "src/model.rs",
@@ -28,6 +29,7 @@ pub const ENGINE_FILES: &[&str] = &[
     "src/grid.rs",
     "src/melnikov.rs",
     "src/record",
+    "src/kinds/map.rs",
 ];
 
 /// What the kinds beside the map (friction, orbit, portrait) compute and record with, on

@@ -5,14 +5,16 @@
 //! [`with_kind`]: a caller that must act on "the kind this file names" writes a [`Visit`]
 //! whose generic method is monomorphised once per kind, so no stage of the pipeline
 //! matches on kinds. The map is not a [`Kind`] (its record streams millions of points
-//! through its own writer), but it runs on the same run path (`run::Job`) and its name is
-//! the first of [`NAMES`].
+//! through its own writer), but it runs on the same run path (`run::Job`), its name is
+//! the first of [`NAMES`], and what it computes is its module here ([`map`]).
 //!
 //! The modules are fingerprinted into `FIGURE_ENGINE` (`build/fingerprint.rs`): a kind's
-//! channels, messages and parts decide its record's bytes.
+//! channels, messages and parts decide its record's bytes. [`map`] is in the map's
+//! `ENGINE` too.
 
 pub mod basin;
 pub mod friction;
+pub mod map;
 pub mod orbit;
 pub mod portrait;
 

@@ -10,12 +10,12 @@ use super::{
     io, progress_bar, write_with, Job, MapStats, Options, Result, RunError, Unit,
     LARGE_RECORD_BYTES, LONG_RUN_SECONDS, MAX_MEMORY_BYTES, STEPS_PER_SECOND,
 };
-use crate::classify::{Class, Verdict, Workspace, LANES};
-use crate::indicators;
+use crate::classify::{Class, Verdict, LANES};
+use crate::kinds::map::Points;
 use crate::manifest::{Config, Manifest};
 use crate::record::shard::{read_shard, write_shard};
 use crate::record::{self, RunData};
-use crate::replay::{trace_batch, Trace, TRACE_POINTS};
+use crate::replay::{Trace, TRACE_POINTS};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -147,24 +147,15 @@ fn compute(
         }
         None => progress_bar(opts.progress, (n - resumed) as u64, "integrating"),
     };
-    let problem = config.problem();
-    let prepared = config
-        .indicators
-        .map(|spec| indicators::Prepared::new(&problem, spec));
+    let points = Points::new(config);
     let verdicts = complete(
         verdicts,
-        || Workspace::new(&problem.time),
+        || points.workspace(),
         |ws, b| {
             let (first, end) = span(b);
             let mut out = Vec::with_capacity(end - first);
             for chunk in ids[first..end].chunks(LANES) {
-                out.extend(indicators::verdicts(
-                    &problem,
-                    prepared.as_ref(),
-                    &grid,
-                    chunk,
-                    ws,
-                ));
+                out.extend(points.verdicts(chunk, ws));
                 bar.inc(chunk.len() as u64);
             }
             checkpoint::save(partial, key, b, first, &out)
@@ -180,21 +171,11 @@ fn compute(
 
 /// Trace the recorded points of a finished grid and write the whole record to `path`.
 fn write_record(config: &Config, key: &str, verdicts: &[Verdict], path: &Path) -> Result<()> {
-    let grid = config.grid();
-    let problem = config.problem();
-    let classes: Vec<Class> = verdicts.iter().map(|v| v.class).collect();
-    let recorded = record::select::recorded_points(&grid, &config.record, &classes);
-    let traces: Vec<(usize, Trace)> = recorded
+    let points = Points::new(config);
+    let traces: Vec<(usize, Trace)> = points
+        .recorded(verdicts)
         .par_chunks(TRACE_POINTS)
-        .flat_map_iter(|ids| {
-            let items: Vec<_> = ids
-                .iter()
-                .map(|&id| (grid.point(id), verdicts[id].amplitude))
-                .collect();
-            ids.iter()
-                .copied()
-                .zip(trace_batch(&problem, &items, config.record.decimate))
-        })
+        .flat_map_iter(|items| items.iter().map(|&(id, _)| id).zip(points.traces(items)))
         .collect();
     let data = RunData {
         config,

@@ -124,36 +124,55 @@ fn a_comment_does_not_re_key() {
     );
 }
 
-/// What a map records of a point is decided inside the fingerprint: no source outside
-/// `ENGINE_FILES` and `FIGURE_FILES` makes a verdict (`classify_batch`) or sets the
-/// indicator values it carries, so a change to either re-keys every record it shapes.
+/// What a record holds is decided inside its key. No source outside `ENGINE_FILES` and
+/// `FIGURE_FILES` makes a verdict (`classify_batch`), sets the indicator values it carries
+/// or replays a trajectory for the record (`trace_batch`); and none outside the map's own
+/// `ENGINE_FILES` (the kinds' files do not key a map) prepares a map's indicators or picks
+/// the points its record traces. So a change to any of them re-keys every record it shapes.
 #[test]
-fn no_file_outside_the_key_makes_a_verdict() {
+fn no_file_outside_the_key_decides_a_record() {
     let files: Vec<_> = files_under(&root("src"))
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "rs"))
         .collect();
-    let keyed: Vec<std::path::PathBuf> = ENGINE_FILES
-        .iter()
-        .chain(FIGURE_FILES)
-        .map(|f| root(f))
-        .collect();
-    let outside: Vec<_> = files
-        .iter()
-        .filter(|f| !keyed.iter().any(|k| f.starts_with(k)))
-        .collect();
+    let under = |lists: &[&[&str]], f: &std::path::Path| {
+        lists
+            .iter()
+            .flat_map(|l| l.iter())
+            .any(|k| f.starts_with(root(k)))
+    };
     assert!(
-        outside.iter().any(|f| f.ends_with("run/map.rs")),
+        files
+            .iter()
+            .any(|f| f.ends_with("run/map.rs") && !under(&[ENGINE_FILES, FIGURE_FILES], f)),
         "src/run is outside the key"
     );
-    for f in outside {
+    assert!(
+        files
+            .iter()
+            .any(|f| f.ends_with("kinds/orbit.rs") && !under(&[ENGINE_FILES], f)),
+        "the kinds' modules are outside the map's key"
+    );
+    let rules: [(&[&[&str]], &[&str]); 2] = [
+        (
+            &[ENGINE_FILES, FIGURE_FILES],
+            &["classify_batch(", ".indicators = ", "trace_batch("],
+        ),
+        (&[ENGINE_FILES], &["Prepared::new(", "recorded_points("]),
+    ];
+    for f in &files {
         let text = normalise_source(&std::fs::read_to_string(f).unwrap());
-        for call in ["classify_batch(", ".indicators = "] {
-            assert!(
-                !text.contains(call),
-                "{} calls {call:?} outside the fingerprinted files: move it into them",
-                f.display()
-            );
+        for (keyed, calls) in rules {
+            if under(keyed, f) {
+                continue;
+            }
+            for call in calls {
+                assert!(
+                    !text.contains(call),
+                    "{} calls {call:?} outside the files that key the records it shapes: move it into them",
+                    f.display()
+                );
+            }
         }
     }
 }

@@ -3,13 +3,14 @@
 //! stroboscopic samples replayed and compared message by message.
 
 use super::{check_cost, check_key, diff_fields, sample, Difference, Found, Result, VerifyError};
-use crate::classify::{Verdict, Workspace, LANES};
+use crate::classify::{Verdict, LANES};
+use crate::kinds::map::Points;
 use crate::manifest::{Config, ENGINE};
 use crate::record::read::Trace as RecordedTrace;
 use crate::record::schema::PointMsg;
 use crate::record::shard::ShardRecord;
 use crate::record::{self, RecordError, Recorded};
-use crate::replay::{trace_batch, Trace, TRACE_POINTS};
+use crate::replay::{Trace, TRACE_POINTS};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
@@ -21,17 +22,11 @@ fn unit(id: usize, (i, j): (usize, usize)) -> String {
 /// The verdicts of `ids` recomputed with this binary (indicators included).
 fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
     use rayon::prelude::*;
-    let grid = config.grid();
-    let problem = config.problem();
-    let indicators = config
-        .indicators
-        .map(|spec| crate::indicators::Prepared::new(&problem, spec));
+    let points = Points::new(config);
     ids.par_chunks(LANES)
         .map_init(
-            || Workspace::new(&problem.time),
-            |ws, chunk| {
-                crate::indicators::verdicts(&problem, indicators.as_ref(), &grid, chunk, ws)
-            },
+            || points.workspace(),
+            |ws, chunk| points.verdicts(chunk, ws),
         )
         .flatten_iter()
         .collect()
@@ -39,25 +34,22 @@ fn recompute(config: &Config, ids: &[usize]) -> Vec<Verdict> {
 
 /// The recorded points `(id, amplitude, recorded trace)` replayed with this binary, their
 /// trajectory and stroboscopic samples compared message by message with the file's.
-fn compare_traces(config: &Config, points: &[(usize, f64, RecordedTrace)]) -> Vec<Difference> {
+fn compare_traces(config: &Config, recorded: &[(usize, f64, RecordedTrace)]) -> Vec<Difference> {
     use crate::record::write::{poincare_msg, samples_msgs, trajectory_msg};
     use rayon::prelude::*;
     let grid = config.grid();
-    let problem = config.problem();
+    let points = Points::new(config);
     let (alpha, k_transient) = (config.wandering.alpha, config.time_grid().k_transient);
-    let traces: Vec<(usize, f64, Trace)> = points
+    let traces: Vec<(usize, f64, Trace)> = recorded
         .par_chunks(TRACE_POINTS)
         .flat_map_iter(|chunk| {
-            let items: Vec<_> = chunk
-                .iter()
-                .map(|(id, a, _)| (grid.point(*id), *a))
-                .collect();
-            let traces = trace_batch(&problem, &items, config.record.decimate);
+            let items: Vec<_> = chunk.iter().map(|(id, a, _)| (*id, *a)).collect();
+            let traces = points.traces(&items);
             chunk.iter().zip(traces).map(|((id, a, _), t)| (*id, *a, t))
         })
         .collect();
     let mut out = Vec::new();
-    for ((id, amplitude, tr), (_, _, old)) in traces.into_iter().zip(points) {
+    for ((id, amplitude, tr), (_, _, old)) in traces.into_iter().zip(recorded) {
         let (i, j) = grid.ij(id);
         let ij = (i as u64, j as u64);
         let samples: Vec<_> = tr
