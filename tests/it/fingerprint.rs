@@ -127,8 +127,9 @@ fn a_comment_does_not_re_key() {
 /// What a record holds is decided inside its key. No source outside `ENGINE_FILES` and
 /// `FIGURE_FILES` makes a verdict (`classify_batch`), sets the indicator values it carries
 /// or replays a trajectory for the record (`trace_batch`); and none outside the map's own
-/// `ENGINE_FILES` (the kinds' files do not key a map) prepares a map's indicators or picks
-/// the points its record traces. So a change to any of them re-keys every record it shapes.
+/// `ENGINE_FILES` (the kinds' files do not key a map) prepares indicators or picks the points
+/// a record traces, but a kind's own computations (`src/experiment`, `src/basin`), which do
+/// so for its record under its key. So a change to any of them re-keys every record it shapes.
 #[test]
 fn no_file_outside_the_key_decides_a_record() {
     let files: Vec<_> = files_under(&root("src"))
@@ -158,7 +159,11 @@ fn no_file_outside_the_key_decides_a_record() {
             &[ENGINE_FILES, FIGURE_FILES],
             &["classify_batch(", ".indicators = ", "trace_batch("],
         ),
-        (&[ENGINE_FILES], &["Prepared::new(", "recorded_points("]),
+        // A kind's own computations may prepare indicators for its record, under its key.
+        (
+            &[ENGINE_FILES, &["src/experiment", "src/basin"]],
+            &["Prepared::new(", "recorded_points("],
+        ),
     ];
     for f in &files {
         let text = normalise_source(&std::fs::read_to_string(f).unwrap());
