@@ -276,9 +276,6 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
     } else {
         (Vec::new(), Vec::new())
     };
-    let grid_counts: Vec<u64> = (1..=table.found.len() as u32)
-        .map(|id| grid.iter().filter(|&&g| g == id).count() as u64)
-        .collect();
     let fits = c.design().map(|d| {
         let b = &c.starts;
         let [attractors, wells] =
@@ -294,8 +291,34 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
         )
     });
     let (uncertainty, well_uncertainty) = fits.unzip();
-    let mixing = mixing_of(c, k, &grid);
-    let well_mixing = mixing_of(c, k, &wells);
+    let mixing = (mixing_of(c, k, &grid), mixing_of(c, k, &wells));
+    BasinPart {
+        attractors: attractors_msg(c, k, &table, (&grid, &wells), &mixing),
+        grid,
+        wells,
+        uncertainty,
+        well_uncertainty,
+    }
+}
+
+/// The mixing measures of a drawn grid: its basin entropy and its ball test.
+type Measures = Option<(Entropy, BallTest)>;
+
+/// The message of value `k`: the attractors `table` found, with their shares of the drawn
+/// `grid` (empty when `k` is not drawn) and of its `wells`, and the mixing measures of both
+/// partitions.
+fn attractors_msg(
+    c: &BasinConfig,
+    k: usize,
+    table: &Attractors,
+    (grid, wells): (&[u32], &[u32]),
+    (mixing, well_mixing): &(Measures, Measures),
+) -> AttractorsMsg {
+    let pt = c.point(k);
+    let drawn = c.draw.contains(&k);
+    let grid_counts: Vec<u64> = (1..=table.found.len() as u32)
+        .map(|id| grid.iter().filter(|&&g| g == id).count() as u64)
+        .collect();
     let n_grid = grid.len().max(1) as f64;
     let found = &table.found;
     let mut point_attractor = Vec::new();
@@ -314,74 +337,67 @@ pub fn compute(c: &BasinConfig, k: usize, tick: &(dyn Fn(u64) + Sync)) -> BasinP
             .take(found.len())
             .collect()
     };
-    let entropy = |m: &Option<(Entropy, BallTest)>| {
+    let entropy = |m: &Measures| {
         m.as_ref()
             .map_or((0.0, 0.0, 0.0, 0.0, "not drawn"), |(e, b)| {
                 (e.s_b, e.s_bb, b.s_bb, b.sigma, b.verdict.as_str())
             })
     };
-    let (s_b, s_bb, ball_s_bb, ball_sigma, ball_verdict) = entropy(&mixing);
-    let (well_s_b, well_s_bb, well_ball_s_bb, well_ball_sigma, well_verdict) =
-        entropy(&well_mixing);
+    let (s_b, s_bb, ball_s_bb, ball_sigma, ball_verdict) = entropy(mixing);
+    let (well_s_b, well_s_bb, well_ball_s_bb, well_ball_sigma, well_verdict) = entropy(well_mixing);
     let ball = mixing.as_ref().map(|m| &m.1);
-    BasinPart {
-        attractors: AttractorsMsg {
-            k: k as u64,
-            value: c.value(k).unwrap_or(0.0),
-            v_star: pt.v_star,
-            gamma: pt.gamma,
-            drawn,
-            starts: found.iter().map(|a| a.starts).sum::<u64>() + table.unbounded + table.unsettled,
-            unbounded: table.unbounded,
-            unsettled: table.unsettled,
-            grid_unsettled: grid.iter().filter(|&&g| g == UNSETTLED).count() as u64,
-            entropy_box: mixing.as_ref().map_or(0, |m| m.0.side as u64),
-            s_b,
-            s_bb,
-            ball_radius: ball.map_or(0, |b| b.radius as u64),
-            ball_balls: ball.map_or(0, |b| b.balls),
-            ball_s_bb,
-            ball_sigma,
-            ball_test: ball_verdict.to_string(),
-            well_s_b,
-            well_s_bb,
-            well_ball_s_bb,
-            well_ball_sigma,
-            well_ball_test: well_verdict.to_string(),
-            well_grid_starts: WELL_LABELS
+    AttractorsMsg {
+        k: k as u64,
+        value: c.value(k).unwrap_or(0.0),
+        v_star: pt.v_star,
+        gamma: pt.gamma,
+        drawn,
+        starts: found.iter().map(|a| a.starts).sum::<u64>() + table.unbounded + table.unsettled,
+        unbounded: table.unbounded,
+        unsettled: table.unsettled,
+        grid_unsettled: grid.iter().filter(|&&g| g == UNSETTLED).count() as u64,
+        entropy_box: mixing.as_ref().map_or(0, |m| m.0.side as u64),
+        s_b,
+        s_bb,
+        ball_radius: ball.map_or(0, |b| b.radius as u64),
+        ball_balls: ball.map_or(0, |b| b.balls),
+        ball_s_bb,
+        ball_sigma,
+        ball_test: ball_verdict.to_string(),
+        well_s_b,
+        well_s_bb,
+        well_ball_s_bb,
+        well_ball_sigma,
+        well_ball_test: well_verdict.to_string(),
+        well_grid_starts: WELL_LABELS
+            .iter()
+            .map(|&(l, _)| wells.iter().filter(|&&w| w == l).count() as u64)
+            .collect(),
+        id: found.iter().map(|a| a.id as u64).collect(),
+        period: found.iter().map(|a| a.reading.period as u64).collect(),
+        well: found
+            .iter()
+            .map(|a| a.reading.well.as_str().to_string())
+            .collect(),
+        sticks: found.iter().map(|a| a.sticks).collect(),
+        grid_starts: pad(if drawn {
+            grid_counts.clone()
+        } else {
+            Vec::new()
+        }),
+        share: if drawn {
+            grid_counts
                 .iter()
-                .map(|&(l, _)| wells.iter().filter(|&&w| w == l).count() as u64)
-                .collect(),
-            id: found.iter().map(|a| a.id as u64).collect(),
-            period: found.iter().map(|a| a.reading.period as u64).collect(),
-            well: found
-                .iter()
-                .map(|a| a.reading.well.as_str().to_string())
-                .collect(),
-            sticks: found.iter().map(|a| a.sticks).collect(),
-            grid_starts: pad(if drawn {
-                grid_counts.clone()
-            } else {
-                Vec::new()
-            }),
-            share: if drawn {
-                grid_counts
-                    .iter()
-                    .map(|&n| n as f64 / n_grid)
-                    .chain(std::iter::repeat(0.0))
-                    .take(found.len())
-                    .collect()
-            } else {
-                vec![0.0; found.len()]
-            },
-            point_attractor,
-            point_x,
-            point_v,
+                .map(|&n| n as f64 / n_grid)
+                .chain(std::iter::repeat(0.0))
+                .take(found.len())
+                .collect()
+        } else {
+            vec![0.0; found.len()]
         },
-        grid,
-        wells,
-        uncertainty,
-        well_uncertainty,
+        point_attractor,
+        point_x,
+        point_v,
     }
 }
 

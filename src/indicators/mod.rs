@@ -127,24 +127,3 @@ impl Prepared {
         out
     }
 }
-
-/// The verdicts of one batch of grid points `ids` (at most [`crate::classify::LANES`]) of
-/// `grid`, with the indicators when `indicators` asks for them: what a map's run records of
-/// each point and what `verify` recomputes. Here, among the fingerprinted numerics, so that
-/// a change to which values a verdict carries re-keys every map.
-pub fn verdicts(
-    problem: &Problem,
-    indicators: Option<&Prepared>,
-    grid: &crate::grid::Grid,
-    ids: &[usize],
-    ws: &mut crate::classify::Workspace,
-) -> Vec<crate::classify::Verdict> {
-    let pts: Vec<_> = ids.iter().map(|&id| grid.point(id)).collect();
-    let mut verdicts = crate::classify::classify_batch(problem, &pts, ws);
-    if let Some(ind) = indicators {
-        for (v, values) in verdicts.iter_mut().zip(ind.values(problem, &pts)) {
-            v.indicators = values;
-        }
-    }
-    verdicts
-}

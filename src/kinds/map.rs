@@ -10,9 +10,9 @@
 //! `build/fingerprint.rs`) as well as the kinds': a change here re-keys every map. Threads
 //! stay with the callers: each function computes one batch.
 
-use crate::classify::{Class, Problem, Verdict, Workspace};
+use crate::classify::{classify_batch, Class, Problem, Verdict, Workspace};
 use crate::grid::Grid;
-use crate::indicators::{self, Prepared};
+use crate::indicators::Prepared;
 use crate::manifest::Config;
 use crate::replay::{trace_batch, Trace};
 
@@ -27,9 +27,7 @@ pub struct Points<'a> {
 impl<'a> Points<'a> {
     pub fn new(config: &'a Config) -> Points<'a> {
         let problem = config.problem();
-        let indicators = config
-            .indicators
-            .map(|spec| indicators::Prepared::new(&problem, spec));
+        let indicators = config.indicators.map(|spec| Prepared::new(&problem, spec));
         Points {
             config,
             grid: config.grid(),
@@ -46,7 +44,14 @@ impl<'a> Points<'a> {
     /// The verdicts of the grid points `ids` (at most [`crate::classify::LANES`]), in
     /// order, with the indicators the manifest asks for.
     pub fn verdicts(&self, ids: &[usize], ws: &mut Workspace) -> Vec<Verdict> {
-        indicators::verdicts(&self.problem, self.indicators.as_ref(), &self.grid, ids, ws)
+        let pts: Vec<_> = ids.iter().map(|&id| self.grid.point(id)).collect();
+        let mut verdicts = classify_batch(&self.problem, &pts, ws);
+        if let Some(ind) = &self.indicators {
+            for (v, values) in verdicts.iter_mut().zip(ind.values(&self.problem, &pts)) {
+                v.indicators = values;
+            }
+        }
+        verdicts
     }
 
     /// The points a finished map traces (which depends on every verdict), in id order, each

@@ -58,14 +58,18 @@ impl Manifest {
             &c.integration,
             &c.wandering,
         )?;
+        self.check_grid_and_record()?;
+        check_period(&self.path, &c.period)?;
+        match &c.indicators {
+            Some(ind) => self.check_indicators(ind),
+            None => Ok(()),
+        }
+    }
+
+    /// The grid's axes and size, and the points the record traces.
+    fn check_grid_and_record(&self) -> Result<()> {
         const BIG: f64 = 1e6;
-        let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
-            if x.is_finite() && x >= lo && x <= hi {
-                Ok(())
-            } else {
-                Err(self.invalid(field, x, allowed))
-            }
-        };
+        let c = &self.config;
         for (name, axis) in [("v_star", &c.grid.v_star), ("gamma", &c.grid.gamma)] {
             if !(axis.max > 0.0 && axis.max <= BIG) {
                 return Err(self.invalid(&format!("grid.{name}.max"), axis.max, "0 < max <= 1e6"));
@@ -86,7 +90,6 @@ impl Manifest {
                 "at most 10^8 points in all (the per-point results alone would not fit in memory)",
             ));
         }
-        let it = &c.integration;
         let r = &c.record;
         if r.decimate == 0 {
             return Err(self.invalid("record.decimate", r.decimate, "a whole number >= 1"));
@@ -110,57 +113,69 @@ impl Manifest {
                 "at most 100000 explicit and edge points in all",
             ));
         }
-        check_period(&self.path, &c.period)?;
-        if let Some(ind) = &c.indicators {
-            let window = it.t_end - it.t_transient;
-            if let Some(l) = &ind.lyapunov {
-                if !(l.every >= it.step && l.every <= window) {
-                    return Err(self.invalid(
-                        "indicators.lyapunov.every",
-                        l.every,
-                        &format!("step <= every <= t_end - t_transient ({window})"),
-                    ));
-                }
-                finite(
-                    "indicators.lyapunov.threshold",
-                    l.threshold,
-                    -BIG,
-                    BIG,
-                    "a finite number",
-                )?;
-                for (k, d) in l.d0.iter().enumerate() {
-                    finite(
-                        &format!("indicators.lyapunov.d0[{k}]"),
-                        *d,
-                        1e-300,
-                        1.0,
-                        "0 < d0 <= 1",
-                    )?;
-                }
+        Ok(())
+    }
+
+    /// The indicators' settings: the exponent's renormalisation interval within the observed
+    /// window, its threshold and `d0`, the 0-1 test's periods, values of c and threshold.
+    fn check_indicators(&self, ind: &crate::indicators::Indicators) -> Result<()> {
+        const BIG: f64 = 1e6;
+        let finite = |field: &str, x: f64, lo: f64, hi: f64, allowed: &str| -> Result<()> {
+            if x.is_finite() && x >= lo && x <= hi {
+                Ok(())
+            } else {
+                Err(self.invalid(field, x, allowed))
             }
-            if let Some(z) = &ind.zero_one {
-                if !(10..=1_000_000).contains(&z.periods) {
-                    return Err(self.invalid(
-                        "indicators.zero_one.periods",
-                        z.periods,
-                        "10 <= periods <= 1000000 (n_cut = periods / 10)",
-                    ));
-                }
-                if !(1..=10_000).contains(&z.c_values) {
-                    return Err(self.invalid(
-                        "indicators.zero_one.c_values",
-                        z.c_values,
-                        "1 <= c_values <= 10000",
-                    ));
-                }
+        };
+        let it = &self.config.integration;
+        let window = it.t_end - it.t_transient;
+        if let Some(l) = &ind.lyapunov {
+            if !(l.every >= it.step && l.every <= window) {
+                return Err(self.invalid(
+                    "indicators.lyapunov.every",
+                    l.every,
+                    &format!("step <= every <= t_end - t_transient ({window})"),
+                ));
+            }
+            finite(
+                "indicators.lyapunov.threshold",
+                l.threshold,
+                -BIG,
+                BIG,
+                "a finite number",
+            )?;
+            for (k, d) in l.d0.iter().enumerate() {
                 finite(
-                    "indicators.zero_one.threshold",
-                    z.threshold,
-                    0.0,
+                    &format!("indicators.lyapunov.d0[{k}]"),
+                    *d,
+                    1e-300,
                     1.0,
-                    "0 <= threshold <= 1",
+                    "0 < d0 <= 1",
                 )?;
             }
+        }
+        if let Some(z) = &ind.zero_one {
+            if !(10..=1_000_000).contains(&z.periods) {
+                return Err(self.invalid(
+                    "indicators.zero_one.periods",
+                    z.periods,
+                    "10 <= periods <= 1000000 (n_cut = periods / 10)",
+                ));
+            }
+            if !(1..=10_000).contains(&z.c_values) {
+                return Err(self.invalid(
+                    "indicators.zero_one.c_values",
+                    z.c_values,
+                    "1 <= c_values <= 10000",
+                ));
+            }
+            finite(
+                "indicators.zero_one.threshold",
+                z.threshold,
+                0.0,
+                1.0,
+                "0 <= threshold <= 1",
+            )?;
         }
         Ok(())
     }

@@ -219,7 +219,7 @@ pub fn read_traced(
             points.len()
         )));
     }
-    points.iter().try_for_each(consistent)?;
+    consistent(&config, &points)?;
     let rec = Recorded {
         key: meta.get("key")?,
         engine: meta.get("engine")?,
@@ -230,26 +230,105 @@ pub fn read_traced(
     Ok((rec, traces))
 }
 
-/// A point's class, its code, its chaotic flag and its chaos type say the same, as the
-/// writer makes them: a report counts points by each of them.
-fn consistent(p: &PointMsg) -> Result<()> {
-    let what = if p.class_id != u64::from(p.class.code()) {
-        format!("class_id {} for the class {}", p.class_id, p.class)
-    } else if p.chaotic != (p.class == crate::classify::Class::Chaotic) {
-        format!("chaotic {} for the class {}", p.chaotic, p.class)
-    } else if p.chaos_type != ChaosType::of(p.class, p.stick_fraction > 0.0) {
-        format!(
-            "chaos_type {} for the class {} and the stick fraction {}",
-            p.chaos_type.as_str(),
-            p.class,
-            p.stick_fraction
-        )
+/// Every point message is what the writer makes of its own verdict under the record's
+/// config: its node and coordinates, its class code, flags and chaos type, its threshold,
+/// its Melnikov threshold and side, its divergence time (a sample of the observed window),
+/// its indicators' verdicts, and whether it is traced (the choice the writer makes from
+/// every point's class). A report counts and places points by these fields, so a record
+/// from elsewhere whose fields contradict each other is refused, naming the point and the
+/// first field that does.
+fn consistent(config: &Config, points: &[PointMsg]) -> Result<()> {
+    let grid = config.grid();
+    let classes: Vec<_> = points.iter().map(|p| p.class).collect();
+    let traced: BTreeSet<usize> = super::select::recorded_points(&grid, &config.record, &classes)
+        .into_iter()
+        .collect();
+    let tg = config.time_grid();
+    for (id, p) in points.iter().enumerate() {
+        let fail = |what: String| RecordError::Point {
+            point: p.point,
+            what,
+        };
+        let verdict = verdict_of(p, &tg).map_err(fail)?;
+        let again = super::write::point_msg(config, id, &verdict, traced.contains(&id));
+        if *p == again {
+            continue;
+        }
+        if let Some((field, found, made)) = first_difference(p, &again) {
+            return Err(fail(format!(
+                "{field} {found}, where the writer makes {made} of the point's own verdict and the record's config"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The verdict a point message holds: the classifier's fields, the divergence sample from
+/// `t_star` (it must fall on a sample of the observed window), and the indicators' values.
+fn verdict_of(
+    p: &PointMsg,
+    tg: &crate::integrate::TimeGrid,
+) -> Result<crate::classify::Verdict, String> {
+    let k_star = if p.diverged {
+        let k = (p.t_star / tg.h).round();
+        let window = tg.k_transient as f64..=tg.n_steps as f64;
+        if !window.contains(&k) {
+            return Err(format!(
+                "t_star {} is outside the observed window [{}, {}]",
+                p.t_star,
+                tg.t(tg.k_transient),
+                tg.t(tg.n_steps)
+            ));
+        }
+        Some(k as usize)
     } else {
-        return Ok(());
+        None
     };
-    Err(RecordError::Point {
-        point: p.point,
-        what,
+    let episodes = u32::try_from(p.stick_episodes);
+    let period = u32::try_from(p.period);
+    let (Ok(stick_episodes), Ok(period)) = (episodes, period) else {
+        return Err(format!(
+            "stick_episodes {} or period {} is beyond what a verdict holds",
+            p.stick_episodes, p.period
+        ));
+    };
+    Ok(crate::classify::Verdict {
+        class: p.class,
+        amplitude: p.amplitude,
+        max_separation: p.max_separation,
+        k_star,
+        stick_fraction: p.stick_fraction,
+        stick_episodes,
+        period,
+        indicators: crate::indicators::Values {
+            lyapunov: p.lyapunov,
+            lyapunov_d0: p
+                .lyapunov_d0_small
+                .zip(p.lyapunov_d0_large)
+                .map(|(a, b)| [a, b]),
+            k01: p.k01,
+        },
+    })
+}
+
+/// The first field (by name) whose JSON text differs between two point messages that
+/// differ, with both texts (strings without quotes).
+fn first_difference(found: &PointMsg, made: &PointMsg) -> Option<(String, String, String)> {
+    let as_object = |p: &PointMsg| match serde_json::to_value(p) {
+        Ok(serde_json::Value::Object(o)) => o,
+        _ => serde_json::Map::new(),
+    };
+    let (a, b) = (as_object(found), as_object(made));
+    let text = |v: Option<&serde_json::Value>| match v {
+        None => "(absent)".to_string(),
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+    };
+    let mut fields: Vec<&String> = a.keys().collect();
+    fields.extend(b.keys().filter(|k| !a.contains_key(*k)));
+    fields.into_iter().find_map(|f| {
+        let (x, y) = (text(a.get(f)), text(b.get(f)));
+        (x != y).then(|| (f.clone(), x, y))
     })
 }
 

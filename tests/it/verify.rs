@@ -361,11 +361,13 @@ fn run_and_report_verify_a_cached_file_before_they_reuse_it() {
     assert!(d.run(&["run", "m.json"]).status.success());
     let file = format!("results/{}.mcap", d.key("m.json"));
     let honest = d.read(&file);
-    // Every amplitude changed in its last bit: valid CRCs, the same key and config.
+    // Every amplitude changed in its last bit, with the threshold the writer derives from it
+    // (alpha A): valid CRCs, the same key and config, every message consistent.
     forge_record(&d, &file, "forged.mcap", |topic, v| {
         if topic == "/stickslip/point" {
-            let a = v["amplitude"].as_f64().unwrap();
-            v["amplitude"] = serde_json::json!(f64::from_bits(a.to_bits() ^ 1));
+            let a = f64::from_bits(v["amplitude"].as_f64().unwrap().to_bits() ^ 1);
+            v["amplitude"] = serde_json::json!(a);
+            v["threshold"] = serde_json::json!(0.3333333333333333 * a);
         }
     });
     let forged = d.read("forged.mcap");
@@ -632,14 +634,96 @@ fn a_record_with_an_invalid_config_is_refused_naming_the_field() {
     );
 }
 
-/// A point message whose class is not one of the four, or whose class, code, chaotic flag
-/// and chaos type disagree, is refused by `verify` and `inspect`, naming the point.
+/// A point message whose class is not one of the four, or any of whose derived fields is
+/// not what the writer makes of the point's own verdict under the record's config (its
+/// class code, flags and chaos type, its node, its threshold, its Melnikov side, its
+/// divergence time, an indicator's verdict, whether it is traced), is refused by `verify`,
+/// `inspect` and `report`, naming the point and the field; a report counts and places points
+/// by those fields.
 #[test]
 fn a_record_whose_point_messages_contradict_themselves_is_refused() {
+    use serde_json::Value;
     let d = Dir::new();
     d.write("m.json", &small_manifest(4, 4, 30.0));
     assert!(d.run(&["run", "m.json"]).status.success());
     let path = format!("results/{}.mcap", d.key("m.json"));
+    fn flip(v: &mut Value, f: &str) {
+        v[f] = Value::Bool(!v[f].as_bool().unwrap());
+    }
+    fn scale(v: &mut Value, f: &str) {
+        v[f] = (v[f].as_f64().unwrap() * 1.5 + 0.25).into();
+    }
+    type Change = fn(&mut Value);
+    let derived: [(&str, Change, &str); 9] = [
+        (
+            "above_melnikov",
+            |v| flip(v, "above_melnikov"),
+            "point 5: above_melnikov",
+        ),
+        (
+            "recorded",
+            |v| flip(v, "recorded"),
+            "point 5: recorded false",
+        ),
+        ("threshold", |v| scale(v, "threshold"), "point 5: threshold"),
+        (
+            "gamma_melnikov",
+            |v| scale(v, "gamma_melnikov"),
+            "point 5: gamma_melnikov",
+        ),
+        ("v_star", |v| scale(v, "v_star"), "point 5: v_star"),
+        ("gamma", |v| scale(v, "gamma"), "point 5: gamma "),
+        ("i", |v| v["i"] = 3.into(), "point 5: i 3"),
+        (
+            "diverged",
+            |v| {
+                v["diverged"] = true.into();
+                v["t_star"] = 0.0.into();
+            },
+            "point 5: t_star 0 is outside the observed window",
+        ),
+        (
+            "lyapunov_chaotic",
+            |v| v["lyapunov_chaotic"] = true.into(),
+            "point 5: lyapunov_chaotic true, where the writer makes (absent)",
+        ),
+    ];
+    for (field, change, said) in derived {
+        forge_record(&d, &path, "foreign.mcap", |topic, v| {
+            if topic == "/stickslip/point" && v["point"] == 5 {
+                change(v);
+            }
+        });
+        for args in [
+            &["verify", "foreign.mcap", "--sample", "16"][..],
+            &["inspect", "foreign.mcap"],
+        ] {
+            let o = d.run(args);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{field}, {args:?}: {e}");
+            assert!(
+                e.contains("foreign.mcap") && e.contains(said),
+                "{field}, {args:?}: {e}"
+            );
+        }
+    }
+    // `report` reads the record it would draw with the same checks.
+    forge_record(&d, &path, "forged.mcap", |topic, v| {
+        if topic == "/stickslip/point" && v["point"] == 5 {
+            flip(v, "above_melnikov");
+        }
+    });
+    let original = d.read(&path);
+    std::fs::rename(d.path().join("forged.mcap"), d.path().join(&path)).unwrap();
+    let o = d.run(&["report", "m.json"]);
+    let e = stderr(&o);
+    assert_ne!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains("point 5: above_melnikov"), "{e}");
+    assert!(
+        !d.path().join("reports/small").exists(),
+        "no report is written from it"
+    );
+    d.write_bytes(&path, &original);
     let cases: [(&str, serde_json::Value, &str); 4] = [
         ("class", "bogus".into(), "unknown variant `bogus`"),
         ("class_id", 3.into(), "point 5: class_id 3"),
