@@ -49,19 +49,38 @@ impl VerdictMsg {
         }
     }
 
-    fn verdict(&self) -> Result<Verdict> {
+    /// The verdict, once its fields are ones a classifier of the time grid `tg` can give: a
+    /// known class, a divergence sample in the observed window, counts that fit a verdict.
+    /// A merge writes the record from these, so what it writes reads back.
+    fn verdict(&self, tg: &crate::integrate::TimeGrid) -> Result<Verdict> {
+        let bad = |what: String| RecordError::Point {
+            point: self.point,
+            what,
+        };
         let class = u8::try_from(self.class_id)
             .ok()
             .and_then(Class::from_code)
-            .ok_or_else(|| RecordError::Incomplete(format!("unknown class {}", self.class_id)))?;
+            .ok_or_else(|| bad(format!("unknown class {}", self.class_id)))?;
+        let window = tg.k_transient as u64..=tg.n_steps as u64;
+        if self.diverged && !window.contains(&self.k_star) {
+            return Err(bad(format!(
+                "k_star {} is outside the observed window {}..={}",
+                self.k_star,
+                window.start(),
+                window.end()
+            )));
+        }
+        let count = |name: &str, n: u64| {
+            u32::try_from(n).map_err(|_| bad(format!("{name} {n} is beyond what a verdict holds")))
+        };
         Ok(Verdict {
             class,
             amplitude: self.amplitude,
             max_separation: self.max_separation,
             k_star: self.diverged.then_some(self.k_star as usize),
             stick_fraction: self.stick_fraction,
-            stick_episodes: self.stick_episodes as u32,
-            period: self.period as u32,
+            stick_episodes: count("stick_episodes", self.stick_episodes)?,
+            period: count("period", self.period)?,
             indicators: self.indicators,
         })
     }
@@ -135,12 +154,13 @@ pub fn read_shard(bytes: &[u8]) -> Result<ShardRecord> {
         .split_once('/')
         .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)))
         .ok_or_else(|| RecordError::Incomplete(format!("shard `{shard}` is not K/N")))?;
+    let tg = config.time_grid();
     let mut verdicts = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
         if m.channel.topic == TOPIC_VERDICT {
             let msg: VerdictMsg = parse(TOPIC_VERDICT, &m.data)?;
-            verdicts.push((msg.point as usize, msg.verdict()?));
+            verdicts.push((msg.point as usize, msg.verdict(&tg)?));
         }
     }
     verdicts.sort_by_key(|(id, _)| *id);

@@ -323,3 +323,68 @@ fn explain_names_the_field_that_makes_two_keys_differ() {
         stderr(&o)
     );
 }
+
+/// Rewrite the shard file at `path` with `change` applied to each verdict message, with
+/// valid CRCs and the shard's own metadata.
+fn forge_shard(path: &std::path::Path, change: impl Fn(&mut serde_json::Value)) {
+    use stickslip::record::channels::Channels;
+    use stickslip::record::shard::{SHARD_METADATA, TOPIC_VERDICT};
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chan = summary.channels.values().next().unwrap().clone();
+    let schema = serde_json::from_slice(&chan.schema.as_ref().unwrap().data).unwrap();
+    let cursor = std::io::Cursor::new(Vec::new());
+    let channels = vec![(TOPIC_VERDICT, "stickslip.Verdict", schema)];
+    let mut w = Channels::create(cursor, stickslip::manifest::ENGINE, channels).unwrap();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        change(&mut v);
+        w.put(TOPIC_VERDICT, m.log_time, &serde_json::to_vec(&v).unwrap())
+            .unwrap();
+    }
+    let meta = stickslip::record::read::metadata_named(&bytes, SHARD_METADATA)
+        .unwrap()
+        .unwrap();
+    let forged = w.finish(SHARD_METADATA, meta, None).unwrap().into_inner();
+    std::fs::write(path, forged).unwrap();
+}
+
+/// A shard whose verdicts no classifier of its config could give (a divergence after the
+/// end of the run, a period beyond what a verdict holds), with valid CRCs, is refused by
+/// `merge` and `verify`, naming the point and the field: a merge writes the record from
+/// those verdicts, and that record would not read back.
+#[test]
+fn a_shard_whose_verdicts_no_run_could_give_is_refused() {
+    let s = setup(8, 8, 60.0);
+    type Change = fn(&mut serde_json::Value);
+    let cases: [(Change, &str); 2] = [
+        (
+            |v| {
+                v["diverged"] = true.into();
+                v["k_star"] = 1_000_000_000u64.into();
+            },
+            "point 32: k_star 1000000000 is outside the observed window",
+        ),
+        (
+            |v| v["period"] = (1u64 << 32).into(),
+            "point 32: period 4294967296 is beyond what a verdict holds",
+        ),
+    ];
+    for (change, said) in cases {
+        shard(&s.d, 1, 2, 1);
+        shard(&s.d, 2, 2, 1);
+        let name = format!("results/{}.shard-2-of-2.mcap", s.key);
+        let path = s.d.path().join(&name);
+        forge_shard(&path, |v| {
+            if v["point"] == 32 {
+                change(v)
+            }
+        });
+        let o = s.d.run(&["verify", &name]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains(said), "{}", stderr(&o));
+        merge_refused(&s, &[said]);
+        std::fs::remove_file(&path).unwrap();
+    }
+}
