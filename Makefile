@@ -10,7 +10,7 @@ STUDIES := fig3-alpha fig3-eps fig3-step fig3-window fig3-method
 FIGURE_MANIFESTS := $(filter-out experiments/fig3.json experiments/onset.json,$(shell grep -L '"study"' $(filter-out %.schema.json,$(MANIFESTS))))
 KIND_MANIFESTS := $(shell grep -l '"kind": "\(friction\|orbit\|portrait\)"' $(MANIFESTS))
 
-.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins onset test test-slow fuzz bench bench-c mutants lint slurm-check viewer-check clean
+.PHONY: all build fig3 fig3-event studies indicators figures kinds golden basins onset test test-slow fuzz bench bench-ir bench-c mutants lint slurm-check viewer-check clean
 
 all: fig3
 
@@ -92,6 +92,11 @@ viewer-check: build
 
 bench:
 	$(CARGO) bench --locked --bench kernel
+
+# The batch kernel's instruction counts under callgrind against benches/instructions.txt
+# (docs/performance.md); exits 1 when one grows by more than BENCH_IR_TOLERANCE percent.
+bench-ir: build
+	bash benches/instructions.sh
 
 # Fig. 3 by a plain C + OpenMP program of the same contract, timed against `stickslip run`
 # alternately (needs gcc; about 5 minutes on 2 cores): MODE=paper (default) or MODE=event,
