@@ -688,12 +688,8 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
             "point 5: lyapunov_chaotic true, where the writer makes (absent)",
         ),
     ];
-    for (field, change, said) in derived {
-        forge_record(&d, &path, "foreign.mcap", |topic, v| {
-            if topic == "/stickslip/point" && v["point"] == 5 {
-                change(v);
-            }
-        });
+    // `verify` and `inspect` refuse foreign.mcap, naming the file and `said`.
+    let refused = |field: &str, said: &str| {
         for args in [
             &["verify", "foreign.mcap", "--sample", "16"][..],
             &["inspect", "foreign.mcap"],
@@ -706,6 +702,14 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
                 "{field}, {args:?}: {e}"
             );
         }
+    };
+    for (field, change, said) in derived {
+        forge_record(&d, &path, "foreign.mcap", |topic, v| {
+            if topic == "/stickslip/point" && v["point"] == 5 {
+                change(v);
+            }
+        });
+        refused(field, said);
     }
     // `report` reads the record it would draw with the same checks.
     forge_record(&d, &path, "forged.mcap", |topic, v| {
@@ -745,18 +749,7 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
             }
         });
         let before = d.read("foreign.mcap");
-        for args in [
-            &["verify", "foreign.mcap", "--sample", "16"][..],
-            &["inspect", "foreign.mcap"],
-        ] {
-            let o = d.run(args);
-            let e = stderr(&o);
-            assert_eq!(o.status.code(), Some(1), "{field}, {args:?}: {e}");
-            assert!(
-                e.contains("foreign.mcap") && e.contains(said),
-                "{field}, {args:?}: {e}"
-            );
-        }
+        refused(field, said);
         assert_eq!(
             d.read("foreign.mcap"),
             before,
