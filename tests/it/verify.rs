@@ -184,7 +184,7 @@ fn a_changed_trajectory_sample_of_a_recorded_point_is_named() {
     let want = format!("point {node} (id {id}): `trajectory k={k}: x`");
     assert!(stdout(&o).contains(&want), "{want} in {}", stdout(&o));
     assert!(
-        stderr(&o).contains("1 of the 400 points checked differ"),
+        stderr(&o).contains("1 of the 400 points checked differs"),
         "{}",
         stderr(&o)
     );
@@ -282,7 +282,8 @@ fn every_kind_verifies_by_part_and_a_forged_part_is_named() {
         assert!(d.run(&["run", m]).status.success(), "{m}");
         let o = d.run(&["verify", m]);
         assert!(o.status.success(), "{m}: {}{}", stdout(&o), stderr(&o));
-        let want = format!("verified {parts} of the {parts} parts");
+        let noun = if parts == 1 { "part" } else { "parts" };
+        let want = format!("verified {parts} of the {parts} {noun}");
         assert!(stdout(&o).contains(&want), "{m}: {}", stdout(&o));
     }
     let library = stickslip::manifest::kinds::FIGURE_ENGINE;
@@ -298,7 +299,7 @@ fn every_kind_verifies_by_part_and_a_forged_part_is_named() {
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     assert!(stdout(&o).contains("part up: `[2].x[2]`"), "{}", stdout(&o));
     assert!(
-        stderr(&o).contains("1 of the 3 parts checked differ"),
+        stderr(&o).contains("1 of the 3 parts checked differs"),
         "{}",
         stderr(&o)
     );
@@ -319,7 +320,7 @@ fn every_kind_verifies_by_part_and_a_forged_part_is_named() {
                 stdout(&o)
             ),
             false => assert!(
-                stderr(&o).contains("1 of the 1 parts checked differ"),
+                stderr(&o).contains("1 of the 1 part checked differs"),
                 "{}",
                 stderr(&o)
             ),

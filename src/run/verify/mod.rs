@@ -159,7 +159,7 @@ impl Outcome {
             "verified {} of the {} {} of {}{traced} bit for bit against this binary in {:.2} s (sample seed {})",
             self.checked,
             self.total,
-            self.unit,
+            noun(self.total, self.unit),
             self.path.display(),
             self.seconds,
             self.seed
@@ -179,20 +179,30 @@ impl Outcome {
             })
             .collect();
         if self.unlisted > 0 {
-            out.push(format!("... and {} more differences", self.unlisted));
+            let what = noun(self.unlisted, "differences");
+            out.push(format!("... and {} more {what}", self.unlisted));
         }
         out
     }
 
     /// The sentence of a failed verify.
     pub fn failure(&self) -> String {
+        let differing = self.differing();
         format!(
-            "{}: {} of the {} {} checked differ from this binary's results",
+            "{}: {differing} of the {} {} checked {} from this binary's results",
             self.path.display(),
-            self.differing(),
             self.checked,
-            self.unit
+            noun(self.checked, self.unit),
+            if differing == 1 { "differs" } else { "differ" }
         )
+    }
+}
+
+/// A plural noun (`points`, `parts`, `differences`) as `n` of them are named: `1 part`, `3 parts`.
+fn noun(n: usize, plural: &str) -> &str {
+    match n {
+        1 => plural.strip_suffix('s').unwrap_or(plural),
+        _ => plural,
     }
 }
 
