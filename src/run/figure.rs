@@ -78,7 +78,7 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Es
 /// onset can take a few times as long.
 fn estimate_line(est: &Estimate, parts: usize, of: usize) -> String {
     let share = if parts == of {
-        format!("{parts} part{}", if parts == 1 { "" } else { "s" })
+        format!("{parts} {}", super::noun(parts, "parts"))
     } else {
         format!("{parts} of the {of} parts")
     };

@@ -140,6 +140,14 @@ impl Unit {
     }
 }
 
+/// A plural noun (`points`, `parts`, `differences`) as `n` of them are named: `1 part`, `3 parts`.
+pub(crate) fn noun(n: usize, plural: &str) -> &str {
+    match n {
+        1 => plural.strip_suffix('s').unwrap_or(plural),
+        _ => plural,
+    }
+}
+
 /// What a map's run tells beside its counts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapStats {

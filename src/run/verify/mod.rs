@@ -15,6 +15,7 @@
 pub mod kind;
 pub mod map;
 
+use super::noun;
 use super::provenance::{self, environment, instrument, machine, utc};
 use crate::record::{self, RecordError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -195,14 +196,6 @@ impl Outcome {
             noun(self.checked, self.unit),
             if differing == 1 { "differs" } else { "differ" }
         )
-    }
-}
-
-/// A plural noun (`points`, `parts`, `differences`) as `n` of them are named: `1 part`, `3 parts`.
-fn noun(n: usize, plural: &str) -> &str {
-    match n {
-        1 => plural.strip_suffix('s').unwrap_or(plural),
-        _ => plural,
     }
 }
 
