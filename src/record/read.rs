@@ -251,7 +251,9 @@ fn consistent(config: &Config, points: &[PointMsg]) -> Result<()> {
         };
         let verdict = verdict_of(p, &tg).map_err(fail)?;
         let again = super::write::point_msg(config, id, &verdict, traced.contains(&id));
-        if *p == again {
+        // As JSON text too, not only as numbers: `-0.0 == 0.0`, and the CSV prints the
+        // sign the record holds.
+        if *p == again && serde_json::to_vec(p).ok() == serde_json::to_vec(&again).ok() {
             continue;
         }
         if let Some((field, found, made)) = first_difference(p, &again) {

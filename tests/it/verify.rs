@@ -655,7 +655,7 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
         v[f] = (v[f].as_f64().unwrap() * 1.5 + 0.25).into();
     }
     type Change = fn(&mut Value);
-    let derived: [(&str, Change, &str); 9] = [
+    let derived: [(&str, Change, &str); 10] = [
         (
             "above_melnikov",
             |v| flip(v, "above_melnikov"),
@@ -687,6 +687,15 @@ fn a_record_whose_point_messages_contradict_themselves_is_refused() {
             "lyapunov_chaotic",
             |v| v["lyapunov_chaotic"] = true.into(),
             "point 5: lyapunov_chaotic true, where the writer makes (absent)",
+        ),
+        // Equal as numbers, not as what a CSV prints.
+        (
+            "t_star",
+            |v| {
+                v["diverged"] = false.into();
+                v["t_star"] = (-0.0).into();
+            },
+            "point 5: t_star -0.0, where the writer makes 0.0",
         ),
     ];
     // `verify` and `inspect` refuse foreign.mcap, naming the file and `said`.
