@@ -294,7 +294,8 @@ fn time_run(m: &Manifest) -> f64 {
         verify: None,
     };
     let start = Instant::now();
-    stickslip::run::run(m, &opts, &|_| {}).expect("run");
+    let fig = stickslip::kinds::map::Map::figure(m);
+    stickslip::run::run(&fig, &opts, &|_| {}).expect("run");
     start.elapsed().as_secs_f64()
 }
 

@@ -16,7 +16,8 @@ use std::collections::{BTreeMap, BTreeSet};
 /// The engine of a map: the numerics, the record writer, the manifest code that turns a
 /// config into the problem the numerics solve (`Config::problem`, `Dynamics::problem`, a
 /// sweep's values and the parameter each one sets), beside its checks and messages, and
-/// the map's own computations (`kinds/map.rs`: a batch's verdicts, the traced points).
+/// the map's own kind (`kinds/map/`: a batch's verdicts, the traced points, its record and
+/// what its verify replays).
 pub const ENGINE_FILES: &[&str] = &[
     "src/manifest",
     "src/model.rs",
@@ -29,11 +30,12 @@ pub const ENGINE_FILES: &[&str] = &[
     "src/grid.rs",
     "src/melnikov.rs",
     "src/record",
-    "src/kinds/map.rs",
+    "src/kinds/map",
 ];
 
-/// What the kinds beside the map (friction, orbit, portrait) compute and record with, on
-/// top of the map's engine: a change here re-keys them and leaves the maps' keys alone.
+/// What the kinds beside the map (friction, orbit, portrait, basin) compute and record
+/// with, on top of the map's engine: a change here re-keys them and leaves the maps' keys
+/// alone.
 pub const FIGURE_FILES: &[&str] = &["src/experiment", "src/kinds", "src/basin"];
 
 /// One `[[package]]` of a lock file.

@@ -84,7 +84,7 @@ impl Class {
 }
 
 /// The verdict for one grid point.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Verdict {
     pub class: Class,
     /// Characteristic amplitude `A` of the reference over the observed window.

@@ -1,8 +1,11 @@
 //! `stickslip explain A B`: whether two manifests, or a manifest and a results file, share
 //! a key, and if not, which resolved fields differ and whether the engine does.
 
-use crate::manifest::{Config, Experiment, ManifestError, ENGINE};
+use crate::experiment::Kind;
+use crate::kinds::map::Map;
+use crate::manifest::{Config, Experiment, Manifest, ManifestError, ENGINE};
 use crate::record::{self, RecordError};
+use crate::run::figure_shard::read_shard;
 use serde_json::Value;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -55,7 +58,7 @@ pub fn load(path: &Path) -> Result<Side> {
         })?;
         let (key, engine, config, what) = match record::read(&bytes) {
             Ok(r) => (r.key, r.engine, r.config, "results file"),
-            Err(first) => match record::shard::read_shard(&bytes) {
+            Err(first) => match read_shard::<Map>(&bytes) {
                 Ok(s) => (s.key, s.engine, s.config, "shard file"),
                 Err(_) => {
                     return Err(ExplainError::Record {
@@ -74,15 +77,14 @@ pub fn load(path: &Path) -> Result<Side> {
         });
     }
     let m = match Experiment::load(path)? {
-        Experiment::Manifest(m) => m,
+        Experiment::Kind(file) if file.kind == Map::NAME => {
+            Manifest::parse(&file.path, file.text.as_bytes())?
+        }
         Experiment::Kind(file) => {
             struct Key;
             impl crate::kinds::OnFigure for Key {
                 type Out = String;
-                fn on<K: crate::experiment::Kind>(
-                    self,
-                    fig: crate::experiment::Figure<K>,
-                ) -> String {
+                fn on<K: Kind>(self, fig: crate::experiment::Figure<K>) -> String {
                     fig.key()
                 }
             }

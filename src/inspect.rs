@@ -135,7 +135,7 @@ fn kind_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> R
             path: path.into(),
             source: RecordError::InvalidConfig(format!(
                 "`kind` = {kind:?} is not one of {}",
-                crate::kinds::NAMES[1..].join(", ")
+                crate::kinds::NAMES.join(", ")
             )),
         })
     })

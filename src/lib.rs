@@ -7,9 +7,10 @@
 //! analytical threshold; [`run`] orchestrates threads, checkpoints and the cache;
 //! [`record`] writes and verifies the MCAP file; [`report`] makes CSV, SVG and Markdown
 //! from a verified record only; [`inspect`] shows what a record holds; [`explain`] says
-//! why two manifests or results files do or do not share a key. The kinds of experiment
-//! beside the map (the friction law, orbit diagrams, phase portraits) compute and record in
-//! [`experiment`], through the same run and report stages.
+//! why two manifests or results files do or do not share a key. Every kind of experiment
+//! (the map, the friction law, orbit diagrams, phase portraits, basins) implements one
+//! trait, [`experiment::Kind`], in its module under [`kinds`], and goes through the same
+//! run, record and report stages.
 //!
 //! Design choices:
 //! - The numerics (`model`, `grid`, `integrate`, `classify`, `melnikov`) are pure functions

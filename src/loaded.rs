@@ -1,11 +1,11 @@
 //! What a command was given, loaded: a study, or one manifest of any kind, the map
 //! included, behind one object ([`AnyFigure`]), so that the CLI runs, merges, keys and
 //! reports every kind by the same calls and never asks which kind it holds. The one place
-//! where a kind's generic `Figure<K>` (and the map's [`Manifest`]) is erased.
+//! where a kind's generic `Figure<K>` is erased.
 
 use crate::experiment::{Figure, Kind};
 use crate::kinds::{with_figure, OnFigure};
-use crate::manifest::{Experiment, Manifest, Result, Study};
+use crate::manifest::{Experiment, Result, Study};
 use crate::run::{self, shard::Shard, Options, Outcome};
 use std::path::{Path, PathBuf};
 
@@ -26,40 +26,28 @@ pub trait AnyFigure {
     fn slots(&self) -> (usize, run::Unit);
     /// The channels of its record ([`Kind::channels`]).
     fn channels(&self) -> Vec<crate::experiment::Channel>;
-    /// Trajectory-steps of its whole work ([`Kind::trajectory_steps`], a map's
-    /// [`run::estimate`]).
+    /// Trajectory-steps of its whole work ([`Kind::trajectory_steps`]).
     fn trajectory_steps(&self) -> f64;
     /// Write its report from its verified record ([`crate::report::figure::report`]).
     fn report(&self, results_dir: &Path, reports_dir: &Path)
         -> crate::report::Result<Vec<PathBuf>>;
 }
 
-/// What a manifest knows of itself beside its run ([`run::Job`]): the map's [`Manifest`]
-/// and every `Figure<K>` answer it, and [`AnyFigure`] is written once over both.
-trait Describe {
-    fn kind(&self) -> &'static str;
-    fn canonical(&self) -> String;
-    fn channels(&self) -> Vec<crate::experiment::Channel>;
-    fn trajectory_steps(&self) -> f64;
-    fn report(&self, results_dir: &Path, reports_dir: &Path)
-        -> crate::report::Result<Vec<PathBuf>>;
-}
-
-impl<T: run::Job + Describe> AnyFigure for T {
+impl<K: Kind> AnyFigure for Figure<K> {
     fn kind(&self) -> &'static str {
-        Describe::kind(self)
+        K::NAME
     }
 
     fn path(&self) -> &Path {
-        self.input()
+        &self.path
     }
 
     fn key(&self) -> String {
-        run::Job::key(self)
+        Figure::key(self)
     }
 
     fn canonical(&self) -> String {
-        Describe::canonical(self)
+        Figure::canonical(self)
     }
 
     fn run(
@@ -79,33 +67,7 @@ impl<T: run::Job + Describe> AnyFigure for T {
     }
 
     fn slots(&self) -> (usize, run::Unit) {
-        (run::Job::slots(self), T::UNIT)
-    }
-
-    fn channels(&self) -> Vec<crate::experiment::Channel> {
-        Describe::channels(self)
-    }
-
-    fn trajectory_steps(&self) -> f64 {
-        Describe::trajectory_steps(self)
-    }
-
-    fn report(
-        &self,
-        results_dir: &Path,
-        reports_dir: &Path,
-    ) -> crate::report::Result<Vec<PathBuf>> {
-        Describe::report(self, results_dir, reports_dir)
-    }
-}
-
-impl<K: Kind> Describe for Figure<K> {
-    fn kind(&self) -> &'static str {
-        K::NAME
-    }
-
-    fn canonical(&self) -> String {
-        Figure::canonical(self)
+        (run::Job::slots(self), K::UNIT)
     }
 
     fn channels(&self) -> Vec<crate::experiment::Channel> {
@@ -122,32 +84,6 @@ impl<K: Kind> Describe for Figure<K> {
         reports_dir: &Path,
     ) -> crate::report::Result<Vec<PathBuf>> {
         crate::report::figure::report(self, results_dir, reports_dir)
-    }
-}
-
-impl Describe for Manifest {
-    fn kind(&self) -> &'static str {
-        crate::kinds::NAMES[0]
-    }
-
-    fn canonical(&self) -> String {
-        self.config.canonical()
-    }
-
-    fn channels(&self) -> Vec<crate::experiment::Channel> {
-        crate::record::jsonschema::channels_for(&self.config)
-    }
-
-    fn trajectory_steps(&self) -> f64 {
-        run::estimate(&self.config, 1).trajectory_steps
-    }
-
-    fn report(
-        &self,
-        results_dir: &Path,
-        reports_dir: &Path,
-    ) -> crate::report::Result<Vec<PathBuf>> {
-        crate::report::report(self, results_dir, reports_dir)
     }
 }
 
@@ -169,7 +105,6 @@ impl Loaded {
             }
         }
         Ok(match Experiment::load(path)? {
-            Experiment::Manifest(m) => Loaded::Figure(Box::new(m)),
             Experiment::Study(s) => Loaded::Study(s),
             Experiment::Kind(file) => Loaded::Figure(with_figure(&file, Boxed)?),
         })
@@ -200,11 +135,11 @@ pub fn read_any(bytes: &[u8], shard: bool) -> crate::record::Result<()> {
         }
     }
     crate::record::verify(bytes)?;
-    let kind = crate::experiment::record::kind(bytes)?.unwrap_or_default();
+    let kind = crate::experiment::record::kind(bytes)?;
     crate::kinds::with_kind(&kind, Read(bytes, shard)).unwrap_or_else(|| {
         Err(crate::record::RecordError::InvalidConfig(format!(
             "`kind` = {kind:?} is not one of {}",
-            crate::kinds::NAMES[1..].join(", ")
+            crate::kinds::NAMES.join(", ")
         )))
     })
 }

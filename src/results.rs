@@ -2,8 +2,7 @@
 //! read back and checked against the manifest it is meant for, and atomic writes. `run`
 //! decides what to compute and when to reuse; `report` only reads; neither needs the other.
 
-use crate::experiment::record::FigureRecord;
-use crate::experiment::{Figure, Kind};
+use crate::experiment::{Figure, FigureRecord, Kind};
 use crate::manifest::Config;
 use crate::record::{self, RecordError};
 use std::fs::File;

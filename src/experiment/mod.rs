@@ -1,24 +1,29 @@
-//! The kinds of experiment beside the map: the [`Kind`] trait each one implements once, the
-//! loaded manifest of a kind ([`Figure`]), and the pieces the kinds compute with.
+//! The kinds of experiment: the [`Kind`] trait each one implements once (the map of Fig. 3
+//! included), the loaded manifest of a kind ([`Figure`]), and the pieces the kinds beside
+//! the map compute with.
 //!
 //! A kind's work comes in named *parts* that are computed independently and checkpointed
-//! one by one (`run::figure`): the friction curve is one part; an orbit diagram has three
-//! (the sweep from the manifest's initial state, and the sweeps up and down that start
-//! each value from the previous one's last section point); a portrait has one per point; a
-//! basin one per value. The parts then become the messages of one MCAP record
-//! ([`record`]), and the report reads that record back alone. Every part is a pure function
-//! of the config: the same bits whatever the thread count or the order in which parts are
-//! computed.
+//! (`run::figure`): a map's parts are its grid points, computed in SIMD batches and
+//! checkpointed in blocks ([`Kind::batch`]); the friction curve is one part; an orbit
+//! diagram has three (the sweep from the manifest's initial state, and the sweeps up and
+//! down that start each value from the previous one's last section point); a portrait has
+//! one per point; a basin one per value. The parts then become one MCAP record
+//! ([`Kind::write`]; every kind but the map writes its parts as messages through
+//! [`record::write_messages`]), and the report reads that record back alone. Every part is
+//! a pure function of the config: the same bits whatever the thread count, the batch or
+//! the order in which parts are computed.
 //!
 //! The pipeline is generic over [`Kind`]: `run` runs any `Figure<K>` on the one run path
 //! (cache, lock, checkpoints, shards, provenance), [`record`] writes and reads any kind's
 //! record, `report::figure` reports any kind, and `run::verify` recomputes any kind's parts.
 //! Which kinds exist, by the name a manifest gives, is the registry in `crate::kinds`, whose
 //! modules implement the trait. This module's code and the kinds' are fingerprinted into
-//! [`FIGURE_ENGINE`] only, so working on a kind does not re-key a map.
+//! [`FIGURE_ENGINE`] only, so working on a kind does not re-key a map (whose engine is its
+//! own, [`Kind::ENGINE`]).
 
 pub mod basin;
 pub mod channels;
+pub mod difference;
 pub mod friction;
 pub mod onset;
 pub mod orbit;
@@ -28,6 +33,7 @@ pub mod record;
 pub use crate::manifest::kinds::{Heading, FIGURE_ENGINE};
 use crate::manifest::{self, ManifestError};
 use crate::record::Recorded;
+pub use difference::Difference;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -55,22 +61,81 @@ pub type Tick<'a> = &'a (dyn Fn(u64) + Sync);
 /// A report's files, by name, as bytes.
 pub type Files = Vec<(String, Vec<u8>)>;
 
+/// What a run counts its work in: a map's grid points or a kind's parts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    Points,
+    Parts,
+}
+
+impl Unit {
+    /// The plural noun: `points`, `parts`.
+    pub fn noun(self) -> &'static str {
+        match self {
+            Unit::Points => "points",
+            Unit::Parts => "parts",
+        }
+    }
+
+    /// The past tense of the work: `integrated`, `computed`.
+    pub fn done(self) -> &'static str {
+        match self {
+            Unit::Points => "integrated",
+            Unit::Parts => "computed",
+        }
+    }
+
+    /// The work under way: `integrating`, `computing`.
+    pub fn doing(self) -> &'static str {
+        match self {
+            Unit::Points => "integrating",
+            Unit::Parts => "computing",
+        }
+    }
+
+    /// The whole work under way: `integrating the whole grid`, `computing every part`.
+    pub fn everything(self) -> &'static str {
+        match self {
+            Unit::Points => "integrating the whole grid",
+            Unit::Parts => "computing every part",
+        }
+    }
+}
+
+/// What a report gets back from a verified record ([`Kind::read`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureRecord<K: Kind> {
+    pub key: String,
+    pub engine: String,
+    pub config: K::Config,
+    pub data: K::Data,
+    /// Messages per topic.
+    pub counts: std::collections::BTreeMap<String, u64>,
+}
+
 /// One kind of experiment, from its manifest to its report. Implemented once per kind on a
-/// unit type (`kinds::orbit::Orbit`, ...) and registered in `crate::kinds`.
+/// unit type (`kinds::map::Map`, `kinds::orbit::Orbit`, ...) and registered in
+/// `crate::kinds`.
 ///
 /// The parts' names, their work and their computation are pure functions of the config,
-/// so a part computed on any machine, thread or shard is the same bits; `messages` and
-/// `data` are inverse to each other over the record, which `run` checks before it renames a
-/// merged record into place.
+/// so a part computed on any machine, thread or shard is the same bits; `write` and
+/// `read` are inverse to each other over the record, which `run` checks before it renames a
+/// merged record into place. Most kinds write their record as a list of JSON messages
+/// ([`record::write_messages`]); the map streams its own (`crate::record::write`).
 pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
     /// The value of `kind` in a manifest.
     const NAME: &'static str;
+    /// The engine string hashed into the key and written into the record: the fingerprint
+    /// of the code that decides this kind's numbers (`build/fingerprint.rs`).
+    const ENGINE: &'static str = FIGURE_ENGINE;
+    /// What the parts are called in a run's messages.
+    const UNIT: Unit = Unit::Parts;
     /// The resolved, validated settings: what the key hashes (with `kind`).
     type Config: Debug + Clone + PartialEq + Serialize + DeserializeOwned + Send + Sync;
     /// One computed part; its JSON is the checkpoint's and the shard file's.
     type Part: Debug + Clone + PartialEq + Serialize + DeserializeOwned + Send + Sync;
     /// What a report gets back from a verified record.
-    type Data: Debug + Clone + PartialEq;
+    type Data: Debug + Clone + PartialEq + Send + Sync;
 
     /// Parse and validate a manifest's text; `path` names the file in errors and anchors a
     /// relative `base`.
@@ -79,6 +144,12 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
     /// Turn a config read back from a record (a JSON object without `kind`) into the text
     /// a manifest of this kind would give, before it is parsed with the manifest's checks.
     fn as_manifest(_config: &mut serde_json::Map<String, serde_json::Value>) {}
+
+    /// The canonical text hashed into the key: by default the config with its `kind`, and
+    /// [`Kind::ENGINE`], with sorted keys.
+    fn canonical(config: &Self::Config) -> String {
+        tagged_canonical::<Self>(config)
+    }
 
     /// The names of the parts, in record order.
     fn parts(config: &Self::Config) -> Vec<String>;
@@ -99,30 +170,90 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
         Size::default()
     }
 
+    /// The part indices shard `k` of `n` owns, in order: by default every `n`-th part.
+    fn owned(config: &Self::Config, (k, n): (usize, usize)) -> Vec<usize> {
+        (k - 1..Self::parts(config).len()).step_by(n).collect()
+    }
+
+    /// How many consecutive owned parts a run computes in one call of
+    /// [`Kind::compute_batch`] and checkpoints as one file: a map's points go through the
+    /// SIMD lanes together, and thousands of one-point files would cost more than the points.
+    fn batch(_config: &Self::Config) -> usize {
+        1
+    }
+
     /// Compute the part named `part`; `tick(n)` reports `n` units of progress.
     fn compute(config: &Self::Config, part: &str, tick: Tick) -> Self::Part;
+
+    /// Compute the parts `parts` (indices into [`Kind::parts`]), in order: by default one by
+    /// one with [`Kind::compute`].
+    fn compute_batch(config: &Self::Config, parts: &[usize], tick: Tick) -> Vec<Self::Part> {
+        let names = Self::parts(config);
+        parts
+            .iter()
+            .map(|&i| Self::compute(config, &names[i], tick))
+            .collect()
+    }
 
     /// Every channel of the record.
     fn channels(config: &Self::Config) -> Vec<Channel>;
 
-    /// The messages of the record of `parts` (in the order of [`Kind::parts`]).
-    fn messages(config: &Self::Config, parts: &[Self::Part]) -> crate::record::Result<Messages>;
+    /// Write the record of `parts` (in the order of [`Kind::parts`]) under `key` to `w`; the
+    /// bytes depend only on the inputs and the code.
+    fn write<W: std::io::Write + std::io::Seek>(
+        w: W,
+        key: &str,
+        config: &Self::Config,
+        parts: &[Self::Part],
+    ) -> crate::record::Result<W>;
 
-    /// The data of a verified record's messages (in file order), checked whole against
-    /// `config`.
-    fn data(config: &Self::Config, messages: &[Message]) -> crate::record::Result<Self::Data>;
+    /// Verify `bytes` completely and read back a record of this kind, checked whole
+    /// against its own config.
+    fn read(bytes: &[u8]) -> crate::record::Result<FigureRecord<Self>>;
 
     /// The parts `data` was recorded from, in the order of [`Kind::parts`], so that a part
     /// recomputed by [`Kind::compute`] can be compared with its recorded form.
     fn recorded_parts(config: &Self::Config, data: &Self::Data) -> Vec<Self::Part>;
 
-    /// The report's files; `base` is the verified record of the `base` map manifest when
-    /// [`Kind::draws_base`] asks for it and it is there.
-    fn report(fig: &Figure<Self>, data: &Self::Data, key: &str, base: Option<&Recorded>) -> Files;
+    /// What a `verify` of the record `bytes` (read back as `data`) checks beyond its
+    /// sampled parts `picks` (indices into [`Kind::parts`]): how many more things it
+    /// replayed, and where they differ. A map replays the traced points among the sample.
+    fn check_more(
+        _data: &Self::Data,
+        _bytes: &[u8],
+        _picks: &[usize],
+    ) -> crate::record::Result<(usize, Vec<Difference>)> {
+        Ok((0, Vec::new()))
+    }
 
-    /// Whether the report draws the base map's record beside its own.
-    fn draws_base(_config: &Self::Config) -> bool {
-        false
+    /// Why a part read from a file (a shard, a checkpoint) is not one that
+    /// [`Kind::compute`] can give, if it is not; serde has checked its form already.
+    fn check_part(_config: &Self::Config, _part: &Self::Part) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// How many chaotic points a finished run found, for its closing line.
+    fn chaotic(_parts: &[Self::Part]) -> Option<usize> {
+        None
+    }
+
+    /// The report's files; `companion` is the verified record of the map that
+    /// [`Kind::companion`] names, when it is there.
+    fn report(
+        fig: &Figure<Self>,
+        data: &Self::Data,
+        key: &str,
+        companion: Option<&Recorded>,
+    ) -> Files;
+
+    /// The map whose record the report draws beside its own, if any; `base` is the config
+    /// of the manifest's `base` map, when it names one that loads. An onset map draws its
+    /// base map; a map under `rk4-event` draws the `rk4` map of the same grid.
+    fn companion(
+        _config: &Self::Config,
+        _base: Option<&crate::manifest::Config>,
+    ) -> Option<crate::manifest::Config> {
+        None
     }
 }
 
@@ -199,11 +330,12 @@ impl<K: Kind> Figure<K> {
     /// Parse and validate the text of a manifest of this kind; `path` is for messages.
     pub fn parse(path: &Path, text: &str) -> manifest::Result<Figure<K>> {
         let kind = manifest::kinds::kind_of(text);
-        if kind.as_deref() != Some(K::NAME) {
+        let kind = kind.as_deref().unwrap_or(manifest::kinds::DEFAULT_KIND);
+        if kind != K::NAME {
             return Err(ManifestError::Invalid {
                 path: path.into(),
                 field: "kind".into(),
-                value: format!("{:?}", kind.unwrap_or_default()),
+                value: format!("{kind:?}"),
                 allowed: format!("\"{}\"", K::NAME),
             });
         }
@@ -239,12 +371,17 @@ impl<K: Kind> Figure<K> {
     }
 }
 
-/// The canonical text of `config`: `{"config": <config with kind>, "engine": FIGURE_ENGINE}`
-/// with sorted keys.
+/// The canonical text of `config` under [`Kind::canonical`].
 pub fn canonical<K: Kind>(config: &K::Config) -> String {
+    K::canonical(config)
+}
+
+/// The default [`Kind::canonical`]: `{"config": <config with kind>, "engine": K::ENGINE}`
+/// with sorted keys.
+fn tagged_canonical<K: Kind>(config: &K::Config) -> String {
     let value = serde_json::json!({
         "config": tagged::<K>(config),
-        "engine": FIGURE_ENGINE,
+        "engine": K::ENGINE,
     });
     serde_json::to_string(&value).expect("a config always serialises")
 }
@@ -282,8 +419,7 @@ pub fn kind_of(text: &str) -> Option<String> {
     manifest::kinds::kind_of(text)
 }
 
-/// The checkpoint form of a part: its key and name beside it, as a checkpoint file and as a
-/// message of a shard file.
+/// A part with its key and name beside it: one message of a shard file.
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct Stored<K: Kind> {

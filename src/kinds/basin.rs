@@ -162,6 +162,83 @@ fn read_messages(messages: &[Message]) -> Result<Read> {
     Ok(r)
 }
 
+impl Basin {
+    /// The record's messages: each value's messages at `k` seconds, then an onset map's
+    /// columns at theirs.
+    fn messages(c: &BasinConfig, parts: &[BasinPart]) -> Result<Messages> {
+        let mut out = Vec::new();
+        for b in parts {
+            value_messages(c, b, &mut out)?;
+        }
+        for m in columns(c, parts) {
+            let t = m.column * 1_000_000_000;
+            let x = OnsetXMsg {
+                column: m.column,
+                v_star: m.v_star,
+            };
+            out.push((TOPIC_ONSET, t, to_json(TOPIC_ONSET, &m)?));
+            out.push((TOPIC_ONSET_X, t, to_json(TOPIC_ONSET_X, &x)?));
+        }
+        Ok(out)
+    }
+
+    /// The data of a verified record's messages (in file order), checked whole against the
+    /// config.
+    fn data(c: &BasinConfig, messages: &[Message]) -> Result<Vec<BasinPart>> {
+        let Read {
+            attractors,
+            mut grids,
+            mut uncertainties,
+            onset,
+        } = read_messages(messages)?;
+        if attractors.len() != c.values() {
+            return Err(RecordError::Incomplete(format!(
+                "{} attractor tables for {} values",
+                attractors.len(),
+                c.values()
+            )));
+        }
+        let mut out = Vec::new();
+        for a in attractors {
+            let (grid, wells) = grids.remove(&a.k).unwrap_or_default();
+            if a.drawn && grid.len() != c.starts.len() {
+                return Err(RecordError::Incomplete(format!(
+                    "the basin of value {} has {} of {} starts",
+                    a.k,
+                    grid.len(),
+                    c.starts.len()
+                )));
+            }
+            let uncertainty = uncertainties.remove(&(Partition::Attractors, a.k));
+            let well_uncertainty = uncertainties.remove(&(Partition::Wells, a.k));
+            for (p, u) in Partition::ALL.iter().zip([&uncertainty, &well_uncertainty]) {
+                if c.uncertainty.is_some() != u.is_some() {
+                    return Err(RecordError::Incomplete(format!(
+                        "value {} has no uncertainty exponent of the {p} partition",
+                        a.k
+                    )));
+                }
+            }
+            out.push(BasinPart {
+                attractors: a,
+                grid,
+                wells,
+                uncertainty,
+                well_uncertainty,
+            });
+        }
+        // The columns are a function of the values: a record whose columns say otherwise
+        // was not written by this engine from these values.
+        if onset != columns(c, &out) {
+            return Err(RecordError::Incomplete(format!(
+                "its {} messages on {TOPIC_ONSET} are not the columns of its values",
+                onset.len()
+            )));
+        }
+        Ok(out)
+    }
+}
+
 impl Kind for Basin {
     const NAME: &'static str = "basin";
     type Config = BasinConfig;
@@ -254,84 +331,18 @@ impl Kind for Basin {
         out
     }
 
-    /// Each value's messages at `k` seconds, then an onset map's columns at theirs.
-    fn messages(c: &BasinConfig, parts: &[BasinPart]) -> Result<Messages> {
-        let mut out = Vec::new();
-        for b in parts {
-            value_messages(c, b, &mut out)?;
-        }
-        for m in columns(c, parts) {
-            let t = m.column * 1_000_000_000;
-            let x = OnsetXMsg {
-                column: m.column,
-                v_star: m.v_star,
-            };
-            out.push((TOPIC_ONSET, t, to_json(TOPIC_ONSET, &m)?));
-            out.push((TOPIC_ONSET_X, t, to_json(TOPIC_ONSET_X, &x)?));
-        }
-        Ok(out)
-    }
-
-    fn data(c: &BasinConfig, messages: &[Message]) -> Result<Vec<BasinPart>> {
-        let Read {
-            attractors,
-            mut grids,
-            mut uncertainties,
-            onset,
-        } = read_messages(messages)?;
-        if attractors.len() != c.values() {
-            return Err(RecordError::Incomplete(format!(
-                "{} attractor tables for {} values",
-                attractors.len(),
-                c.values()
-            )));
-        }
-        let mut out = Vec::new();
-        for a in attractors {
-            let (grid, wells) = grids.remove(&a.k).unwrap_or_default();
-            if a.drawn && grid.len() != c.starts.len() {
-                return Err(RecordError::Incomplete(format!(
-                    "the basin of value {} has {} of {} starts",
-                    a.k,
-                    grid.len(),
-                    c.starts.len()
-                )));
-            }
-            let uncertainty = uncertainties.remove(&(Partition::Attractors, a.k));
-            let well_uncertainty = uncertainties.remove(&(Partition::Wells, a.k));
-            for (p, u) in Partition::ALL.iter().zip([&uncertainty, &well_uncertainty]) {
-                if c.uncertainty.is_some() != u.is_some() {
-                    return Err(RecordError::Incomplete(format!(
-                        "value {} has no uncertainty exponent of the {p} partition",
-                        a.k
-                    )));
-                }
-            }
-            out.push(BasinPart {
-                attractors: a,
-                grid,
-                wells,
-                uncertainty,
-                well_uncertainty,
-            });
-        }
-        // The columns are a function of the values: a record whose columns say otherwise
-        // was not written by this engine from these values.
-        if onset != columns(c, &out) {
-            return Err(RecordError::Incomplete(format!(
-                "its {} messages on {TOPIC_ONSET} are not the columns of its values",
-                onset.len()
-            )));
-        }
-        Ok(out)
-    }
+    crate::message_record!(Self::messages, Self::data);
 
     fn recorded_parts(_: &BasinConfig, values: &Vec<BasinPart>) -> Vec<BasinPart> {
         values.clone()
     }
 
-    fn draws_base(c: &BasinConfig) -> bool {
-        c.onset.is_some()
+    /// An onset map draws its base map's verdicts beside its own columns.
+    fn companion(
+        c: &BasinConfig,
+        base: Option<&crate::manifest::Config>,
+    ) -> Option<crate::manifest::Config> {
+        base.filter(|_| c.onset.is_some()).cloned()
     }
 
     fn report(

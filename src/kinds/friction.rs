@@ -14,6 +14,29 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Friction;
 
+impl Friction {
+    /// The record's messages: the curve, and its `y` axis for the plots.
+    fn messages(_: &FrictionConfig, parts: &[FrictionMsg]) -> Result<Messages> {
+        let mut out = Vec::new();
+        for f in parts {
+            out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?));
+            let x = FrictionXMsg { y: f.y.clone() };
+            out.push((TOPIC_FRICTION_X, 0, to_json(TOPIC_FRICTION_X, &x)?));
+        }
+        Ok(out)
+    }
+
+    /// The data of a verified record's messages (in file order), checked whole against the
+    /// config.
+    fn data(_: &FrictionConfig, messages: &[Message]) -> Result<FrictionMsg> {
+        let mut curve = None;
+        for m in messages.iter().filter(|m| m.topic == TOPIC_FRICTION) {
+            curve = Some(parse(m.topic, m.data)?);
+        }
+        curve.ok_or_else(|| RecordError::Incomplete(format!("no message on {TOPIC_FRICTION}")))
+    }
+}
+
 impl Kind for Friction {
     const NAME: &'static str = "friction";
     type Config = FrictionConfig;
@@ -58,23 +81,7 @@ impl Kind for Friction {
         ]
     }
 
-    fn messages(_: &FrictionConfig, parts: &[FrictionMsg]) -> Result<Messages> {
-        let mut out = Vec::new();
-        for f in parts {
-            out.push((TOPIC_FRICTION, 0, to_json(TOPIC_FRICTION, f)?));
-            let x = FrictionXMsg { y: f.y.clone() };
-            out.push((TOPIC_FRICTION_X, 0, to_json(TOPIC_FRICTION_X, &x)?));
-        }
-        Ok(out)
-    }
-
-    fn data(_: &FrictionConfig, messages: &[Message]) -> Result<FrictionMsg> {
-        let mut curve = None;
-        for m in messages.iter().filter(|m| m.topic == TOPIC_FRICTION) {
-            curve = Some(parse(m.topic, m.data)?);
-        }
-        curve.ok_or_else(|| RecordError::Incomplete(format!("no message on {TOPIC_FRICTION}")))
-    }
+    crate::message_record!(Self::messages, Self::data);
 
     fn recorded_parts(_: &FrictionConfig, data: &FrictionMsg) -> Vec<FrictionMsg> {
         vec![data.clone()]

@@ -1,16 +1,14 @@
 //! The registry of kinds: which [`Kind`] a manifest's `kind` names.
 //!
-//! Each kind beside the map is one module here that implements [`Kind`] on a unit type,
-//! and one line of [`registry!`] below. Everything else reaches a kind through
-//! [`with_kind`]: a caller that must act on "the kind this file names" writes a [`Visit`]
-//! whose generic method is monomorphised once per kind, so no stage of the pipeline
-//! matches on kinds. The map is not a [`Kind`] (its record streams millions of points
-//! through its own writer), but it runs on the same run path (`run::Job`), its name is
-//! the first of [`NAMES`], and what it computes is its module here ([`map`]).
+//! Each kind is one module here that implements [`Kind`] on a unit type, and one line of
+//! [`registry!`] below; the map ([`map`]) is the first, and the kind of a manifest that
+//! names none. Everything else reaches a kind through [`with_kind`]: a caller that must act
+//! on "the kind this file names" writes a [`Visit`] whose generic method is monomorphised
+//! once per kind, so no stage of the pipeline matches on kinds.
 //!
 //! The modules are fingerprinted into `FIGURE_ENGINE` (`build/fingerprint.rs`): a kind's
 //! channels, messages and parts decide its record's bytes. [`map`] is in the map's
-//! `ENGINE` too.
+//! `ENGINE` instead, as the map's key is hashed under it.
 
 pub mod basin;
 pub mod friction;
@@ -31,11 +29,11 @@ pub trait Visit {
 
 macro_rules! registry {
     ($($kind:ty),* $(,)?) => {
-        /// Every kind a manifest may name: `map`, then every registered [`Kind`].
-        pub const NAMES: &[&str] = &["map", $(<$kind as Kind>::NAME),*];
+        /// Every kind a manifest may name, in the order registered (the map first).
+        pub const NAMES: &[&str] = &[$(<$kind as Kind>::NAME),*];
 
         /// `v` applied to the kind named `name`; `None` when no registered kind has that
-        /// name (the map included: it is not a [`Kind`]).
+        /// name.
         pub fn with_kind<V: Visit>(name: &str, v: V) -> Option<V::Out> {
             $(
                 if name == <$kind as Kind>::NAME {
@@ -48,6 +46,7 @@ macro_rules! registry {
 }
 
 registry!(
+    map::Map,
     friction::Friction,
     orbit::Orbit,
     portrait::Portrait,

@@ -89,6 +89,38 @@ fn orbit_schema() -> serde_json::Value {
     )
 }
 
+impl Orbit {
+    /// The record's messages: every value at the log time of its value; at one value the
+    /// sweeps keep their part order (initial, up, down).
+    fn messages(c: &OrbitConfig, parts: &[Vec<OrbitMsg>]) -> Result<Messages> {
+        let mut orbit: Vec<&OrbitMsg> = parts.iter().flatten().collect();
+        let mut out = marks(c, &orbit)?;
+        orbit.sort_by_key(|m| m.k);
+        for m in orbit {
+            out.push((TOPIC_ORBIT, c.log_time(m.value), to_json(TOPIC_ORBIT, m)?));
+        }
+        Ok(out)
+    }
+
+    /// The data of a verified record's messages (in file order), checked whole against the
+    /// config.
+    fn data(c: &OrbitConfig, messages: &[Message]) -> Result<Vec<OrbitMsg>> {
+        let orbit = messages
+            .iter()
+            .filter(|m| m.topic == TOPIC_ORBIT)
+            .map(|m| parse::<OrbitMsg>(m.topic, m.data))
+            .collect::<Result<Vec<_>>>()?;
+        if orbit.len() != 3 * c.sweep.n {
+            return Err(RecordError::Incomplete(format!(
+                "{} orbit messages for 3 sweeps of {} values",
+                orbit.len(),
+                c.sweep.n
+            )));
+        }
+        Ok(orbit)
+    }
+}
+
 impl Kind for Orbit {
     const NAME: &'static str = "orbit";
     type Config = OrbitConfig;
@@ -165,33 +197,7 @@ impl Kind for Orbit {
         ]
     }
 
-    /// Every value at the log time of its value; at one value the sweeps keep their part
-    /// order (initial, up, down).
-    fn messages(c: &OrbitConfig, parts: &[Vec<OrbitMsg>]) -> Result<Messages> {
-        let mut orbit: Vec<&OrbitMsg> = parts.iter().flatten().collect();
-        let mut out = marks(c, &orbit)?;
-        orbit.sort_by_key(|m| m.k);
-        for m in orbit {
-            out.push((TOPIC_ORBIT, c.log_time(m.value), to_json(TOPIC_ORBIT, m)?));
-        }
-        Ok(out)
-    }
-
-    fn data(c: &OrbitConfig, messages: &[Message]) -> Result<Vec<OrbitMsg>> {
-        let orbit = messages
-            .iter()
-            .filter(|m| m.topic == TOPIC_ORBIT)
-            .map(|m| parse::<OrbitMsg>(m.topic, m.data))
-            .collect::<Result<Vec<_>>>()?;
-        if orbit.len() != 3 * c.sweep.n {
-            return Err(RecordError::Incomplete(format!(
-                "{} orbit messages for 3 sweeps of {} values",
-                orbit.len(),
-                c.sweep.n
-            )));
-        }
-        Ok(orbit)
-    }
+    crate::message_record!(Self::messages, Self::data);
 
     fn recorded_parts(_: &OrbitConfig, values: &Vec<OrbitMsg>) -> Vec<Vec<OrbitMsg>> {
         Sweep::ALL

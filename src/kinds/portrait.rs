@@ -33,6 +33,89 @@ pub struct Portrait;
 const HELD_BYTES_PER_SAMPLE: f64 = 2100.0;
 const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
 
+impl Portrait {
+    /// The record's messages: each point's summary and section at 0, every summary in one
+    /// message, then the trajectory samples by time.
+    fn messages(_: &PortraitConfig, parts: &[Point]) -> Result<Messages> {
+        let mut out = Vec::new();
+        let mut samples: Vec<(u64, usize, &TrajectoryMsg)> = Vec::new();
+        for p in parts {
+            out.push((TOPIC_PORTRAIT, 0, to_json(TOPIC_PORTRAIT, &p.summary)?));
+            out.push((TOPIC_SECTION, 0, to_json(TOPIC_SECTION, &p.section)?));
+            out.push((
+                TOPIC_SECTION_X,
+                0,
+                to_json(TOPIC_SECTION_X, &section_x_msg(&p.section))?,
+            ));
+            samples.extend(
+                p.trajectory
+                    .iter()
+                    .map(|s| (nanos(s.t), s.point as usize, s)),
+            );
+        }
+        if !parts.is_empty() {
+            let msg = PortraitsMsg {
+                points: parts.iter().map(|p| p.summary.clone()).collect(),
+            };
+            out.push((TOPIC_PORTRAITS, 0, to_json(TOPIC_PORTRAITS, &msg)?));
+        }
+        samples.sort_by_key(|(t, point, _)| (*t, *point));
+        for at in samples.chunk_by(|a, b| a.0 == b.0) {
+            let t = at[0].0;
+            for (_, _, s) in at {
+                out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
+            }
+            let (y, x) = samples_msgs(&at.iter().map(|(_, _, s)| *s).collect::<Vec<_>>());
+            out.push((TOPIC_SAMPLES, t, to_json(TOPIC_SAMPLES, &y)?));
+            out.push((TOPIC_SAMPLES_X, t, to_json(TOPIC_SAMPLES_X, &x)?));
+        }
+        Ok(out)
+    }
+
+    /// The data of a verified record's messages (in file order), checked whole against the
+    /// config.
+    fn data(c: &PortraitConfig, messages: &[Message]) -> Result<Vec<Point>> {
+        let mut summaries: Vec<PortraitMsg> = Vec::new();
+        let mut sections: BTreeMap<u64, SectionMsg> = BTreeMap::new();
+        let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
+        for m in messages {
+            match m.topic {
+                TOPIC_PORTRAIT => summaries.push(parse(m.topic, m.data)?),
+                TOPIC_SECTION => {
+                    let s: SectionMsg = parse(m.topic, m.data)?;
+                    sections.insert(s.point, s);
+                }
+                TOPIC_TRAJECTORY => {
+                    let s: TrajectoryMsg = parse(m.topic, m.data)?;
+                    trajectories.entry(s.point).or_default().push(s);
+                }
+                _ => {}
+            }
+        }
+        summaries.sort_by_key(|s| s.point);
+        if summaries.len() != c.points.len() {
+            return Err(RecordError::Incomplete(format!(
+                "{} portraits for {} points",
+                summaries.len(),
+                c.points.len()
+            )));
+        }
+        let mut out = Vec::new();
+        for summary in summaries {
+            let section = sections.remove(&summary.point).ok_or_else(|| {
+                RecordError::Incomplete(format!("no section of point {}", summary.point))
+            })?;
+            let trajectory = trajectories.remove(&summary.point).unwrap_or_default();
+            out.push(Point {
+                summary,
+                trajectory,
+                section,
+            });
+        }
+        Ok(out)
+    }
+}
+
 impl Kind for Portrait {
     const NAME: &'static str = "portrait";
     type Config = PortraitConfig;
@@ -110,84 +193,7 @@ impl Kind for Portrait {
         out
     }
 
-    /// Each point's summary and section at 0, every summary in one message, then the
-    /// trajectory samples by time.
-    fn messages(_: &PortraitConfig, parts: &[Point]) -> Result<Messages> {
-        let mut out = Vec::new();
-        let mut samples: Vec<(u64, usize, &TrajectoryMsg)> = Vec::new();
-        for p in parts {
-            out.push((TOPIC_PORTRAIT, 0, to_json(TOPIC_PORTRAIT, &p.summary)?));
-            out.push((TOPIC_SECTION, 0, to_json(TOPIC_SECTION, &p.section)?));
-            out.push((
-                TOPIC_SECTION_X,
-                0,
-                to_json(TOPIC_SECTION_X, &section_x_msg(&p.section))?,
-            ));
-            samples.extend(
-                p.trajectory
-                    .iter()
-                    .map(|s| (nanos(s.t), s.point as usize, s)),
-            );
-        }
-        if !parts.is_empty() {
-            let msg = PortraitsMsg {
-                points: parts.iter().map(|p| p.summary.clone()).collect(),
-            };
-            out.push((TOPIC_PORTRAITS, 0, to_json(TOPIC_PORTRAITS, &msg)?));
-        }
-        samples.sort_by_key(|(t, point, _)| (*t, *point));
-        for at in samples.chunk_by(|a, b| a.0 == b.0) {
-            let t = at[0].0;
-            for (_, _, s) in at {
-                out.push((TOPIC_TRAJECTORY, t, to_json(TOPIC_TRAJECTORY, s)?));
-            }
-            let (y, x) = samples_msgs(&at.iter().map(|(_, _, s)| *s).collect::<Vec<_>>());
-            out.push((TOPIC_SAMPLES, t, to_json(TOPIC_SAMPLES, &y)?));
-            out.push((TOPIC_SAMPLES_X, t, to_json(TOPIC_SAMPLES_X, &x)?));
-        }
-        Ok(out)
-    }
-
-    fn data(c: &PortraitConfig, messages: &[Message]) -> Result<Vec<Point>> {
-        let mut summaries: Vec<PortraitMsg> = Vec::new();
-        let mut sections: BTreeMap<u64, SectionMsg> = BTreeMap::new();
-        let mut trajectories: BTreeMap<u64, Vec<TrajectoryMsg>> = BTreeMap::new();
-        for m in messages {
-            match m.topic {
-                TOPIC_PORTRAIT => summaries.push(parse(m.topic, m.data)?),
-                TOPIC_SECTION => {
-                    let s: SectionMsg = parse(m.topic, m.data)?;
-                    sections.insert(s.point, s);
-                }
-                TOPIC_TRAJECTORY => {
-                    let s: TrajectoryMsg = parse(m.topic, m.data)?;
-                    trajectories.entry(s.point).or_default().push(s);
-                }
-                _ => {}
-            }
-        }
-        summaries.sort_by_key(|s| s.point);
-        if summaries.len() != c.points.len() {
-            return Err(RecordError::Incomplete(format!(
-                "{} portraits for {} points",
-                summaries.len(),
-                c.points.len()
-            )));
-        }
-        let mut out = Vec::new();
-        for summary in summaries {
-            let section = sections.remove(&summary.point).ok_or_else(|| {
-                RecordError::Incomplete(format!("no section of point {}", summary.point))
-            })?;
-            let trajectory = trajectories.remove(&summary.point).unwrap_or_default();
-            out.push(Point {
-                summary,
-                trajectory,
-                section,
-            });
-        }
-        Ok(out)
-    }
+    crate::message_record!(Self::messages, Self::data);
 
     fn recorded_parts(_: &PortraitConfig, points: &Vec<Point>) -> Vec<Point> {
         points.clone()

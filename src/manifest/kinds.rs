@@ -10,6 +10,9 @@
 //! FIGURE_ENGINE}`, where the config carries its `kind`; the base's file name is not in it.
 
 pub(crate) use super::dynamics::kind_of;
+
+/// The kind of a manifest that names none: the map.
+pub const DEFAULT_KIND: &str = "map";
 use super::dynamics::{check_sweep, dynamics, finite, invalid, missing, parse_as, RawDynamics};
 pub use super::dynamics::{At, Dynamics, Parameter, Sweep};
 use super::{

@@ -78,18 +78,18 @@ pub struct Study {
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)] // one per command; boxing would buy nothing
 pub enum Experiment {
-    Manifest(Manifest),
     Study(Study),
-    /// A manifest of another kind than the map, read but not yet parsed: `crate::kinds`
-    /// parses it as the kind it names.
+    /// A manifest, read but not yet parsed: `crate::kinds` parses it as the kind it names
+    /// (the map when it names none).
     Kind(KindFile),
 }
 
-/// The text of a manifest that names a kind other than `map`.
+/// The text of a manifest of any kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KindFile {
     pub path: PathBuf,
-    /// The `kind` it names (not yet checked against the registry).
+    /// The `kind` it names, `map` when it names none (not yet checked against the
+    /// registry).
     pub kind: String,
     pub text: String,
 }
@@ -102,28 +102,12 @@ impl Experiment {
         if is_study(text) {
             return Study::parse(path, text).map(Experiment::Study);
         }
-        match super::kinds::kind_of(text).as_deref() {
-            None | Some("map") => Manifest::parse(path, &bytes).map(Experiment::Manifest),
-            Some(kind) => Ok(Experiment::Kind(KindFile {
-                path: path.into(),
-                kind: kind.to_string(),
-                text: text.to_string(),
-            })),
-        }
-    }
-
-    /// `(label, manifest)` for every map manifest this stands for: one for a manifest (its
-    /// name as label), the variants for a study, none for another kind.
-    pub fn manifests(&self) -> Vec<(&str, &Manifest)> {
-        match self {
-            Experiment::Manifest(m) => vec![(m.name.as_str(), m)],
-            Experiment::Kind(_) => vec![],
-            Experiment::Study(s) => s
-                .variants
-                .iter()
-                .map(|v| (v.label.as_str(), &v.manifest))
-                .collect(),
-        }
+        let kind = super::kinds::kind_of(text);
+        Ok(Experiment::Kind(KindFile {
+            path: path.into(),
+            kind: kind.unwrap_or_else(|| super::kinds::DEFAULT_KIND.into()),
+            text: text.to_string(),
+        }))
     }
 }
 

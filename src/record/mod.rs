@@ -11,7 +11,6 @@ pub mod jsonschema;
 pub mod read;
 pub mod schema;
 pub mod select;
-pub mod shard;
 pub mod write;
 
 pub use read::{read, verify, Recorded};

@@ -6,13 +6,16 @@ use crate::manifest::Config;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// What a report needs from a record.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Recorded {
     pub key: String,
     pub engine: String,
     pub config: Config,
     /// One message per grid point, in id order.
     pub points: Vec<PointMsg>,
+    /// The verdict each point message holds, in id order (the writer makes the message of
+    /// it, which the reader checks).
+    pub verdicts: Vec<crate::classify::Verdict>,
     /// Messages per topic.
     pub counts: BTreeMap<String, u64>,
 }
@@ -219,12 +222,13 @@ pub fn read_traced(
             points.len()
         )));
     }
-    consistent(&config, &points)?;
+    let verdicts = consistent(&config, &points)?;
     let rec = Recorded {
         key: meta.get("key")?,
         engine: meta.get("engine")?,
         config,
         points,
+        verdicts,
         counts,
     };
     Ok((rec, traces))
@@ -237,13 +241,14 @@ pub fn read_traced(
 /// every point's class). A report counts and places points by these fields, so a record
 /// from elsewhere whose fields contradict each other is refused, naming the point and the
 /// first field that does.
-fn consistent(config: &Config, points: &[PointMsg]) -> Result<()> {
+fn consistent(config: &Config, points: &[PointMsg]) -> Result<Vec<crate::classify::Verdict>> {
     let grid = config.grid();
     let classes: Vec<_> = points.iter().map(|p| p.class).collect();
     let traced: BTreeSet<usize> = super::select::recorded_points(&grid, &config.record, &classes)
         .into_iter()
         .collect();
     let tg = config.time_grid();
+    let mut verdicts = Vec::with_capacity(points.len());
     for (id, p) in points.iter().enumerate() {
         let fail = |what: String| RecordError::Point {
             point: p.point,
@@ -251,6 +256,7 @@ fn consistent(config: &Config, points: &[PointMsg]) -> Result<()> {
         };
         let verdict = verdict_of(p, &tg).map_err(fail)?;
         let again = super::write::point_msg(config, id, &verdict, traced.contains(&id));
+        verdicts.push(verdict);
         // As JSON text too, not only as numbers: `-0.0 == 0.0`, and the CSV prints the
         // sign the record holds.
         if *p == again && serde_json::to_vec(p).ok() == serde_json::to_vec(&again).ok() {
@@ -262,7 +268,7 @@ fn consistent(config: &Config, points: &[PointMsg]) -> Result<()> {
             )));
         }
     }
-    Ok(())
+    Ok(verdicts)
 }
 
 /// The verdict a point message holds: the classifier's fields, the divergence sample from

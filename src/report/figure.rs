@@ -1,9 +1,10 @@
-//! The report of a manifest of a kind beside the map, from its verified record alone:
-//! the files the kind's [`Kind::report`] makes, under `reports/<name>/`.
+//! The report of a manifest of any kind, from its verified record alone (and the record
+//! of the map the kind draws beside it, [`Kind::companion`]): the files the kind's
+//! [`Kind::report`] makes, under `reports/<name>/`.
 
 use super::{write_files, ReportError, Result};
-use crate::experiment::record::FigureRecord;
-use crate::experiment::{Figure, Kind};
+use crate::experiment::{Figure, FigureRecord, Kind};
+use crate::manifest::Manifest;
 use crate::record::Recorded;
 use std::path::{Path, PathBuf};
 
@@ -50,21 +51,25 @@ pub fn render<K: Kind>(
     K::report(fig, &rec.data, &rec.key, base)
 }
 
-/// The verified record of `fig`'s base map, when the kind's report draws it and it is
-/// there.
-fn base_map<K: Kind>(fig: &Figure<K>, results_dir: &Path) -> Option<Recorded> {
-    let path = fig.base.as_ref().filter(|_| K::draws_base(&fig.config))?;
-    let base = crate::manifest::Manifest::load(path).ok()?;
-    super::load_record(&base, results_dir).ok()
+/// The verified record of the map [`Kind::companion`] names for `fig`, when it is there: a
+/// record missing or unusable leaves the report without it (the report says so).
+fn companion<K: Kind>(fig: &Figure<K>, results_dir: &Path) -> Option<Recorded> {
+    let base = fig.base.as_ref().and_then(|b| Manifest::load(b).ok());
+    let config = K::companion(&fig.config, base.as_ref().map(|m| &m.config))?;
+    let key = config.key();
+    let path = crate::results::Paths::new(results_dir, &key).mcap;
+    crate::results::check_map(&path, &config, &key).ok()
 }
 
+/// Read the verified record of `fig` under `results_dir` and write its report under
+/// `reports_dir/<name>/`. Returns the paths written.
 pub fn report<K: Kind>(
     fig: &Figure<K>,
     results_dir: &Path,
     reports_dir: &Path,
 ) -> Result<Vec<PathBuf>> {
     let rec = load(fig, results_dir)?;
-    let map = base_map(fig, results_dir);
+    let map = companion(fig, results_dir);
     write_files(
         &reports_dir.join(&fig.name),
         render(fig, &rec, map.as_ref()),

@@ -85,19 +85,8 @@ pub fn render(
     files
 }
 
-/// The verified `rk4` record of the same config, for a manifest with another method.
-fn paper_counterpart(manifest: &Manifest, results_dir: &Path) -> Option<Recorded> {
-    if manifest.config.method() == crate::integrate::Method::Rk4 {
-        return None;
-    }
-    let mut config = manifest.config.clone();
-    config.integration.method = crate::integrate::Method::Rk4;
-    let key = config.key();
-    let path = crate::results::Paths::new(results_dir, &key).mcap;
-    crate::results::check_map(&path, &config, &key).ok()
-}
-
-/// The verified record of `manifest` under `results_dir`.
+/// The verified record of the map `manifest` under `results_dir` (a study's variants are
+/// map manifests).
 pub fn load_record(manifest: &Manifest, results_dir: &Path) -> Result<Recorded> {
     let key = manifest.key();
     let path = crate::results::Paths::new(results_dir, &key).mcap;
@@ -133,15 +122,6 @@ pub fn write_files(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<Path
         written.push(p);
     }
     Ok(written)
-}
-
-/// Read the record of `manifest` under `results_dir` and write its report under
-/// `reports_dir/<name>/`. Returns the paths written.
-pub fn report(manifest: &Manifest, results_dir: &Path, reports_dir: &Path) -> Result<Vec<PathBuf>> {
-    let rec = load_record(manifest, results_dir)?;
-    let paper = paper_counterpart(manifest, results_dir);
-    let files = render(manifest, &rec, paper.as_ref());
-    write_files(&reports_dir.join(&manifest.name), files)
 }
 
 /// A grid coordinate, to 12 significant digits without trailing zeros, so that

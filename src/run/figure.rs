@@ -1,41 +1,67 @@
-//! Every kind beside the map as a [`Job`]: its parts (see [`crate::experiment`]) are the
-//! slots, each checkpointed as `<partial>/<part>.json` when it is done, so a killed run
-//! resumes with the parts it had; floats round-trip exactly, so a resumed run writes the
-//! same bytes. Its shard files are [`super::figure_shard`]'s.
+//! Every kind, the map included, as a [`Job`]: its parts (see [`crate::experiment`]) are
+//! the slots, computed in batches of [`Kind::batch`] and each batch checkpointed under
+//! `<partial>/` when it is done (`<part>.json` for a batch of one part, `block-<b>.json`
+//! for a map's blocks of points), so a killed run resumes with the batches it had; floats
+//! round-trip exactly, so a resumed run writes the same bytes. Its shard files are
+//! [`super::figure_shard`]'s.
 
-use super::figure_shard::{check_shard, owned, write_shard};
+use super::figure_shard::{check_shard, write_shard};
 use super::resume::{complete, resume};
 use super::shard::Shard;
-use super::{io, progress_bar, write_with, Estimate, Job, Options, Result, RunError, Unit};
-use crate::experiment::{record, Figure, Kind, Stored, FIGURE_ENGINE};
+use super::{
+    io, progress_bar, write_with, Estimate, Job, MapStats, Options, Result, RunError, Unit,
+};
+use crate::experiment::{record, Figure, Kind};
 use crate::record::RecordError;
 use std::path::{Path, PathBuf};
 
-fn checkpoint(dir: &Path, part: &str) -> PathBuf {
-    dir.join(format!("{part}.json"))
+/// A checkpoint: the parts of one batch, with the key and their names, so that a file
+/// from another key, another split or another grid is not taken.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
+struct Checkpoint<K: Kind> {
+    key: String,
+    parts: Vec<String>,
+    data: Vec<K::Part>,
+}
+
+/// The file of batch `b`, whose first part is named `first`: `<part>.json` when a batch is
+/// one part (a kind's parts have names that suit a file), `block-<b>.json` (six digits) otherwise.
+fn checkpoint(dir: &Path, batch: usize, b: usize, first: &str) -> PathBuf {
+    match batch {
+        1 => dir.join(format!("{first}.json")),
+        _ => dir.join(format!("block-{b:06}.json")),
+    }
 }
 
 fn load<K: Kind>(
-    dir: &Path,
+    config: &K::Config,
+    path: &Path,
     key: &str,
-    part: &str,
-) -> Option<std::result::Result<K::Part, String>> {
-    let bytes = match std::fs::read(checkpoint(dir, part)) {
+    names: &[&String],
+) -> Option<std::result::Result<Vec<K::Part>, String>> {
+    let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return None,
         Err(e) => return Some(Err(e.to_string())),
     };
-    Some(match serde_json::from_slice::<Stored<K>>(&bytes) {
-        Ok(s) if s.key == key && s.part == part => Ok(s.data),
-        Ok(_) => Err("written for another key or part".into()),
+    Some(match serde_json::from_slice::<Checkpoint<K>>(&bytes) {
+        Ok(c) if c.key != key || c.parts.iter().ne(names.iter().copied()) => {
+            Err("written for another key or other parts".into())
+        }
+        Ok(c) if c.data.len() != names.len() => Err("a part is missing".into()),
+        Ok(c) => match c.data.iter().try_for_each(|p| K::check_part(config, p)) {
+            Ok(()) => Ok(c.data),
+            Err(why) => Err(why),
+        },
         Err(e) => Err(format!("not a checkpoint: {e}")),
     })
 }
 
-/// Refuse a run of `share` of `fig`'s parts that would need more memory than a run may,
-/// write a record too large (unless allowed; a shard is held to its merge's record) or is
-/// estimated too long (unless allowed); otherwise its estimate (time, memory, record), logged
-/// before anything is computed.
+/// Refuse a run of `share` of `fig`'s parts that would need more memory than a run may, is
+/// estimated too long (unless allowed) or would write a record too large (unless allowed;
+/// a shard is held to its merge's record); otherwise its estimate (time, memory, record),
+/// logged before anything is computed.
 fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Estimate> {
     let threads = rayon::current_num_threads();
     let gib = |b: f64| b / (1u64 << 30) as f64;
@@ -44,13 +70,6 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Es
     if memory > super::MAX_MEMORY_BYTES {
         return Err(RunError::TooBig {
             gib: gib(memory),
-            shrink: size.shrink.into(),
-        });
-    }
-    if size.record_bytes > super::LARGE_RECORD_BYTES && !opts.allow_large {
-        return Err(RunError::TooLarge {
-            gib: gib(size.record_bytes),
-            what: size.record_what,
             shrink: size.shrink.into(),
         });
     }
@@ -63,11 +82,17 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Es
             threads,
         });
     }
+    if size.record_bytes > super::LARGE_RECORD_BYTES && !opts.allow_large {
+        return Err(RunError::TooLarge {
+            gib: gib(size.record_bytes),
+            what: size.record_what,
+            shrink: size.shrink.into(),
+        });
+    }
     Ok(Estimate {
         seconds,
         memory_bytes: memory,
         record_bytes: size.record_bytes,
-        ..Default::default()
     })
 }
 
@@ -76,11 +101,11 @@ fn check_cost<K: Kind>(fig: &Figure<K>, share: f64, opts: &Options) -> Result<Es
 /// exponent's whole budget to `settle.t_end`; a start still unsettled runs on to
 /// `settle.t_max`, and the last batch of lines may pass the budget, so a basin near its
 /// onset can take a few times as long.
-fn estimate_line(est: &Estimate, parts: usize, of: usize) -> String {
+fn estimate_line(est: &Estimate, parts: usize, of: usize, unit: Unit) -> String {
     let share = if parts == of {
-        format!("{parts} {}", super::noun(parts, "parts"))
+        format!("{parts} {}", super::noun(parts, unit.noun()))
     } else {
-        format!("{parts} of the {of} parts")
+        format!("{parts} of the {of} {}", unit.noun())
     };
     let sized = if est.record_bytes > 0.0 {
         format!(
@@ -98,9 +123,9 @@ fn estimate_line(est: &Estimate, parts: usize, of: usize) -> String {
     )
 }
 
-/// The parts `owned` (indices into [`Kind::parts`]) of `fig`, in that order,
-/// resuming from and saving checkpoints under `partial`; and how many came from
-/// checkpoints.
+/// The parts `owned` (indices into [`Kind::parts`]) of `fig`, in that order, computed in
+/// batches of [`Kind::batch`] consecutive owned parts, each resumed from or saved as one
+/// checkpoint under `partial`; and how many came from checkpoints.
 fn compute_parts<K: Kind>(
     fig: &Figure<K>,
     key: &str,
@@ -109,57 +134,77 @@ fn compute_parts<K: Kind>(
     opts: &Options,
     log: &dyn Fn(&str),
 ) -> Result<(Vec<K::Part>, usize)> {
-    let names = K::parts(&fig.config);
-    let name = |i: usize| &names[owned[i]];
-    let parts = resume(
-        owned.len(),
-        |i| load::<K>(partial, key, name(i)),
-        |i| checkpoint(partial, name(i)),
+    let c = &fig.config;
+    let names = K::parts(c);
+    let batch = K::batch(c).max(1);
+    let span = |b: usize| &owned[b * batch..((b + 1) * batch).min(owned.len())];
+    let named = |b: usize| span(b).iter().map(|&i| &names[i]).collect::<Vec<_>>();
+    let file = |b: usize| checkpoint(partial, batch, b, &names[span(b)[0]]);
+    let batches = resume(
+        owned.len().div_ceil(batch),
+        |b| load::<K>(c, &file(b), key, &named(b)),
+        file,
         log,
     );
-    let resumed = parts.iter().filter(|p| p.is_some()).count();
+    let resumed: usize = batches.iter().flatten().map(Vec::len).sum();
+    let unit = K::UNIT.noun();
     if resumed > 0 {
         log(&format!(
-            "resumed {resumed} of {} parts from {}",
+            "resumed {resumed} of {} {unit} from {}",
             owned.len(),
             partial.display()
         ));
     }
-    let total = (0..owned.len())
-        .filter(|&i| parts[i].is_none())
-        .map(|i| K::work(&fig.config, name(i)))
-        .sum();
-    let bar = progress_bar(opts.progress, total, &format!("{} {}", K::NAME, fig.name));
+    let work = |b: usize| -> u64 { span(b).iter().map(|&i| K::work(c, &names[i])).sum() };
+    let bar = match &opts.bar {
+        Some(shared) => {
+            let done: u64 = (0..batches.len())
+                .filter(|&b| batches[b].is_some())
+                .map(work)
+                .sum();
+            shared.inc(done);
+            shared.clone()
+        }
+        None => {
+            let total = (0..batches.len())
+                .filter(|&b| batches[b].is_none())
+                .map(work)
+                .sum();
+            progress_bar(opts.progress, total, &format!("{} {}", K::NAME, fig.name))
+        }
+    };
     let tick = |n: u64| bar.inc(n);
-    let parts = complete(
-        parts,
+    let batches = complete(
+        batches,
         || (),
-        |(), i| {
-            let stored = Stored::<K> {
+        |(), b| {
+            let stored = Checkpoint::<K> {
                 key: key.to_string(),
-                part: name(i).clone(),
-                data: K::compute(&fig.config, name(i), &tick),
+                parts: named(b).into_iter().cloned().collect(),
+                data: K::compute_batch(c, span(b), &tick),
             };
-            let path = checkpoint(partial, name(i));
+            let path = file(b);
             let bytes = serde_json::to_vec(&stored).expect("a part serialises");
             super::write_atomic(&path, &bytes).map_err(io(&path))?;
             Ok(stored.data)
         },
     )?;
-    bar.finish_and_clear();
-    Ok((parts, resumed))
+    if opts.bar.is_none() {
+        bar.finish_and_clear();
+    }
+    Ok((batches.into_iter().flatten().collect(), resumed))
 }
 
 impl<K: Kind> Job for Figure<K> {
     type Item = K::Part;
-    const UNIT: Unit = Unit::Parts;
+    const UNIT: Unit = K::UNIT;
 
     fn key(&self) -> String {
         Figure::key(self)
     }
 
     fn engine(&self) -> &'static str {
-        FIGURE_ENGINE
+        K::ENGINE
     }
 
     fn input(&self) -> &Path {
@@ -171,13 +216,13 @@ impl<K: Kind> Job for Figure<K> {
     }
 
     fn owned(&self, shard: Shard) -> Vec<usize> {
-        owned(shard, self.slots())
+        K::owned(&self.config, (shard.k, shard.n))
     }
 
     fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
         let of = self.slots();
         let est = check_cost(self, owned as f64 / of.max(1) as f64, opts)?;
-        Ok(estimate_line(&est, owned, of))
+        Ok(estimate_line(&est, owned, of, K::UNIT))
     }
 
     fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
@@ -248,6 +293,13 @@ impl<K: Kind> Job for Figure<K> {
         let held: Vec<(usize, &K::Part)> = owned.iter().copied().zip(items).collect();
         write_with(path, |w| {
             write_shard::<K, _>(w, &self.config, key, (shard.k, shard.n), &held)
+        })
+    }
+
+    fn stats(&self, items: &[K::Part], compute_seconds: f64) -> Option<MapStats> {
+        K::chaotic(items).map(|chaotic| MapStats {
+            chaotic,
+            compute_seconds,
         })
     }
 }

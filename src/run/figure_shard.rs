@@ -1,5 +1,6 @@
-//! Shards of a kind's manifest: shard `K` of `N` owns every `N`-th part (parts `K - 1`,
-//! `K - 1 + N`, ... of [`Kind::parts`]), computed and checkpointed like a whole run,
+//! Shards of a manifest of any kind: shard `K` of `N` owns the parts [`Kind::owned`] gives
+//! (by default every `N`-th part, parts `K - 1`, `K - 1 + N`, ... of [`Kind::parts`]; a
+//! map's every `N`-th batch of SIMD lanes), computed and checkpointed like a whole run,
 //! and written as `results/<key>.shard-K-of-N.mcap`: one message per part on
 //! [`TOPIC_PART`] (the part in its checkpoint form), with the config, key and split in the
 //! `stickslip` metadata. A part is a pure function of the config, so a shard computed
@@ -12,7 +13,7 @@
 //! its key against that config, and each part against the name it is filed under.
 
 use super::shard::Shard;
-use crate::experiment::{config_json, recorded_config, Figure, Kind, Stored, FIGURE_ENGINE};
+use crate::experiment::{config_json, recorded_config, Figure, Kind, Stored};
 use crate::record::channels::Channels;
 use crate::record::schema::METADATA_NAME;
 use crate::record::RecordError;
@@ -25,15 +26,12 @@ pub const TOPIC_PART: &str = "/stickslip/shard_part";
 /// The version of the layout of a kind's shard file.
 pub const SHARD_FORMAT_VERSION: &str = "2";
 
-/// The part indices shard `shard` owns among `parts`.
-pub fn owned(shard: Shard, parts: usize) -> Vec<usize> {
-    (shard.k - 1..parts).step_by(shard.n).collect()
-}
-
 /// A kind's shard file read back and checked on its own.
 #[derive(Debug)]
 pub struct FigureShard<K: Kind> {
     pub key: String,
+    /// The engine that wrote it.
+    pub engine: String,
     pub config: K::Config,
     pub k: usize,
     pub n: usize,
@@ -60,7 +58,7 @@ pub fn write_shard<K: Kind, W: std::io::Write + std::io::Seek>(
     });
     let mut out = Channels::create(
         w,
-        FIGURE_ENGINE,
+        K::ENGINE,
         vec![(TOPIC_PART, "stickslip.ShardPart", schema)],
     )?;
     let names = K::parts(config);
@@ -74,7 +72,7 @@ pub fn write_shard<K: Kind, W: std::io::Write + std::io::Seek>(
     }
     let mut meta = BTreeMap::new();
     meta.insert("key".to_string(), key.to_string());
-    meta.insert("engine".to_string(), FIGURE_ENGINE.to_string());
+    meta.insert("engine".to_string(), K::ENGINE.to_string());
     meta.insert("kind".to_string(), K::NAME.to_string());
     meta.insert("config".to_string(), config_json::<K>(config));
     meta.insert("shard".to_string(), format!("{k}/{n}"));
@@ -111,7 +109,7 @@ pub fn read_shard<K: Kind>(bytes: &[u8]) -> std::result::Result<FigureShard<K>, 
     let split = get("shard")?;
     let shard = Shard::parse(&split).map_err(|e| incomplete(format!("its split: {e}")))?;
     let names = K::parts(&config);
-    let want = owned(shard, names.len());
+    let want = K::owned(&config, (shard.k, shard.n));
     let mut parts = Vec::new();
     for m in mcap::MessageStream::new(bytes)? {
         let m = m?;
@@ -131,6 +129,8 @@ pub fn read_shard<K: Kind>(bytes: &[u8]) -> std::result::Result<FigureShard<K>, 
                 s.part, names[i]
             )));
         }
+        K::check_part(&config, &s.data)
+            .map_err(|why| incomplete(format!("part {:?}: {why}", s.part)))?;
         parts.push((i, s.data));
     }
     if parts.len() != want.len() {
@@ -142,6 +142,7 @@ pub fn read_shard<K: Kind>(bytes: &[u8]) -> std::result::Result<FigureShard<K>, 
     }
     Ok(FigureShard {
         key: get("key")?,
+        engine: get("engine")?,
         config,
         k: shard.k,
         n: shard.n,

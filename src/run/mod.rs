@@ -2,16 +2,14 @@
 //! progress.
 //!
 //! A run of a manifest with key `K` owns `results/K.lock` (an advisory lock, released by
-//! the OS even on `kill -9`), checkpoints finished blocks of points under
+//! the OS even on `kill -9`), checkpoints finished parts (a map's in blocks of points) under
 //! `results/K.partial/`, and finally writes `results/K.mcap` through a temporary file that
 //! is synced and renamed. A cached file is used only after [`record::read()`] has verified
 //! it and its key and config match; a damaged one is kept aside with a message.
 
-pub mod checkpoint;
 pub mod figure;
 pub mod figure_shard;
 mod files;
-mod map;
 pub mod provenance;
 mod resume;
 pub mod shard;
@@ -24,9 +22,17 @@ use shard::Shard;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+pub use crate::experiment::Unit;
 use files::{lock, reusable, reuse, tmp_name, write_with};
 pub use files::{write_atomic, VERIFY_SEED};
-pub use map::{block_size, estimate, Estimate};
+
+/// Cost of a run, before it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    pub seconds: f64,
+    pub memory_bytes: f64,
+    pub record_bytes: f64,
+}
 
 /// Trajectory-steps per second per thread assumed by [`Estimate`]: Fig. 3 counts 2e9 of
 /// them (two integrations a point, though most neighbours stop early) and runs in about
@@ -99,47 +105,6 @@ pub struct Options {
     pub verify: Option<usize>,
 }
 
-/// What a run counts its work in: a map's grid points or a kind's parts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unit {
-    Points,
-    Parts,
-}
-
-impl Unit {
-    /// The plural noun: `points`, `parts`.
-    pub fn noun(self) -> &'static str {
-        match self {
-            Unit::Points => "points",
-            Unit::Parts => "parts",
-        }
-    }
-
-    /// The past tense of the work: `integrated`, `computed`.
-    pub fn done(self) -> &'static str {
-        match self {
-            Unit::Points => "integrated",
-            Unit::Parts => "computed",
-        }
-    }
-
-    /// The work under way: `integrating`, `computing`.
-    fn doing(self) -> &'static str {
-        match self {
-            Unit::Points => "integrating",
-            Unit::Parts => "computing",
-        }
-    }
-
-    /// The whole work under way: `integrating the whole grid`, `computing every part`.
-    fn everything(self) -> &'static str {
-        match self {
-            Unit::Points => "integrating the whole grid",
-            Unit::Parts => "computing every part",
-        }
-    }
-}
-
 /// A plural noun (`points`, `parts`, `differences`) as `n` of them are named: `1 part`, `3 parts`.
 pub(crate) fn noun(n: usize, plural: &str) -> &str {
     match n {
@@ -186,7 +151,7 @@ pub enum Outcome {
 pub use crate::results::Paths;
 
 /// What the one run path ([`run`], [`shard::run_shard`], [`shard::merge`]) asks of a
-/// manifest: the map ([`map`]) and every other kind ([`figure`]) answer it, so the cache,
+/// manifest: every kind, the map included, answers it through [`figure`], so the cache,
 /// the lock, setting aside, checkpoints, shards and provenance are written once. The work
 /// is a list of *slots* (grid points, parts), each a pure function of the config; a
 /// shard owns some of them, and a checkpoint holds finished ones.

@@ -1,17 +1,17 @@
-//! Shards: a deterministic share of the grid per process, merged into the bytes of a
-//! whole run.
+//! Shards: a deterministic share of a manifest's parts per process, merged into the bytes
+//! of a whole run.
 //!
-//! Shard `K` of `N` owns every `N`-th SIMD batch of 32 points, starting with batch
-//! `K - 1`: the slow regular regions spread over all shards, and a batch keeps its
-//! neighbouring points together. A shard's verdicts do not depend on which batch-mates
-//! it had, on the thread count or on the CPU, so any shards computed anywhere give the
-//! verdicts of a whole run. [`merge`] checks that every shard is whole and belongs to this
-//! key and split, traces the recorded points (which ones depends on the whole map) and
-//! writes the record through the same writer as a whole run: the same bytes.
+//! Shard `K` of `N` owns the parts the kind's `Kind::owned` gives. A map's shard owns
+//! every `N`-th SIMD batch of 32 points, starting with batch `K - 1`: the slow regular
+//! regions spread over all shards, and a batch keeps its neighbouring points together. A
+//! part does not depend on which batch-mates it had, on the thread count or on the CPU,
+//! so any shards computed anywhere give the parts of a whole run. [`merge`] checks that
+//! every shard is whole and belongs to this key and split, and writes the record through
+//! the same writer as a whole run (a map's traces the recorded points, which depend on the
+//! whole map): the same bytes.
 
 use super::provenance::RunInfo;
 use super::{io, lock, note_provenance, reuse, Job, Options, Outcome, Paths, Result, RunError};
-use crate::classify::LANES;
 use std::path::{Path, PathBuf};
 
 /// Shard `k` of `n` (1-based).
@@ -72,13 +72,6 @@ impl Shard {
             ));
         }
         Shard::parse(&format!("{}/{count}", id - min + 1)).map(Some)
-    }
-
-    /// The point ids of this shard, in order, on a grid of `points`.
-    pub fn ids(&self, points: usize) -> Vec<usize> {
-        (0..points)
-            .filter(|id| (id / LANES) % self.n == self.k - 1)
-            .collect()
     }
 
     fn stem(&self, key: &str) -> String {

@@ -2,6 +2,7 @@
 //! (cached, checkpointed and resumable by its own key), under one progress bar.
 
 use super::{progress_bar, run, Options, Outcome, Result};
+use crate::kinds::map::Map;
 use crate::manifest::Study;
 
 /// Run every variant of `study`; returns each label with what its run did.
@@ -31,7 +32,7 @@ pub fn run_study(
             ..opts.clone()
         };
         let line = |s: &str| bar.suspend(|| log(&format!("[{}] {s}", v.label)));
-        let outcome = run(&v.manifest, &shared, &line)?;
+        let outcome = run(&Map::figure(&v.manifest), &shared, &line)?;
         done += v.manifest.config.grid().len() as u64;
         bar.set_position(done);
         outcomes.push((v.label.clone(), outcome));

@@ -234,6 +234,45 @@ fn a_killed_run_resumes_from_checkpoints_to_the_same_bytes() {
     );
 }
 
+/// A checkpoint that reads but holds a verdict no run could give (a divergence after the
+/// end of the run) is not taken: it is named, recomputed, and the record is an
+/// uninterrupted run's.
+#[test]
+fn a_checkpoint_with_a_verdict_no_run_gives_is_recomputed() {
+    use stickslip::experiment::Kind;
+    use stickslip::kinds::map::Map;
+    let d = Dir::new();
+    d.write("m.json", &small_manifest(20, 20, 30.0));
+    assert!(d.run(&["run", "m.json"]).status.success());
+    let key = d.key("m.json");
+    let want = d.read(&format!("results/{key}.mcap"));
+    std::fs::remove_file(d.path().join(format!("results/{key}.mcap"))).unwrap();
+    let config = stickslip::manifest::Manifest::load(&d.path().join("m.json"))
+        .unwrap()
+        .config;
+    let block = stickslip::kinds::map::block_size(config.grid().len());
+    let ids: Vec<usize> = (0..block).collect();
+    let mut data = serde_json::to_value(Map::compute_batch(&config, &ids, &|_| {})).unwrap();
+    data[3]["k_star"] = 1_000_000_000u64.into();
+    let checkpoint = serde_json::json!({
+        "key": key,
+        "parts": Map::parts(&config)[..block],
+        "data": data,
+    });
+    let partial = d.path().join(format!("results/{key}.partial"));
+    std::fs::create_dir_all(&partial).unwrap();
+    std::fs::write(partial.join("block-000000.json"), checkpoint.to_string()).unwrap();
+    let o = d.run(&["run", "m.json"]);
+    let e = stderr(&o);
+    assert!(
+        e.contains(
+            "block-000000.json is not usable (k_star 1000000000 is outside the observed window"
+        ),
+        "{e}"
+    );
+    assert_eq!(d.read(&format!("results/{key}.mcap")), want);
+}
+
 #[test]
 fn a_damaged_checkpoint_is_reported_and_recomputed() {
     let manifest = small_manifest(20, 20, 30.0);

@@ -145,7 +145,7 @@ fn no_file_outside_the_key_decides_a_record() {
     assert!(
         files
             .iter()
-            .any(|f| f.ends_with("run/map.rs") && !under(&[ENGINE_FILES, FIGURE_FILES], f)),
+            .any(|f| f.ends_with("run/figure.rs") && !under(&[ENGINE_FILES, FIGURE_FILES], f)),
         "src/run is outside the key"
     );
     assert!(

@@ -245,7 +245,6 @@ fn record_corpus() -> Vec<Vec<u8>> {
             let read = match stickslip::record::read(&bytes) {
                 Ok(_) => Ok(()),
                 Err(map) => stickslip::loaded::read_any(&bytes, false)
-                    .or_else(|_| stickslip::record::shard::read_shard(&bytes).map(|_| ()))
                     .or_else(|_| stickslip::loaded::read_any(&bytes, true))
                     .map_err(|kind| format!("as a map: {map}; as a kind or a shard: {kind}")),
             };
@@ -298,7 +297,6 @@ fn fuzz_the_record_readers_and_verify() {
         let ok = survives("records", n, "mcap", &input, || {
             let _ = stickslip::record::read(&input);
             let _ = stickslip::loaded::read_any(&input, false);
-            let _ = stickslip::record::shard::read_shard(&input);
             let _ = stickslip::loaded::read_any(&input, true);
             if verify {
                 let _ = stickslip::run::verify::verify(&file, 2, n as u64, false);
@@ -352,7 +350,10 @@ fn fuzz_the_manifest_kind_and_study_parsers() {
                 match &e {
                     stickslip::loaded::Loaded::Study(s) => {
                         for v in &s.variants {
-                            let _ = stickslip::run::estimate(&v.manifest.config, 2);
+                            use stickslip::experiment::Kind;
+                            use stickslip::kinds::map::Map;
+                            let _ = Map::size(&v.manifest.config);
+                            let _ = Map::trajectory_steps(&v.manifest.config);
                         }
                     }
                     stickslip::loaded::Loaded::Figure(f) => {

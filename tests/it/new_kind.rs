@@ -8,9 +8,9 @@ use crate::common::Dir;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use stickslip::experiment::channels::schema;
-use stickslip::experiment::record::{read, recorded_parts};
+use stickslip::experiment::record::{read, read_messages, recorded_parts, write_messages};
 use stickslip::experiment::{
-    Channel, Figure, Files, Heading, Kind, Message, Messages, Tick, FIGURE_ENGINE,
+    Channel, Figure, FigureRecord, Files, Heading, Kind, Message, Messages, Tick, FIGURE_ENGINE,
 };
 use stickslip::manifest::{ManifestError, Result};
 use stickslip::record::RecordError;
@@ -100,27 +100,35 @@ impl Kind for Decay {
         vec![(TOPIC, "stickslip.Decay", s)]
     }
 
-    fn messages(_: &DecayConfig, parts: &[Sample]) -> stickslip::record::Result<Messages> {
-        Ok(parts
+    fn write<W: std::io::Write + std::io::Seek>(
+        w: W,
+        key: &str,
+        c: &DecayConfig,
+        parts: &[Sample],
+    ) -> stickslip::record::Result<W> {
+        let messages: Messages = parts
             .iter()
             .map(|p| (TOPIC, p.t * 1_000_000_000, serde_json::to_vec(p).unwrap()))
-            .collect())
+            .collect();
+        write_messages::<Self, W>(w, key, c, messages)
     }
 
-    fn data(c: &DecayConfig, messages: &[Message]) -> stickslip::record::Result<Vec<Sample>> {
-        let out: Vec<Sample> = messages
-            .iter()
-            .filter(|m| m.topic == TOPIC)
-            .map(|m| stickslip::record::read::parse(m.topic, m.data))
-            .collect::<stickslip::record::Result<_>>()?;
-        if out.len() != c.n {
-            return Err(RecordError::Incomplete(format!(
-                "{} samples of {}",
-                out.len(),
-                c.n
-            )));
-        }
-        Ok(out)
+    fn read(bytes: &[u8]) -> stickslip::record::Result<FigureRecord<Self>> {
+        read_messages::<Self>(bytes, |c: &DecayConfig, messages: &[Message]| {
+            let out: Vec<Sample> = messages
+                .iter()
+                .filter(|m| m.topic == TOPIC)
+                .map(|m| stickslip::record::read::parse(m.topic, m.data))
+                .collect::<stickslip::record::Result<_>>()?;
+            if out.len() != c.n {
+                return Err(RecordError::Incomplete(format!(
+                    "{} samples of {}",
+                    out.len(),
+                    c.n
+                )));
+            }
+            Ok(out)
+        })
     }
 
     fn recorded_parts(_: &DecayConfig, data: &Vec<Sample>) -> Vec<Sample> {
@@ -215,9 +223,10 @@ fn a_kind_defined_outside_the_library_runs_records_shards_verifies_and_reports()
 
     // Verify recomputes its parts bit for bit.
     let held: Vec<_> = recorded_parts(&rec).into_iter().enumerate().collect();
-    let (checked, total, differences) =
-        stickslip::run::verify::kind::check_parts::<Decay>(&rec.config, &held, 4, 1, false);
-    assert_eq!((checked, total), (4, 4));
+    let picks = stickslip::run::verify::sample(held.len(), 4, 1);
+    assert_eq!(picks, [0, 1, 2, 3]);
+    let differences =
+        stickslip::run::verify::kind::check_parts::<Decay>(&rec.config, &held, &picks, false);
     assert!(differences.is_empty(), "{differences:?}");
 
     // The report, from the verified record alone.

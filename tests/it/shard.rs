@@ -324,29 +324,28 @@ fn explain_names_the_field_that_makes_two_keys_differ() {
     );
 }
 
-/// Rewrite the shard file at `path` with `change` applied to each verdict message, with
-/// valid CRCs and the shard's own metadata.
+/// Rewrite the shard file at `path` with `change` applied to each part message (its key,
+/// its part's name and the verdict as `data`), with valid CRCs and the shard's own metadata.
 fn forge_shard(path: &std::path::Path, change: impl Fn(&mut serde_json::Value)) {
     use stickslip::record::channels::Channels;
-    use stickslip::record::shard::{SHARD_METADATA, TOPIC_VERDICT};
+    use stickslip::record::schema::METADATA_NAME;
+    use stickslip::run::figure_shard::TOPIC_PART;
     let bytes = std::fs::read(path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     let chan = summary.channels.values().next().unwrap().clone();
     let schema = serde_json::from_slice(&chan.schema.as_ref().unwrap().data).unwrap();
     let cursor = std::io::Cursor::new(Vec::new());
-    let channels = vec![(TOPIC_VERDICT, "stickslip.Verdict", schema)];
+    let channels = vec![(TOPIC_PART, "stickslip.ShardPart", schema)];
     let mut w = Channels::create(cursor, stickslip::manifest::ENGINE, channels).unwrap();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         change(&mut v);
-        w.put(TOPIC_VERDICT, m.log_time, &serde_json::to_vec(&v).unwrap())
+        w.put(TOPIC_PART, m.log_time, &serde_json::to_vec(&v).unwrap())
             .unwrap();
     }
-    let meta = stickslip::record::read::metadata_named(&bytes, SHARD_METADATA)
-        .unwrap()
-        .unwrap();
-    let forged = w.finish(SHARD_METADATA, meta, None).unwrap().into_inner();
+    let meta = stickslip::record::read::metadata(&bytes).unwrap();
+    let forged = w.finish(METADATA_NAME, meta, None).unwrap().into_inner();
     std::fs::write(path, forged).unwrap();
 }
 
@@ -360,15 +359,12 @@ fn a_shard_whose_verdicts_no_run_could_give_is_refused() {
     type Change = fn(&mut serde_json::Value);
     let cases: [(Change, &str); 2] = [
         (
-            |v| {
-                v["diverged"] = true.into();
-                v["k_star"] = 1_000_000_000u64.into();
-            },
-            "point 32: k_star 1000000000 is outside the observed window",
+            |v| v["k_star"] = 1_000_000_000u64.into(),
+            "(id 32)\": k_star 1000000000 is outside the observed window",
         ),
         (
             |v| v["period"] = (1u64 << 32).into(),
-            "point 32: period 4294967296 is beyond what a verdict holds",
+            "invalid value: integer `4294967296`, expected u32",
         ),
     ];
     for (change, said) in cases {
@@ -377,8 +373,8 @@ fn a_shard_whose_verdicts_no_run_could_give_is_refused() {
         let name = format!("results/{}.shard-2-of-2.mcap", s.key);
         let path = s.d.path().join(&name);
         forge_shard(&path, |v| {
-            if v["point"] == 32 {
-                change(v)
+            if v["part"].as_str().unwrap().ends_with("(id 32)") {
+                change(&mut v["data"])
             }
         });
         let o = s.d.run(&["verify", &name]);

@@ -3,7 +3,8 @@
 
 use crate::common::*;
 use stickslip::classify::Class;
-use stickslip::record::shard::{read_shard, write_shard};
+use stickslip::kinds::map::Map;
+use stickslip::run::figure_shard::{read_shard, write_shard};
 
 /// A 40 x 40 map run as one shard, and the path of its shard file.
 fn shard_of(d: &Dir) -> String {
@@ -21,18 +22,16 @@ fn forge(
     out: &str,
     change: impl Fn(&mut [(usize, stickslip::classify::Verdict)]),
 ) {
-    let rec = read_shard(&d.read(path)).expect("a shard");
-    let mut verdicts = rec.verdicts.clone();
+    let rec = read_shard::<Map>(&d.read(path)).expect("a shard");
+    let mut verdicts = rec.parts.clone();
     change(&mut verdicts);
-    let ids: Vec<usize> = verdicts.iter().map(|v| v.0).collect();
-    let vs: Vec<_> = verdicts.iter().map(|v| v.1).collect();
-    let w = write_shard(
+    let held: Vec<_> = verdicts.iter().map(|(id, v)| (*id, v)).collect();
+    let w = write_shard::<Map, _>(
         std::io::Cursor::new(Vec::new()),
         &rec.config,
         &rec.key,
         (rec.k, rec.n),
-        &ids,
-        &vs,
+        &held,
     )
     .expect("written");
     d.write_bytes(out, &w.into_inner());
@@ -821,13 +820,17 @@ fn a_kind_record_with_an_invalid_config_is_refused_naming_the_field() {
     assert_refused(&d, &["verify", "foreign.mcap"], "`settle.t_max`");
 }
 
-/// Every shipped manifest of a kind passes its own check when read back from a record.
+/// Every shipped manifest, the maps' included, passes its own check when read back from a
+/// record (the maps' shard files hold their config in the kinds' form).
 #[test]
 fn a_shipped_kind_config_passes_the_check_of_a_record() {
     let dir = crate::common::root().join("experiments");
     let mut seen = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
+        if p.to_string_lossy().ends_with(".schema.json") {
+            continue;
+        }
         struct RoundTrip;
         impl stickslip::kinds::OnFigure for RoundTrip {
             type Out = Result<(), String>;
@@ -851,7 +854,7 @@ fn a_shipped_kind_config_passes_the_check_of_a_record() {
             seen += 1;
         }
     }
-    assert!(seen >= 5, "{seen}");
+    assert!(seen >= 14, "{seen}");
 }
 
 /// Two JSON messages are compared leaf by leaf, bit for bit (0.0 against -0.0 differs), each

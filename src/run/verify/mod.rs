@@ -9,14 +9,15 @@
 //! forged with probability at least 99%. The file is only read; what was checked goes to
 //! `<file>.verify.json` ([`write_provenance`]).
 //!
-//! A map's results and shard files are checked by point ([`map`]); the other kinds by
-//! part ([`kind`]): a sweep of an orbit diagram, a point of a portrait, a value of a basin.
+//! Every kind's files are checked by part ([`kind`]): a point of a map (and, for a traced
+//! point, its trajectories), a sweep of an orbit diagram, a point of a portrait, a value of
+//! a basin.
 
 pub mod kind;
-pub mod map;
 
 use super::noun;
 use super::provenance::{self, environment, instrument, machine, utc};
+pub use crate::experiment::difference::{diff_fields, diff_values, Difference};
 use crate::record::{self, RecordError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde_json::{json, Value};
@@ -103,17 +104,6 @@ fn check_cost(
         });
     }
     Ok(())
-}
-
-/// One field of one point or part that the file and the recomputation disagree on.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Difference {
-    /// What differs: `point (10, 60) (id 2369)`, or `part up` of a kind.
-    pub unit: String,
-    /// The field, e.g. `class`, `trajectory k=40: x` or `k=3: x[12]`.
-    pub field: String,
-    pub recorded: String,
-    pub recomputed: String,
 }
 
 /// What a verify found.
@@ -214,76 +204,6 @@ pub fn sample(len: usize, n: usize, seed: u64) -> Vec<usize> {
     out
 }
 
-/// Every leaf in which two serialised values differ, each named by its path under
-/// `prefix` (`x[3]`, `summary.class`); arrays of other lengths are one difference.
-/// Leaves are compared by their JSON text, so floats are compared bit for bit.
-pub fn diff_values(prefix: &str, a: &Value, b: &Value, out: &mut Vec<(String, String, String)>) {
-    let join = |key: &str| match prefix {
-        "" => key.to_string(),
-        p if key.starts_with('[') => format!("{p}{key}"),
-        p => format!("{p}.{key}"),
-    };
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
-            keys.sort();
-            keys.dedup();
-            for k in keys {
-                match (x.get(k), y.get(k)) {
-                    (Some(p), Some(q)) => diff_values(&join(k), p, q, out),
-                    (p, q) => out.push((join(k), show(p), show(q))),
-                }
-            }
-        }
-        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
-            for (k, (p, q)) in x.iter().zip(y).enumerate() {
-                diff_values(&join(&format!("[{k}]")), p, q, out);
-            }
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            out.push((join("length"), x.len().to_string(), y.len().to_string()))
-        }
-        (p, q) if text(p) != text(q) => out.push((prefix.to_string(), text(p), text(q))),
-        _ => {}
-    }
-}
-
-/// A leaf's JSON text: floats in their shortest round-trip form, so that two leaves with
-/// other bits (0.0 and -0.0 included, which `==` takes as equal) have other texts.
-fn text(v: &Value) -> String {
-    v.to_string()
-}
-
-fn show(v: Option<&Value>) -> String {
-    v.map_or("(absent)".to_string(), |v| v.to_string())
-}
-
-/// Every field in which two messages differ, each named `prefix: field` (or `field`
-/// without a prefix), as differences of `unit`.
-pub fn diff_fields<T: serde::Serialize>(
-    unit: &str,
-    prefix: &str,
-    recorded: &T,
-    recomputed: &T,
-) -> Vec<Difference> {
-    let a = serde_json::to_value(recorded).expect("a message serialises");
-    let b = serde_json::to_value(recomputed).expect("a message serialises");
-    let mut found = Vec::new();
-    diff_values("", &a, &b, &mut found);
-    found
-        .into_iter()
-        .map(|(field, recorded, recomputed)| Difference {
-            unit: unit.to_string(),
-            field: match prefix {
-                "" => field,
-                p => format!("{p}: {field}"),
-            },
-            recorded,
-            recomputed,
-        })
-        .collect()
-}
-
 /// Refuse a file whose key is not its config's under this binary: it cannot be compared
 /// bit for bit.
 fn check_key(path: &Path, key: &str, this: String, engine: &str) -> Result<()> {
@@ -306,16 +226,12 @@ pub fn verify(path: &Path, n: usize, seed: u64, progress: bool) -> Result<Outcom
         path: path.into(),
         source,
     })?;
-    let meta = record::read::metadata(&bytes).ok();
+    let meta = record::read::metadata(&bytes).map_err(|source| VerifyError::Record {
+        path: path.into(),
+        source,
+    })?;
     let (found, sha256) = rayon::join(
-        || -> Result<_> {
-            match &meta {
-                Some(m) if m.contains_key("kind") => {
-                    kind::check_file(path, &bytes, m, (n, seed, progress))
-                }
-                m => map::check_file(path, &bytes, m.as_ref(), (n, seed)),
-            }
-        },
+        || kind::check_file(path, &bytes, &meta, (n, seed, progress)),
         || provenance::sha256_hex(&bytes),
     );
     let (key, engine, unit, checked, total, traced, mut differences) = found?;
