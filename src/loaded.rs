@@ -22,7 +22,7 @@ pub trait AnyFigure {
     /// Merge its shards ([`run::shard::merge`]).
     fn merge(&self, opts: &Options, log: &dyn Fn(&str)) -> run::Result<Outcome>;
     /// How many slots its run computes, and what they are: a map's grid points, another
-    /// kind's parts ([`run::Job::slots`]).
+    /// kind's parts.
     fn slots(&self) -> (usize, run::Unit);
     /// The channels of its record ([`Kind::channels`]).
     fn channels(&self) -> Vec<crate::experiment::Channel>;
@@ -67,7 +67,7 @@ impl<K: Kind> AnyFigure for Figure<K> {
     }
 
     fn slots(&self) -> (usize, run::Unit) {
-        (run::Job::slots(self), K::UNIT)
+        (self.slots(), K::UNIT)
     }
 
     fn channels(&self) -> Vec<crate::experiment::Channel> {

@@ -1,4 +1,4 @@
-//! Every kind, the map included, as a [`Job`]: its parts (see [`crate::experiment`]) are
+//! What the one run path asks of a manifest of every kind, the map included: its parts (see [`crate::experiment`]) are
 //! the slots, computed in batches of [`Kind::batch`] and each batch checkpointed under
 //! `<partial>/` when it is done (`<part>.json` for a batch of one part, `block-<b>.json`
 //! for a map's blocks of points), so a killed run resumes with the batches it had; floats
@@ -8,9 +8,7 @@
 use super::figure_shard::{check_shard, write_shard};
 use super::resume::{complete, resume};
 use super::shard::Shard;
-use super::{
-    io, progress_bar, write_with, Estimate, Job, MapStats, Options, Result, RunError, Unit,
-};
+use super::{io, progress_bar, write_with, Estimate, MapStats, Options, Result, RunError, Unit};
 use crate::experiment::{record, Figure, Kind};
 use crate::record::RecordError;
 use std::path::{Path, PathBuf};
@@ -195,43 +193,50 @@ fn compute_parts<K: Kind>(
     Ok((batches.into_iter().flatten().collect(), resumed))
 }
 
-impl<K: Kind> Job for Figure<K> {
-    type Item = K::Part;
-    const UNIT: Unit = K::UNIT;
-
-    fn key(&self) -> String {
-        Figure::key(self)
-    }
-
-    fn engine(&self) -> &'static str {
+/// What the one run path ([`super::run`], [`super::shard::run_shard`],
+/// [`super::shard::merge`]) asks of a manifest of any kind, answered once from its [`Kind`]:
+/// so the cache, the lock, setting aside, checkpoints, shards and provenance are written
+/// once. The work is a list of *slots*, the kind's parts (a map's grid points), each a pure
+/// function of the config; a shard owns some of them, and a checkpoint holds finished ones.
+impl<K: Kind> Figure<K> {
+    /// The engine string recorded in the provenance.
+    pub(super) fn engine(&self) -> &'static str {
         K::ENGINE
     }
 
-    fn input(&self) -> &Path {
+    /// The manifest file, for the provenance and messages.
+    pub(super) fn input(&self) -> &Path {
         &self.path
     }
 
-    fn slots(&self) -> usize {
+    /// How many slots the whole work has.
+    pub(crate) fn slots(&self) -> usize {
         K::parts(&self.config).len()
     }
 
-    fn owned(&self, shard: Shard) -> Vec<usize> {
+    /// The slots shard `shard` owns, in order.
+    pub(super) fn owned(&self, shard: Shard) -> Vec<usize> {
         K::owned(&self.config, (shard.k, shard.n))
     }
 
-    fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
+    /// Refuse `owned` of the slots when they are estimated too costly (unless allowed);
+    /// otherwise the line that tells the estimate, logged before anything is computed.
+    pub(super) fn check_cost(&self, owned: usize, opts: &Options) -> Result<String> {
         let of = self.slots();
         let est = check_cost(self, owned as f64 / of.max(1) as f64, opts)?;
         Ok(estimate_line(&est, owned, of, K::UNIT))
     }
 
-    fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
+    /// Why the whole record at `path` is not this manifest's under `key`, if it is not.
+    pub(super) fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String> {
         crate::results::check_figure(path, self, key)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
 
-    fn check_shard(
+    /// The slots of the shard file at `path`, if it is whole and is shard `shard` of this
+    /// manifest under `key`; otherwise why not.
+    pub(super) fn check_shard(
         &self,
         path: &Path,
         key: &str,
@@ -240,7 +245,9 @@ impl<K: Kind> Job for Figure<K> {
         check_shard(path, self, key, shard).map(|s| s.parts)
     }
 
-    fn compute(
+    /// The slots `owned`, in that order, resuming from and saving checkpoints under the
+    /// folder `partial` (there, and emptied by `--force`); and how many came from checkpoints.
+    pub(super) fn compute(
         &self,
         key: &str,
         owned: &[usize],
@@ -251,13 +258,14 @@ impl<K: Kind> Job for Figure<K> {
         compute_parts(self, key, owned, partial, opts, log)
     }
 
-    fn write_record(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
+    /// Write the record of every slot (in order) to `path`, atomically.
+    pub(super) fn write_record(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
         write_with(path, |w| record::write::<K, _>(w, key, &self.config, items))
     }
 
-    /// The parts came from files: the record they make must read back to them, before it
-    /// is put where a run would reuse it.
-    fn write_merged(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
+    /// [`Figure::write_record`] of slots that came from shard files: the record they make
+    /// must read back to them before it is put where a run would reuse it.
+    pub(super) fn write_merged(&self, key: &str, items: &[K::Part], path: &Path) -> Result<()> {
         let mut bytes = Vec::new();
         let written =
             record::write::<K, _>(std::io::Cursor::new(&mut bytes), key, &self.config, items)
@@ -282,7 +290,8 @@ impl<K: Kind> Job for Figure<K> {
         })
     }
 
-    fn write_shard(
+    /// Write shard `shard`'s slots `owned` to `path`, atomically.
+    pub(super) fn write_shard(
         &self,
         key: &str,
         shard: Shard,
@@ -296,7 +305,8 @@ impl<K: Kind> Job for Figure<K> {
         })
     }
 
-    fn stats(&self, items: &[K::Part], compute_seconds: f64) -> Option<MapStats> {
+    /// What a computed record tells beside its counts.
+    pub(super) fn stats(&self, items: &[K::Part], compute_seconds: f64) -> Option<MapStats> {
         K::chaotic(items).map(|chaotic| MapStats {
             chaotic,
             compute_seconds,

@@ -16,9 +16,9 @@ pub mod shard;
 pub mod study;
 pub mod verify;
 
+use crate::experiment::{Figure, Kind};
 use crate::record::RecordError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use shard::Shard;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -150,67 +150,6 @@ pub enum Outcome {
 
 pub use crate::results::Paths;
 
-/// What the one run path ([`run`], [`shard::run_shard`], [`shard::merge`]) asks of a
-/// manifest: every kind, the map included, answers it through [`figure`], so the cache,
-/// the lock, setting aside, checkpoints, shards and provenance are written once. The work
-/// is a list of *slots* (grid points, parts), each a pure function of the config; a
-/// shard owns some of them, and a checkpoint holds finished ones.
-pub trait Job: Sync {
-    /// A finished slot: a point's verdict, or a part.
-    type Item;
-    const UNIT: Unit;
-    fn key(&self) -> String;
-    /// The engine string recorded in the provenance.
-    fn engine(&self) -> &'static str;
-    /// The manifest file, for the provenance and messages.
-    fn input(&self) -> &Path;
-    /// How many slots the whole work has.
-    fn slots(&self) -> usize;
-    /// The slots shard `shard` owns, in order.
-    fn owned(&self, shard: Shard) -> Vec<usize>;
-    /// Refuse `owned` of the slots when they are estimated too costly (unless allowed);
-    /// otherwise the line that tells the estimate, logged before anything is computed.
-    fn check_cost(&self, owned: usize, opts: &Options) -> Result<String>;
-    /// Why the whole record at `path` is not this manifest's under `key`, if it is not.
-    fn check_record(&self, path: &Path, key: &str) -> std::result::Result<(), String>;
-    /// The slots of the shard file at `path`, if it is whole and is shard `shard` of this
-    /// manifest under `key`; otherwise why not.
-    fn check_shard(
-        &self,
-        path: &Path,
-        key: &str,
-        shard: Shard,
-    ) -> std::result::Result<Vec<(usize, Self::Item)>, String>;
-    /// The slots `owned`, in that order, resuming from and saving checkpoints under the
-    /// folder `partial` (there, and emptied by `--force`); and how many came from checkpoints.
-    fn compute(
-        &self,
-        key: &str,
-        owned: &[usize],
-        partial: &Path,
-        opts: &Options,
-        log: &dyn Fn(&str),
-    ) -> Result<(Vec<Self::Item>, usize)>;
-    /// Write the record of every slot (in order) to `path`, atomically.
-    fn write_record(&self, key: &str, items: &[Self::Item], path: &Path) -> Result<()>;
-    /// [`Job::write_record`] of slots that came from shard files, which may check more.
-    fn write_merged(&self, key: &str, items: &[Self::Item], path: &Path) -> Result<()> {
-        self.write_record(key, items, path)
-    }
-    /// Write shard `shard`'s slots `owned` to `path`, atomically.
-    fn write_shard(
-        &self,
-        key: &str,
-        shard: Shard,
-        owned: &[usize],
-        items: &[Self::Item],
-        path: &Path,
-    ) -> Result<()>;
-    /// What a computed record tells beside its counts.
-    fn stats(&self, _items: &[Self::Item], _compute_seconds: f64) -> Option<MapStats> {
-        None
-    }
-}
 /// Make the checkpoint folder `partial`, emptied first when the run is forced.
 fn checkpoints(partial: &Path, opts: &Options) -> Result<()> {
     if opts.force && partial.exists() {
@@ -230,15 +169,15 @@ fn note_provenance(info: provenance::RunInfo, log: &dyn Fn(&str)) {
 /// Run a manifest of any kind: use the verified cached result, merge a complete set of
 /// shards, or compute (resuming from checkpoints) and record it. `log` receives one line
 /// per notable event.
-pub fn run<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
-    let n = job.slots();
-    let estimate = job.check_cost(n, opts)?;
-    let key = job.key();
+pub fn run<K: Kind>(fig: &Figure<K>, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let n = fig.slots();
+    let estimate = fig.check_cost(n, opts)?;
+    let key = fig.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
 
-    let check = || job.check_record(&paths.mcap, &key);
+    let check = || fig.check_record(&paths.mcap, &key);
     if reuse(&paths.mcap, check, opts, log, "no integration", false)? {
         return Ok(Outcome::Cached { path: paths.mcap });
     }
@@ -246,12 +185,12 @@ pub fn run<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcom
         if let Some(count) = shard::complete_set(&opts.results_dir, &key) {
             log(&format!(
                 "found all {count} shards of {key}; merging them instead of {}",
-                J::UNIT.doing()
+                K::UNIT.doing()
             ));
-            match shard::merge_locked(job, opts, log) {
+            match shard::merge_locked(fig, opts, log) {
                 Err(RunError::Merge { problems, .. }) => log(&format!(
                     "the shards cannot be merged ({problems}); {} instead",
-                    J::UNIT.everything()
+                    K::UNIT.everything()
                 )),
                 Ok((path, _)) => {
                     return Ok(Outcome::Merged {
@@ -269,28 +208,28 @@ pub fn run<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcom
     let start = Instant::now();
     let all: Vec<usize> = (0..n).collect();
     checkpoints(&paths.partial, opts)?;
-    let (items, resumed) = job.compute(&key, &all, &paths.partial, opts, log)?;
+    let (items, resumed) = fig.compute(&key, &all, &paths.partial, opts, log)?;
     let compute_seconds = start.elapsed().as_secs_f64();
-    job.write_record(&key, &items, &paths.mcap)?;
+    fig.write_record(&key, &items, &paths.mcap)?;
     let _ = std::fs::remove_dir_all(&paths.partial);
     note_provenance(
         provenance::RunInfo {
             key: &key,
             start: started,
-            inputs: vec![job.input().to_path_buf()],
+            inputs: vec![fig.input().to_path_buf()],
             outputs: vec![paths.mcap.clone()],
             shard: None,
-            engine: job.engine(),
+            engine: fig.engine(),
         },
         log,
     );
     Ok(Outcome::Computed {
         path: paths.mcap,
-        unit: J::UNIT,
+        unit: K::UNIT,
         computed: n - resumed,
         resumed,
         seconds: start.elapsed().as_secs_f64(),
-        map: job.stats(&items, compute_seconds),
+        map: fig.stats(&items, compute_seconds),
     })
 }
 

@@ -11,7 +11,8 @@
 //! whole map): the same bytes.
 
 use super::provenance::RunInfo;
-use super::{io, lock, note_provenance, reuse, Job, Options, Outcome, Paths, Result, RunError};
+use super::{io, lock, note_provenance, reuse, Options, Outcome, Paths, Result, RunError};
+use crate::experiment::{Figure, Kind};
 use std::path::{Path, PathBuf};
 
 /// Shard `k` of `n` (1-based).
@@ -195,24 +196,24 @@ pub(super) fn gather<T>(
 
 /// Compute shard `shard` of `job` into `results/<key>.shard-K-of-N.mcap`, or use that file
 /// if it is there and verified. Checkpointed and resumable like a whole run.
-pub fn run_shard<J: Job>(
-    job: &J,
+pub fn run_shard<K: Kind>(
+    fig: &Figure<K>,
     opts: &Options,
     shard: Shard,
     log: &dyn Fn(&str),
 ) -> Result<Outcome> {
-    let owned = job.owned(shard);
-    let estimate = job.check_cost(owned.len(), opts)?;
-    let key = job.key();
+    let owned = fig.owned(shard);
+    let estimate = fig.check_cost(owned.len(), opts)?;
+    let key = fig.key();
     let results = &opts.results_dir;
     std::fs::create_dir_all(results).map_err(io(results))?;
     let _lock = lock(&shard.lock(results, &key))?;
     let path = shard.file(results, &key);
-    let check = || job.check_shard(&path, &key, shard);
+    let check = || fig.check_shard(&path, &key, shard);
     if reuse(&path, check, opts, log, "no integration", false)? {
         return Ok(Outcome::Shard {
             path,
-            unit: J::UNIT,
+            unit: K::UNIT,
             computed: 0,
             resumed: 0,
             cached: true,
@@ -222,23 +223,23 @@ pub fn run_shard<J: Job>(
     let start = std::time::SystemTime::now();
     let partial = shard.partial(results, &key);
     super::checkpoints(&partial, opts)?;
-    let (items, resumed) = job.compute(&key, &owned, &partial, opts, log)?;
-    job.write_shard(&key, shard, &owned, &items, &path)?;
+    let (items, resumed) = fig.compute(&key, &owned, &partial, opts, log)?;
+    fig.write_shard(&key, shard, &owned, &items, &path)?;
     let _ = std::fs::remove_dir_all(&partial);
     note_provenance(
         RunInfo {
             key: &key,
             start,
-            inputs: vec![job.input().to_path_buf()],
+            inputs: vec![fig.input().to_path_buf()],
             outputs: vec![path.clone()],
             shard: Some(format!("{}/{}", shard.k, shard.n)),
-            engine: job.engine(),
+            engine: fig.engine(),
         },
         log,
     );
     Ok(Outcome::Shard {
         path,
-        unit: J::UNIT,
+        unit: K::UNIT,
         computed: owned.len() - resumed,
         resumed,
         cached: false,
@@ -247,34 +248,34 @@ pub fn run_shard<J: Job>(
 
 /// Merge the shards of `job` into `results/<key>.mcap`. Refuses, writing nothing, unless
 /// one split's shards are all there, whole, and of this key and split.
-pub fn merge<J: Job>(job: &J, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
-    let key = job.key();
+pub fn merge<K: Kind>(fig: &Figure<K>, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
+    let key = fig.key();
     let paths = Paths::new(&opts.results_dir, &key);
     std::fs::create_dir_all(&opts.results_dir).map_err(io(&opts.results_dir))?;
     let _lock = lock(&paths.lock)?;
     // A damaged merge is merged again over; an unverified one is kept aside.
-    let check = || job.check_record(&paths.mcap, &key);
+    let check = || fig.check_record(&paths.mcap, &key);
     if reuse(&paths.mcap, check, opts, log, "nothing to merge", true)? {
         return Ok(Outcome::Cached { path: paths.mcap });
     }
-    let (path, shards) = merge_locked(job, opts, log)?;
+    let (path, shards) = merge_locked(fig, opts, log)?;
     Ok(Outcome::Merged { path, shards })
 }
 
 /// [`merge`] for a caller that holds the key's lock: the record written, and the split N.
-pub(super) fn merge_locked<J: Job>(
-    job: &J,
+pub(super) fn merge_locked<K: Kind>(
+    fig: &Figure<K>,
     opts: &Options,
     log: &dyn Fn(&str),
 ) -> Result<(PathBuf, usize)> {
-    let key = job.key();
+    let key = fig.key();
     let start = std::time::SystemTime::now();
     let results = &opts.results_dir;
-    let read = |path: &Path, shard| job.check_shard(path, &key, shard);
-    let (items, n) = gather(job.input(), &key, job.slots(), opts, log, read)?;
+    let read = |path: &Path, shard| fig.check_shard(path, &key, shard);
+    let (items, n) = gather(fig.input(), &key, fig.slots(), opts, log, read)?;
     let path = Paths::new(results, &key).mcap;
-    job.write_merged(&key, &items, &path)?;
-    let mut inputs = vec![job.input().to_path_buf()];
+    fig.write_merged(&key, &items, &path)?;
+    let mut inputs = vec![fig.input().to_path_buf()];
     inputs.extend((1..=n).map(|k| Shard { k, n }.file(results, &key)));
     note_provenance(
         RunInfo {
@@ -283,7 +284,7 @@ pub(super) fn merge_locked<J: Job>(
             inputs,
             outputs: vec![path.clone()],
             shard: Some(format!("merge of {n}")),
-            engine: job.engine(),
+            engine: fig.engine(),
         },
         log,
     );
