@@ -29,6 +29,8 @@ pub enum InspectError {
     NotRecorded { i: usize, j: usize },
     #[error("{}: this is a `{kind}` record, which has no grid points; --point takes a map record (`stickslip inspect FILE` shows what it holds)", path.display())]
     NotAMap { path: PathBuf, kind: String },
+    #[error("{}: this is a shard file, which holds verdicts but no trajectories; --point takes a whole map record (`stickslip merge MANIFEST` joins the shards into one)", path.display())]
+    Shard { path: PathBuf },
     #[error("writing output: {0}")]
     Out(#[from] std::io::Error),
 }
@@ -54,6 +56,10 @@ fn kind(path: &Path, bytes: &[u8]) -> Result<Option<String>> {
 
 fn open(path: &Path) -> Result<(Vec<u8>, record::Recorded)> {
     let bytes = read_bytes(path)?;
+    let meta = record::read::metadata(&bytes).ok();
+    if meta.is_some_and(|m| crate::run::figure_shard::is_figure_shard(&m)) {
+        return Err(InspectError::Shard { path: path.into() });
+    }
     if let Some(kind) = kind(path, &bytes)? {
         return Err(InspectError::NotAMap {
             path: path.into(),
@@ -141,9 +147,65 @@ fn kind_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> R
     })
 }
 
-/// Topics, counts, schemas, key, engine and config; for a map also the points.
+/// The summary of a shard file of any kind: its header, its kind, its split and the parts
+/// it holds of how many, and its config.
+fn shard_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> Result<()> {
+    struct Summary<'a> {
+        path: &'a Path,
+        bytes: &'a [u8],
+        out: &'a mut dyn Write,
+    }
+    impl crate::kinds::Visit for Summary<'_> {
+        type Out = Result<()>;
+        fn visit<K: crate::experiment::Kind>(self) -> Result<()> {
+            let s = crate::run::figure_shard::read_shard::<K>(self.bytes).map_err(|source| {
+                InspectError::Record {
+                    path: self.path.into(),
+                    source,
+                }
+            })?;
+            let counts = [(
+                crate::run::figure_shard::TOPIC_PART.to_string(),
+                s.parts.len() as u64,
+            )]
+            .into();
+            let out = self.out;
+            header(self.path, self.bytes, (&s.key, &s.engine), &counts, out)?;
+            writeln!(out, "kind:    {}", K::NAME)?;
+            let of = K::parts(&s.config).len();
+            let unit = K::UNIT.noun();
+            writeln!(
+                out,
+                "shard:   {}/{}, {} of the {of} {unit}",
+                s.k,
+                s.n,
+                s.parts.len()
+            )?;
+            let config = crate::experiment::config_pretty::<K>(&s.config);
+            writeln!(out, "config:\n{}", String::from_utf8_lossy(&config))?;
+            Ok(())
+        }
+    }
+    let s = Summary { path, bytes, out };
+    crate::kinds::with_kind(kind, s).unwrap_or_else(|| {
+        Err(InspectError::Record {
+            path: path.into(),
+            source: RecordError::InvalidConfig(format!(
+                "`kind` = {kind:?} is not one of {}",
+                crate::kinds::NAMES.join(", ")
+            )),
+        })
+    })
+}
+
+/// Topics, counts, schemas, key, engine and config; for a map also the points; for a shard
+/// file its split and how many parts it holds.
 pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
     let bytes = read_bytes(path)?;
+    let meta = record::read::metadata(&bytes).ok();
+    if let Some(m) = meta.filter(crate::run::figure_shard::is_figure_shard) {
+        return shard_summary(path, &bytes, &m["kind"], out);
+    }
     if let Some(kind) = kind(path, &bytes)? {
         return kind_summary(path, &bytes, &kind, out);
     }

@@ -390,7 +390,9 @@ fn inspect_command(
             ExitCode::SUCCESS
         }
         Err(
-            e @ (inspect::InspectError::NoSuchPoint { .. } | inspect::InspectError::NotAMap { .. }),
+            e @ (inspect::InspectError::NoSuchPoint { .. }
+            | inspect::InspectError::NotAMap { .. }
+            | inspect::InspectError::Shard { .. }),
         ) => fail(2, e),
         Err(e) => fail(1, e),
     }

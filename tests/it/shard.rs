@@ -384,3 +384,26 @@ fn a_shard_whose_verdicts_no_run_could_give_is_refused() {
         std::fs::remove_file(&path).unwrap();
     }
 }
+
+/// `inspect` of a map's shard file tells its kind, split and how many of the grid's points
+/// it holds; `--point` refuses it (a shard holds no trajectories) with exit status 2.
+#[test]
+fn inspect_tells_a_shard_and_refuses_a_point_of_it() {
+    let s = setup(8, 8, 30.0);
+    shard(&s.d, 2, 3, 1);
+    let name = format!("results/{}.shard-2-of-3.mcap", s.key);
+    let o = s.d.run(&["inspect", &name]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    // 64 points in batches of 32: shard 2 of 3 owns the second batch.
+    assert!(out.contains("kind:    map"), "{out}");
+    assert!(out.contains("shard:   2/3, 32 of the 64 points"), "{out}");
+    assert!(out.contains(&format!("key:     {}", s.key)), "{out}");
+    let o = s.d.run(&["inspect", &name, "--point", "1,1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("this is a shard file"),
+        "{}",
+        stderr(&o)
+    );
+}
