@@ -105,16 +105,50 @@ fn header(
     Ok(())
 }
 
-/// The summary of a kind's record: its header, its kind and its config.
-fn kind_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> Result<()> {
+/// The summary of a kind's record, or of a shard file of any kind (`shard`): its header, its
+/// kind, a shard's split and how many of the parts it holds, and its config.
+fn kind_summary(
+    path: &Path,
+    bytes: &[u8],
+    kind: &str,
+    shard: bool,
+    out: &mut dyn Write,
+) -> Result<()> {
     struct Summary<'a> {
         path: &'a Path,
         bytes: &'a [u8],
+        shard: bool,
         out: &'a mut dyn Write,
+    }
+    impl Summary<'_> {
+        fn shard<K: crate::experiment::Kind>(self) -> Result<()> {
+            let rerr = |source| InspectError::Record {
+                path: self.path.into(),
+                source,
+            };
+            let s = crate::run::figure_shard::read_shard::<K>(self.bytes).map_err(rerr)?;
+            let topic = crate::run::figure_shard::TOPIC_PART.to_string();
+            let counts = [(topic, s.parts.len() as u64)].into();
+            let out = self.out;
+            header(self.path, self.bytes, (&s.key, &s.engine), &counts, out)?;
+            writeln!(out, "kind:    {}", K::NAME)?;
+            let (held, of) = (s.parts.len(), K::parts(&s.config).len());
+            let unit = K::UNIT.noun();
+            writeln!(out, "shard:   {}/{}, {held} of the {of} {unit}", s.k, s.n)?;
+            config::<K>(&s.config, out)
+        }
+    }
+    fn config<K: crate::experiment::Kind>(c: &K::Config, out: &mut dyn Write) -> Result<()> {
+        let config = crate::experiment::config_pretty::<K>(c);
+        writeln!(out, "config:\n{}", String::from_utf8_lossy(&config))?;
+        Ok(())
     }
     impl crate::kinds::Visit for Summary<'_> {
         type Out = Result<()>;
         fn visit<K: crate::experiment::Kind>(self) -> Result<()> {
+            if self.shard {
+                return self.shard::<K>();
+            }
             let rec = crate::experiment::record::read::<K>(self.bytes).map_err(|source| {
                 InspectError::Record {
                     path: self.path.into(),
@@ -130,63 +164,15 @@ fn kind_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> R
                 out,
             )?;
             writeln!(out, "kind:    {}", K::NAME)?;
-            let config = crate::experiment::config_pretty::<K>(&rec.config);
-            writeln!(out, "config:\n{}", String::from_utf8_lossy(&config))?;
-            Ok(())
+            config::<K>(&rec.config, out)
         }
     }
-    let s = Summary { path, bytes, out };
-    crate::kinds::with_kind(kind, s).unwrap_or_else(|| {
-        Err(InspectError::Record {
-            path: path.into(),
-            source: RecordError::InvalidConfig(format!(
-                "`kind` = {kind:?} is not one of {}",
-                crate::kinds::NAMES.join(", ")
-            )),
-        })
-    })
-}
-
-/// The summary of a shard file of any kind: its header, its kind, its split and the parts
-/// it holds of how many, and its config.
-fn shard_summary(path: &Path, bytes: &[u8], kind: &str, out: &mut dyn Write) -> Result<()> {
-    struct Summary<'a> {
-        path: &'a Path,
-        bytes: &'a [u8],
-        out: &'a mut dyn Write,
-    }
-    impl crate::kinds::Visit for Summary<'_> {
-        type Out = Result<()>;
-        fn visit<K: crate::experiment::Kind>(self) -> Result<()> {
-            let s = crate::run::figure_shard::read_shard::<K>(self.bytes).map_err(|source| {
-                InspectError::Record {
-                    path: self.path.into(),
-                    source,
-                }
-            })?;
-            let counts = [(
-                crate::run::figure_shard::TOPIC_PART.to_string(),
-                s.parts.len() as u64,
-            )]
-            .into();
-            let out = self.out;
-            header(self.path, self.bytes, (&s.key, &s.engine), &counts, out)?;
-            writeln!(out, "kind:    {}", K::NAME)?;
-            let of = K::parts(&s.config).len();
-            let unit = K::UNIT.noun();
-            writeln!(
-                out,
-                "shard:   {}/{}, {} of the {of} {unit}",
-                s.k,
-                s.n,
-                s.parts.len()
-            )?;
-            let config = crate::experiment::config_pretty::<K>(&s.config);
-            writeln!(out, "config:\n{}", String::from_utf8_lossy(&config))?;
-            Ok(())
-        }
-    }
-    let s = Summary { path, bytes, out };
+    let s = Summary {
+        path,
+        bytes,
+        shard,
+        out,
+    };
     crate::kinds::with_kind(kind, s).unwrap_or_else(|| {
         Err(InspectError::Record {
             path: path.into(),
@@ -204,10 +190,10 @@ pub fn summary(path: &Path, out: &mut dyn Write) -> Result<()> {
     let bytes = read_bytes(path)?;
     let meta = record::read::metadata(&bytes).ok();
     if let Some(m) = meta.filter(crate::run::figure_shard::is_figure_shard) {
-        return shard_summary(path, &bytes, &m["kind"], out);
+        return kind_summary(path, &bytes, &m["kind"], true, out);
     }
     if let Some(kind) = kind(path, &bytes)? {
-        return kind_summary(path, &bytes, &kind, out);
+        return kind_summary(path, &bytes, &kind, false, out);
     }
     let (bytes, rec) = open(path)?;
     header(path, &bytes, (&rec.key, &rec.engine), &rec.counts, out)?;
