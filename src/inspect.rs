@@ -176,10 +176,7 @@ fn kind_summary(
     crate::kinds::with_kind(kind, s).unwrap_or_else(|| {
         Err(InspectError::Record {
             path: path.into(),
-            source: RecordError::InvalidConfig(format!(
-                "`kind` = {kind:?} is not one of {}",
-                crate::kinds::NAMES.join(", ")
-            )),
+            source: crate::kinds::unknown_in_record(kind),
         })
     })
 }

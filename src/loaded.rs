@@ -136,10 +136,6 @@ pub fn read_any(bytes: &[u8], shard: bool) -> crate::record::Result<()> {
     }
     crate::record::verify(bytes)?;
     let kind = crate::experiment::record::kind(bytes)?;
-    crate::kinds::with_kind(&kind, Read(bytes, shard)).unwrap_or_else(|| {
-        Err(crate::record::RecordError::InvalidConfig(format!(
-            "`kind` = {kind:?} is not one of {}",
-            crate::kinds::NAMES.join(", ")
-        )))
-    })
+    crate::kinds::with_kind(&kind, Read(bytes, shard))
+        .unwrap_or_else(|| Err(crate::kinds::unknown_in_record(&kind)))
 }

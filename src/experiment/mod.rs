@@ -200,7 +200,7 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
 
     /// Write the record of `parts` (in the order of [`Kind::parts`]) under `key` to `w`; the
     /// bytes depend only on the inputs and the code.
-    fn write<W: std::io::Write + std::io::Seek>(
+    fn write<W: std::io::Write + std::io::Seek + Send>(
         w: W,
         key: &str,
         config: &Self::Config,

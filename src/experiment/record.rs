@@ -60,7 +60,7 @@ pub fn kind(bytes: &[u8]) -> Result<String> {
 #[macro_export]
 macro_rules! message_record {
     ($messages:path, $data:path) => {
-        fn write<W: std::io::Write + std::io::Seek>(
+        fn write<W: std::io::Write + std::io::Seek + Send>(
             w: W,
             key: &str,
             config: &Self::Config,
@@ -77,7 +77,7 @@ macro_rules! message_record {
 }
 
 /// Write the record of `parts` of kind `K` ([`Kind::write`]).
-pub fn write<K: Kind, W: Write + Seek>(
+pub fn write<K: Kind, W: Write + Seek + Send>(
     w: W,
     key: &str,
     config: &K::Config,

@@ -70,6 +70,14 @@ pub fn unknown(path: &Path, kind: &str) -> ManifestError {
     }
 }
 
+/// The error of a record whose metadata names a `kind` that is not a registered one.
+pub fn unknown_in_record(kind: &str) -> crate::record::RecordError {
+    crate::record::RecordError::InvalidConfig(format!(
+        "`kind` = {kind:?} is not one of {}",
+        NAMES.join(", ")
+    ))
+}
+
 /// Parse `file`'s text as the kind it names and apply `f` to the loaded manifest.
 pub fn with_figure<F: OnFigure>(file: &crate::manifest::study::KindFile, f: F) -> Result<F::Out> {
     struct Load<'a, F>(&'a crate::manifest::study::KindFile, F);

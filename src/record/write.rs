@@ -231,7 +231,7 @@ fn melnikov_msg(config: &Config) -> MelnikovMsg {
 }
 
 /// Write the record of a run to `w`. The bytes depend only on `data` and the code.
-pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
+pub fn write<W: Write + Seek + Send>(w: W, data: &RunData) -> Result<W> {
     let config = data.config;
     let tg = config.time_grid();
     let alpha = config.wandering.alpha;
@@ -328,12 +328,25 @@ pub fn write<W: Write + Seek>(w: W, data: &RunData) -> Result<W> {
             )])
         }
     };
-    // Serialise in parallel, a window at a time (memory stays bounded), write in order.
-    for window in order.chunks(ENCODE_WINDOW) {
-        let encoded: Vec<Encoded> = window.par_iter().map(encode).collect::<Result<_>>()?;
-        for (topic, log_time, bytes) in encoded.into_iter().flatten() {
-            out.put(topic, log_time, &bytes)?;
-        }
+    // Serialise in parallel a window at a time (memory stays bounded), and write in order,
+    // each window while the next one is serialised: the writer's compression runs on one
+    // core, so serialising and then writing left the other cores idle for a third of it.
+    let mut pending: Vec<Encoded> = Vec::new();
+    let windows = order.chunks(ENCODE_WINDOW).map(Some).chain([None]);
+    for window in windows {
+        let (written, encoded) = rayon::join(
+            || -> Result<()> {
+                for (topic, log_time, bytes) in pending.drain(..).flatten() {
+                    out.put(topic, log_time, &bytes)?;
+                }
+                Ok(())
+            },
+            || -> Result<Vec<Encoded>> {
+                window.map_or(Ok(Vec::new()), |w| w.par_iter().map(encode).collect())
+            },
+        );
+        written?;
+        pending = encoded?;
     }
 
     let config_json = serde_json::to_string(config).expect("config serialises");

@@ -102,7 +102,7 @@ const RECORD_BYTES_PER_SAMPLE: f64 = 110.0;
 /// The most points a record of `config` traces (the sub-grid, the listed nodes and every
 /// edge point asked for: how many edge points there are is known only after the run), and
 /// the samples of each traced point's trajectories.
-pub fn recorded_bound(config: &Config) -> (usize, usize) {
+fn recorded_bound(config: &Config) -> (usize, usize) {
     let grid = config.grid();
     let r = &config.record;
     let [sv, sg] = r.stride;
@@ -224,26 +224,30 @@ impl Kind for Map {
     /// Each thread keeps the [`Points`] and the workspace of the last config it computed:
     /// a run's blocks reuse them rather than tabulate the forcing and allocate the lanes'
     /// window again for each block (Fig. 3: 100000 steps of forcing, a 12.8 MB window).
-    /// What a batch computes does not depend on them being reused.
+    /// A block's batches of [`LANES`] are rayon tasks of their own, so that a core that has
+    /// no block left takes batches of the last blocks instead of waiting (Fig. 3's two
+    /// threads ended up to half a second apart with a block of 160 points as the unit).
+    /// What a batch computes depends neither on the reuse nor on which thread runs it.
     fn compute_batch(config: &Config, ids: &[usize], tick: Tick) -> Vec<Verdict> {
         thread_local! {
             static LAST: std::cell::RefCell<Option<(Points, Workspace)>> =
                 const { std::cell::RefCell::new(None) };
         }
-        LAST.with_borrow_mut(|last| {
-            if last.as_ref().is_none_or(|(p, _)| p.config != *config) {
-                let points = Points::new(config);
-                let ws = points.workspace();
-                *last = Some((points, ws));
-            }
-            let (points, ws) = last.as_mut().expect("set above");
-            let mut out = Vec::with_capacity(ids.len());
-            for chunk in ids.chunks(LANES) {
-                out.extend(points.verdicts(chunk, ws));
+        ids.par_chunks(LANES)
+            .flat_map_iter(|chunk| {
+                let out = LAST.with_borrow_mut(|last| {
+                    if last.as_ref().is_none_or(|(p, _)| p.config != *config) {
+                        let points = Points::new(config);
+                        let ws = points.workspace();
+                        *last = Some((points, ws));
+                    }
+                    let (points, ws) = last.as_mut().expect("set above");
+                    points.verdicts(chunk, ws)
+                });
                 tick(chunk.len() as u64);
-            }
-            out
-        })
+                out
+            })
+            .collect()
     }
 
     /// A verdict from a file (a shard, a checkpoint) must be one a run can give: its
@@ -265,7 +269,7 @@ impl Kind for Map {
 
     /// Traces the recorded points of the finished grid (which points those are depends on
     /// every verdict), then streams the record.
-    fn write<W: std::io::Write + std::io::Seek>(
+    fn write<W: std::io::Write + std::io::Seek + Send>(
         w: W,
         key: &str,
         config: &Config,

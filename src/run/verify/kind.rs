@@ -9,7 +9,6 @@
 use super::{check_cost, check_key, diff_values, sample, Difference, Found, Result, VerifyError};
 use crate::experiment::record::{read, recorded_parts};
 use crate::experiment::{key, Kind};
-use crate::record::RecordError;
 use crate::run::figure_shard::{is_figure_shard, read_shard};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -100,10 +99,7 @@ pub fn check_file(
     crate::kinds::with_kind(kind, check).unwrap_or_else(|| {
         Err(VerifyError::Record {
             path: path.into(),
-            source: RecordError::InvalidConfig(format!(
-                "`kind` = {kind:?} is not one of {}",
-                crate::kinds::NAMES.join(", ")
-            )),
+            source: crate::kinds::unknown_in_record(kind),
         })
     })
 }
