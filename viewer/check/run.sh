@@ -22,11 +22,7 @@ if ! command -v "${CHROMIUM:-/usr/bin/chromium}" > /dev/null; then
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium > /dev/null
 fi
-# Reinstalled whenever package-lock.json differs from the one installed last.
-if ! cmp -s "$here/package-lock.json" "$here/node_modules/.stickslip-installed-lock"; then
-  (cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
-  cp "$here/package-lock.json" "$here/node_modules/.stickslip-installed-lock"
-fi
+bash "$here/install.sh"
 lichtblick="${LICHTBLICK:-}"
 [ -n "$lichtblick" ] && [ -f "$lichtblick/index.html" ] ||
   echo "viewer-check: no Lichtblick web build at $lichtblick (set LICHTBLICK=DIR); the Lichtblick half is skipped"
