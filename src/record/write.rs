@@ -230,42 +230,16 @@ fn melnikov_msg(config: &Config) -> MelnikovMsg {
     }
 }
 
-/// Write the record of a run to `w`. The bytes depend only on `data` and the code.
-pub fn write<W: Write + Seek + Send>(w: W, data: &RunData) -> Result<W> {
-    let config = data.config;
-    let tg = config.time_grid();
-    let alpha = config.wandering.alpha;
-    let mut out = Channels::create(w, ENGINE, channels_for(config))?;
+/// A message of the time-merged stream: `(log time, what, recorded point, sample)`, `what`
+/// being 0 for a trajectory sample, 1 for a strobe and 2 for the plots' message of a
+/// sample time (whose point is unused).
+type Timed = (u64, u8, u32, u32);
 
-    let recorded: BTreeSet<usize> = data.traces.iter().map(|(id, _)| *id).collect();
-    for (id, v) in data.verdicts.iter().enumerate() {
-        let msg = point_msg(config, id, v, recorded.contains(&id));
-        out.put_json(TOPIC_POINT, 0, &msg)?;
-    }
-    let grid = config.grid();
-    let ij = |id: usize| {
-        let (i, j) = grid.ij(id);
-        (i as u64, j as u64)
-    };
-    let threshold = |id: usize| alpha * data.verdicts[id].amplitude;
-    for (id, tr) in data.traces {
-        let msg = section_msg(*id as u64, ij(*id), &tr.strobes);
-        out.put_json(TOPIC_SECTION, 0, &msg)?;
-        let x = section_x_msg(&msg);
-        out.put_json(TOPIC_SECTION_X, 0, &x)?;
-    }
-    let melnikov = melnikov_msg(config);
-    out.put_json(TOPIC_MELNIKOV, 0, &melnikov)?;
-    let melnikov_x = MelnikovXMsg {
-        v_star: melnikov.v_star,
-    };
-    out.put_json(TOPIC_MELNIKOV_X, 0, &melnikov_x)?;
-    out.put_json(TOPIC_MAP, 0, &map_msg(config, data, &recorded))?;
-
-    // Trajectories, strobes and the plots' samples of all recorded points, merged by
-    // log time so that time never runs backwards within a channel; ties go by point id.
-    let mut order: Vec<(u64, u8, u32, u32)> = Vec::new();
-    for (n, (_, tr)) in data.traces.iter().enumerate() {
+/// Trajectories, strobes and the plots' samples of all recorded points, merged by log time
+/// so that time never runs backwards within a channel; ties go by point.
+fn timed_order(traces: &[(usize, Trace)]) -> Vec<Timed> {
+    let mut order: Vec<Timed> = Vec::new();
+    for (n, (_, tr)) in traces.iter().enumerate() {
         order.extend(
             tr.samples
                 .iter()
@@ -280,57 +254,73 @@ pub fn write<W: Write + Seek + Send>(w: W, data: &RunData) -> Result<W> {
         );
     }
     // One message of the plots per sample time, after that time's trajectory messages.
-    let sample_times = data.traces.iter().map(|(_, tr)| tr.samples.len()).max();
+    let sample_times = traces.iter().map(|(_, tr)| tr.samples.len()).max();
     for s in 0..sample_times.unwrap_or(0) {
-        let first = data.traces.iter().find(|(_, tr)| tr.samples.len() > s);
+        let first = traces.iter().find(|(_, tr)| tr.samples.len() > s);
         if let Some((_, tr)) = first {
             order.push((nanos(tr.samples[s].t), 2, 0, s as u32));
         }
     }
     order.sort_unstable();
-    let encode = |&(log_time, kind, n, s): &(u64, u8, u32, u32)| -> Result<Encoded> {
-        let (id, tr) = &data.traces[n as usize];
-        let (i, j) = ij(*id);
-        if kind == 0 {
+    order
+}
+
+/// The messages of one entry of [`timed_order`].
+fn encode_timed(data: &RunData, &(log_time, what, n, s): &Timed) -> Result<Encoded> {
+    let config = data.config;
+    let (grid, k_transient) = (config.grid(), config.time_grid().k_transient);
+    let ij = |id: usize| {
+        let (i, j) = grid.ij(id);
+        (i as u64, j as u64)
+    };
+    let threshold = |id: usize| config.wandering.alpha * data.verdicts[id].amplitude;
+    let (id, tr) = &data.traces[n as usize];
+    let s = s as usize;
+    Ok(match what {
+        0 => {
             let msg = trajectory_msg(
                 *id as u64,
-                (i, j),
-                &tr.samples[s as usize],
+                ij(*id),
+                &tr.samples[s],
                 threshold(*id),
-                tg.k_transient,
+                k_transient,
             );
-            Ok(vec![(
-                TOPIC_TRAJECTORY,
-                log_time,
-                to_json(TOPIC_TRAJECTORY, &msg)?,
-            )])
-        } else if kind == 2 {
+            vec![(TOPIC_TRAJECTORY, log_time, to_json(TOPIC_TRAJECTORY, &msg)?)]
+        }
+        2 => {
             let at: Vec<TrajectoryMsg> = data
                 .traces
                 .iter()
-                .filter(|(_, tr)| tr.samples.len() > s as usize)
+                .filter(|(_, tr)| tr.samples.len() > s)
                 .map(|(id, tr)| {
-                    let sample = &tr.samples[s as usize];
-                    trajectory_msg(*id as u64, ij(*id), sample, threshold(*id), tg.k_transient)
+                    trajectory_msg(
+                        *id as u64,
+                        ij(*id),
+                        &tr.samples[s],
+                        threshold(*id),
+                        k_transient,
+                    )
                 })
                 .collect();
             let (y, x) = samples_msgs(&at.iter().collect::<Vec<_>>());
-            Ok(vec![
+            vec![
                 (TOPIC_SAMPLES, log_time, to_json(TOPIC_SAMPLES, &y)?),
                 (TOPIC_SAMPLES_X, log_time, to_json(TOPIC_SAMPLES_X, &x)?),
-            ])
-        } else {
-            let msg = poincare_msg(*id as u64, (i, j), &tr.strobes[s as usize]);
-            Ok(vec![(
-                TOPIC_POINCARE,
-                log_time,
-                to_json(TOPIC_POINCARE, &msg)?,
-            )])
+            ]
         }
-    };
-    // Serialise in parallel a window at a time (memory stays bounded), and write in order,
-    // each window while the next one is serialised: the writer's compression runs on one
-    // core, so serialising and then writing left the other cores idle for a third of it.
+        _ => {
+            let msg = poincare_msg(*id as u64, ij(*id), &tr.strobes[s]);
+            vec![(TOPIC_POINCARE, log_time, to_json(TOPIC_POINCARE, &msg)?)]
+        }
+    })
+}
+
+/// Write the time-merged stream of the recorded points ([`timed_order`]). It is serialised
+/// in parallel a window at a time (memory stays bounded) and written in order, each window
+/// while the next one is serialised: the writer's compression runs on one core, so
+/// serialising and then writing left the other cores idle for a third of it.
+fn put_timed<W: Write + Seek + Send>(out: &mut Channels<W>, data: &RunData) -> Result<()> {
+    let order = timed_order(data.traces);
     let mut pending: Vec<Encoded> = Vec::new();
     let windows = order.chunks(ENCODE_WINDOW).map(Some).chain([None]);
     for window in windows {
@@ -342,12 +332,47 @@ pub fn write<W: Write + Seek + Send>(w: W, data: &RunData) -> Result<W> {
                 Ok(())
             },
             || -> Result<Vec<Encoded>> {
-                window.map_or(Ok(Vec::new()), |w| w.par_iter().map(encode).collect())
+                window.map_or(Ok(Vec::new()), |w| {
+                    w.par_iter().map(|e| encode_timed(data, e)).collect()
+                })
             },
         );
         written?;
         pending = encoded?;
     }
+    Ok(())
+}
+
+/// Write the record of a run to `w`. The bytes depend only on `data` and the code.
+pub fn write<W: Write + Seek + Send>(w: W, data: &RunData) -> Result<W> {
+    let config = data.config;
+    let mut out = Channels::create(w, ENGINE, channels_for(config))?;
+
+    let recorded: BTreeSet<usize> = data.traces.iter().map(|(id, _)| *id).collect();
+    for (id, v) in data.verdicts.iter().enumerate() {
+        let msg = point_msg(config, id, v, recorded.contains(&id));
+        out.put_json(TOPIC_POINT, 0, &msg)?;
+    }
+    let grid = config.grid();
+    let ij = |id: usize| {
+        let (i, j) = grid.ij(id);
+        (i as u64, j as u64)
+    };
+    for (id, tr) in data.traces {
+        let msg = section_msg(*id as u64, ij(*id), &tr.strobes);
+        out.put_json(TOPIC_SECTION, 0, &msg)?;
+        let x = section_x_msg(&msg);
+        out.put_json(TOPIC_SECTION_X, 0, &x)?;
+    }
+    let melnikov = melnikov_msg(config);
+    out.put_json(TOPIC_MELNIKOV, 0, &melnikov)?;
+    let melnikov_x = MelnikovXMsg {
+        v_star: melnikov.v_star,
+    };
+    out.put_json(TOPIC_MELNIKOV_X, 0, &melnikov_x)?;
+    out.put_json(TOPIC_MAP, 0, &map_msg(config, data, &recorded))?;
+
+    put_timed(&mut out, data)?;
 
     let config_json = serde_json::to_string(config).expect("config serialises");
     let mut meta = BTreeMap::new();
