@@ -132,7 +132,7 @@ fn kind_summary(
             let out = self.out;
             header(self.path, self.bytes, (&s.key, &s.engine), &counts, out)?;
             writeln!(out, "kind:    {}", K::NAME)?;
-            let (held, of) = (s.parts.len(), K::parts(&s.config).len());
+            let (held, of) = (s.parts.len(), K::slots(&s.config));
             let unit = K::UNIT.noun();
             writeln!(out, "shard:   {}/{}, {held} of the {of} {unit}", s.k, s.n)?;
             config::<K>(&s.config, out)

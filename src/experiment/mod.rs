@@ -154,6 +154,13 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
     /// The names of the parts, in record order.
     fn parts(config: &Self::Config) -> Vec<String>;
 
+    /// How many parts there are: the length of [`Kind::parts`], which a kind with many parts
+    /// answers without naming each (a map of up to 10^8 points is refused as too long or too
+    /// large from its count alone).
+    fn slots(config: &Self::Config) -> usize {
+        Self::parts(config).len()
+    }
+
     /// Units of progress of the part named `part` (the `tick`s its compute reports).
     fn work(_config: &Self::Config, _part: &str) -> u64 {
         1
@@ -172,7 +179,7 @@ pub trait Kind: Sized + Debug + Clone + PartialEq + Send + Sync + 'static {
 
     /// The part indices shard `k` of `n` owns, in order: by default every `n`-th part.
     fn owned(config: &Self::Config, (k, n): (usize, usize)) -> Vec<usize> {
-        (k - 1..Self::parts(config).len()).step_by(n).collect()
+        (k - 1..Self::slots(config)).step_by(n).collect()
     }
 
     /// How many consecutive owned parts a run computes in one call of

@@ -263,7 +263,7 @@ impl Kind for Basin {
     }
 
     fn size(c: &BasinConfig) -> Size {
-        let values = Self::parts(c).len();
+        let values = Self::slots(c);
         let starts = c.starts.x.n * c.starts.v.n;
         let total = (values * starts) as f64;
         Size {

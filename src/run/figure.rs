@@ -211,7 +211,7 @@ impl<K: Kind> Figure<K> {
 
     /// How many slots the whole work has.
     pub(crate) fn slots(&self) -> usize {
-        K::parts(&self.config).len()
+        K::slots(&self.config)
     }
 
     /// The slots shard `shard` owns, in order.

@@ -204,6 +204,8 @@ fn grid_counts() {
     );
 }
 
+/// A map of 25 million points is refused from its size alone: under a 768 MiB limit on the
+/// address space, where a run that named every point before its estimate aborted.
 #[test]
 fn a_run_too_long_is_refused_with_its_estimate_unless_allowed() {
     let mut v = base();
@@ -213,8 +215,12 @@ fn a_run_too_long_is_refused_with_its_estimate_unless_allowed() {
     set(&mut v, &["integration", "t_transient"], 150.0.into());
     let d = Dir::new();
     d.write("m.json", &v.to_string());
-    let o = d.run(&["run", "m.json"]);
-    assert_eq!(o.status.code(), Some(2));
+    let o = std::process::Command::new("sh")
+        .args(["-c", "ulimit -v 786432 && exec \"$0\" run m.json", BIN])
+        .current_dir(d.path())
+        .output()
+        .expect("run stickslip under a memory limit");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
         e.contains("estimated at") && e.contains("trajectory-steps") && e.contains("--allow-long"),

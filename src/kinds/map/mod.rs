@@ -184,6 +184,10 @@ impl Kind for Map {
         (0..grid.len()).map(|id| name(&grid, id)).collect()
     }
 
+    fn slots(config: &Config) -> usize {
+        config.grid().len()
+    }
+
     /// At most two integrations per point.
     fn trajectory_steps(config: &Config) -> f64 {
         config.grid().len() as f64 * 2.0 * config.time_grid().n_steps as f64

@@ -40,7 +40,7 @@ pub fn check_file(
             };
             let (file_key, config, held, total, rec) = if self.shard {
                 let s = read_shard::<K>(self.bytes).map_err(rerr)?;
-                let total = K::parts(&s.config).len();
+                let total = K::slots(&s.config);
                 (s.key, s.config, s.parts, total, None)
             } else {
                 let rec = read::<K>(self.bytes).map_err(rerr)?;
