@@ -1,9 +1,9 @@
-//! What the one run path asks of a manifest of every kind, the map included: its parts (see [`crate::experiment`]) are
-//! the slots, computed in batches of [`Kind::batch`] and each batch checkpointed under
-//! `<partial>/` when it is done (`<part>.json` for a batch of one part, `block-<b>.json`
-//! for a map's blocks of points), so a killed run resumes with the batches it had; floats
-//! round-trip exactly, so a resumed run writes the same bytes. Its shard files are
-//! [`super::figure_shard`]'s.
+//! What the one run path asks of a manifest of every kind, the map included: its parts
+//! (see [`crate::experiment`]) are the slots, computed in batches of [`Kind::batch`] and
+//! each batch checkpointed under `<partial>/` when it is done (`<part>.json` for a batch of
+//! one part, `block-<b>.json` for a map's blocks of points), so a killed run resumes with
+//! the batches it had; floats round-trip exactly, so a resumed run writes the same bytes.
+//! Its shard files are [`super::figure_shard`]'s.
 
 use super::figure_shard::{check_shard, write_shard};
 use super::resume::{complete, resume};

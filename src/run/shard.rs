@@ -194,7 +194,7 @@ pub(super) fn gather<T>(
     Ok((items, n))
 }
 
-/// Compute shard `shard` of `job` into `results/<key>.shard-K-of-N.mcap`, or use that file
+/// Compute shard `shard` of `fig` into `results/<key>.shard-K-of-N.mcap`, or use that file
 /// if it is there and verified. Checkpointed and resumable like a whole run.
 pub fn run_shard<K: Kind>(
     fig: &Figure<K>,
@@ -246,7 +246,7 @@ pub fn run_shard<K: Kind>(
     })
 }
 
-/// Merge the shards of `job` into `results/<key>.mcap`. Refuses, writing nothing, unless
+/// Merge the shards of `fig` into `results/<key>.mcap`. Refuses, writing nothing, unless
 /// one split's shards are all there, whole, and of this key and split.
 pub fn merge<K: Kind>(fig: &Figure<K>, opts: &Options, log: &dyn Fn(&str)) -> Result<Outcome> {
     let key = fig.key();
