@@ -235,7 +235,7 @@ crate::simd_dispatch! {
 }
 
 #[inline(always)]
-fn by_method(
+fn by_method<const G: usize>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
@@ -244,7 +244,7 @@ fn by_method(
 ) -> [Verdict; LANES] {
     match p.method {
         Method::Rk4 => passes::<PaperLanes<LANES>>(p, v_star, gamma, window, section),
-        Method::Rk4Event => passes::<EventLanes<LANES>>(p, v_star, gamma, window, section),
+        Method::Rk4Event => passes::<EventLanes<LANES, G>>(p, v_star, gamma, window, section),
     }
 }
 

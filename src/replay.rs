@@ -110,7 +110,7 @@ crate::simd_dispatch! {
 }
 
 #[inline(always)]
-fn replay_by_method(
+fn replay_by_method<const G: usize>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
@@ -119,7 +119,7 @@ fn replay_by_method(
 ) -> Vec<Trace> {
     match p.method {
         Method::Rk4 => replay::<PaperLanes<LANES>>(p, v_star, gamma, x, decimate),
-        Method::Rk4Event => replay::<EventLanes<LANES>>(p, v_star, gamma, x, decimate),
+        Method::Rk4Event => replay::<EventLanes<LANES, G>>(p, v_star, gamma, x, decimate),
     }
 }
 

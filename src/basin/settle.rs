@@ -54,7 +54,7 @@ crate::simd_dispatch! {
 }
 
 #[inline(always)]
-fn settle_by_method(
+fn settle_by_method<const G: usize>(
     p: &Problem,
     pt: Point,
     x: &[f64; LANES],
@@ -64,7 +64,7 @@ fn settle_by_method(
 ) -> Vec<Settled> {
     match p.method {
         Method::Rk4 => settle::<PaperLanes<LANES>>(p, pt, x, v, w, m),
-        Method::Rk4Event => settle::<EventLanes<LANES>>(p, pt, x, v, w, m),
+        Method::Rk4Event => settle::<EventLanes<LANES, G>>(p, pt, x, v, w, m),
     }
 }
 

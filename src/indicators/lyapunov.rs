@@ -103,7 +103,7 @@ crate::simd_dispatch! {
 }
 
 #[inline(always)]
-fn tangent_by_method(
+fn tangent_by_method<const G: usize>(
     p: &Problem,
     v_star: &[f64; LANES],
     gamma: &[f64; LANES],
@@ -111,7 +111,7 @@ fn tangent_by_method(
 ) -> [Option<f64>; LANES] {
     match p.method {
         Method::Rk4 => tangent_lanes::<PaperLanes<LANES>>(p, v_star, gamma, every),
-        Method::Rk4Event => tangent_lanes::<EventLanes<LANES>>(p, v_star, gamma, every),
+        Method::Rk4Event => tangent_lanes::<EventLanes<LANES, G>>(p, v_star, gamma, every),
     }
 }
 

@@ -85,23 +85,34 @@ pub fn current() -> SimdPath {
     }
 }
 
-/// Define `$name` as `$body` (a generic `#[inline(always)]` kernel) compiled once per
-/// instruction set and dispatched on [`current`].
+/// How many lanes the exact stick's per-step check takes or skips together on each path
+/// (`EventLanes`' second parameter): one vector register of `f64` on AVX-512 and AVX2, two
+/// on the baseline's SSE2. A group of 4 on AVX-512 took half a register and a branch per
+/// group, and fig3-event's grid ran about 10% slower on that path; on the other two, a
+/// group of 8 runs about 1% more instructions (`make bench-ir`) and a group of 2 on SSE2
+/// 1.6% more.
+pub const GROUP_AVX512: usize = 8;
+pub const GROUP_AVX2: usize = 4;
+pub const GROUP_BASELINE: usize = 4;
+
+/// Define `$name` as `$body` (a generic `#[inline(always)]` kernel, whose const parameter
+/// is the path's [`GROUP_AVX512`], [`GROUP_AVX2`] or [`GROUP_BASELINE`]) compiled once
+/// per instruction set and dispatched on [`current`].
 #[macro_export]
 #[doc(hidden)]
 macro_rules! simd_dispatch {
-    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $body:path) => {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty => $body:ident) => {
         $(#[$m])*
         $vis fn $name($($arg: $ty),*) -> $ret {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f,avx512dq")]
             fn avx512($($arg: $ty),*) -> $ret {
-                $body($($arg),*)
+                $body::<{ $crate::integrate::simd::GROUP_AVX512 }>($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
             fn avx2($($arg: $ty),*) -> $ret {
-                $body($($arg),*)
+                $body::<{ $crate::integrate::simd::GROUP_AVX2 }>($($arg),*)
             }
             match $crate::integrate::simd::current() {
                 // SAFETY: `force` and `best` only choose a path the CPU supports.
@@ -109,7 +120,7 @@ macro_rules! simd_dispatch {
                 $crate::integrate::simd::SimdPath::Avx512 => unsafe { avx512($($arg),*) },
                 #[cfg(target_arch = "x86_64")]
                 $crate::integrate::simd::SimdPath::Avx2 => unsafe { avx2($($arg),*) },
-                _ => $body($($arg),*),
+                _ => $body::<{ $crate::integrate::simd::GROUP_BASELINE }>($($arg),*),
             }
         }
     };

@@ -7,10 +7,6 @@ use crate::integrate::rk4::{step_lanes, tangent_lanes};
 use crate::integrate::{Aligned, Batch, Lanes};
 use crate::model::Point;
 
-/// Lanes whose stick test [`EventLanes::settle`] takes or skips together: one AVX2
-/// register of `f64`, half an AVX-512 one.
-const SETTLE_GROUP: usize = 4;
-
 /// A tangent vector's lanes at the start of a step and where the step writes them.
 type Tangent<'a, const L: usize> = (
     &'a [f64; L],
@@ -19,7 +15,9 @@ type Tangent<'a, const L: usize> = (
     &'a mut [f64; L],
 );
 
-/// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`.
+/// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`, whose stick test
+/// ([`EventLanes::settle`]) takes or skips `G` lanes together (one vector register of the
+/// path, `crate::integrate::simd::GROUP_AVX512` and its siblings).
 ///
 /// The modes are kept as three arrays of `f64` (side, and where and when the stick began)
 /// and the per-step check ([`EventLanes::settle`]) works on `f64` lanes only, with selects
@@ -27,7 +25,7 @@ type Tangent<'a, const L: usize> = (
 /// AVX-512. With modes as an array of structs and `bool` event flags it compiled to a
 /// scalar loop with a branch per lane, and the exact stick cost about 1.5 times paper mode.
 #[repr(C, align(64))]
-pub struct EventLanes<const L: usize> {
+pub struct EventLanes<const L: usize, const G: usize> {
     side: [f64; L],
     x_e: [f64; L],
     t_e: [f64; L],
@@ -38,7 +36,7 @@ pub struct EventLanes<const L: usize> {
     stats_from: usize,
 }
 
-impl<const L: usize> EventLanes<L> {
+impl<const L: usize, const G: usize> EventLanes<L, G> {
     fn params(b: &Batch<L>, l: usize) -> Params {
         Params::new(
             *b.model,
@@ -99,7 +97,7 @@ impl<const L: usize> EventLanes<L> {
     }
 }
 
-impl<const L: usize> EventLanes<L> {
+impl<const L: usize, const G: usize> EventLanes<L, G> {
     /// After the RK4 step of every lane: put the sticking lanes on the belt, count their
     /// stick time (when `stats`), and flag (`1.0`) the lanes whose step holds an event.
     #[inline(always)]
@@ -120,7 +118,7 @@ impl<const L: usize> EventLanes<L> {
             0.0
         };
         let mut event = [0.0; L];
-        // Group by group of `SETTLE_GROUP` lanes: in a group where every lane slips only the
+        // Group by group of `G` lanes: in a group where every lane slips only the
         // crossing test is left, as the stick part below would be computed and thrown away
         // (a slipping lane keeps its state and its stick time), and it costs about a third
         // of an RK4 step. A batch's lanes are neighbouring grid points, whose sticks come
@@ -128,8 +126,8 @@ impl<const L: usize> EventLanes<L> {
         // batch sticks. Correctness does not rest on the grouping: a sticking lane that took
         // the short way would be flagged (its side is 0), and the exact step would take it.
         // An OR of compares, as in `resolve_events`, so that the test vectorises.
-        for g in (0..L).step_by(SETTLE_GROUP) {
-            let lanes = g..(g + SETTLE_GROUP).min(L);
+        for g in (0..L).step_by(G) {
+            let lanes = g..(g + G).min(L);
             if !self.side[lanes.clone()]
                 .iter()
                 .fold(false, |a, &s| a | (s == 0.0))
@@ -142,7 +140,7 @@ impl<const L: usize> EventLanes<L> {
             }
             // New arrays, not `x[l] = if .. { .. } else { x[l] }`: the compiler turns a
             // select of the old value back into a masked store.
-            let (mut nx, mut nv) = ([0.0; SETTLE_GROUP], [0.0; SETTLE_GROUP]);
+            let (mut nx, mut nv) = ([0.0; G], [0.0; G]);
             for l in lanes.clone() {
                 let md = Mode {
                     side: self.side[l],
@@ -205,7 +203,7 @@ impl<const L: usize> EventLanes<L> {
     }
 }
 
-impl<const L: usize> Lanes<L> for EventLanes<L> {
+impl<const L: usize, const G: usize> Lanes<L> for EventLanes<L, G> {
     fn start(b: &Batch<L>, x: &[f64; L], v: &[f64; L], stats_from: usize) -> Self {
         let mut lanes = EventLanes {
             side: [1.0; L],
