@@ -88,9 +88,9 @@ pub fn current() -> SimdPath {
 /// How many lanes the exact stick's per-step check takes or skips together on each path
 /// (`EventLanes`' second parameter): one vector register of `f64` on AVX-512 and AVX2, two
 /// on the baseline's SSE2. A group of 4 on AVX-512 took half a register and a branch per
-/// group, and fig3-event's grid ran about 10% slower on that path; on the other two, a
-/// group of 8 runs about 1% more instructions (`make bench-ir`) and a group of 2 on SSE2
-/// 1.6% more.
+/// group, and fig3-event's grid ran about 8% slower on that path. A group of 8 on AVX2 runs
+/// within 1% of the instructions of 4 (`make bench-ir`), on the baseline 2.2% more, and a
+/// group of 2 there 1.6% more.
 pub const GROUP_AVX512: usize = 8;
 pub const GROUP_AVX2: usize = 4;
 pub const GROUP_BASELINE: usize = 4;
