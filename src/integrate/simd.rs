@@ -91,13 +91,13 @@ pub fn current() -> SimdPath {
 /// group, and fig3-event's grid ran about 8% slower on that path. A group of 8 on AVX2 runs
 /// within 1% of the instructions of 4 (`make bench-ir`), on the baseline 2.2% more, and a
 /// group of 2 there 1.6% more.
-pub const GROUP_AVX512: usize = 8;
-pub const GROUP_AVX2: usize = 4;
-pub const GROUP_BASELINE: usize = 4;
+pub const STICK_GROUP_AVX512: usize = 8;
+pub const STICK_GROUP_AVX2: usize = 4;
+pub const STICK_GROUP_BASELINE: usize = 4;
 
 /// Define `$name` as `$body` (a generic `#[inline(always)]` kernel, whose const parameter
-/// is the path's [`GROUP_AVX512`], [`GROUP_AVX2`] or [`GROUP_BASELINE`]) compiled once
-/// per instruction set and dispatched on [`current`].
+/// is the path's [`STICK_GROUP_AVX512`], [`STICK_GROUP_AVX2`] or [`STICK_GROUP_BASELINE`])
+/// compiled once per instruction set and dispatched on [`current`].
 #[macro_export]
 #[doc(hidden)]
 macro_rules! simd_dispatch {
@@ -107,12 +107,12 @@ macro_rules! simd_dispatch {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f,avx512dq")]
             fn avx512($($arg: $ty),*) -> $ret {
-                $body::<{ $crate::integrate::simd::GROUP_AVX512 }>($($arg),*)
+                $body::<{ $crate::integrate::simd::STICK_GROUP_AVX512 }>($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
             fn avx2($($arg: $ty),*) -> $ret {
-                $body::<{ $crate::integrate::simd::GROUP_AVX2 }>($($arg),*)
+                $body::<{ $crate::integrate::simd::STICK_GROUP_AVX2 }>($($arg),*)
             }
             match $crate::integrate::simd::current() {
                 // SAFETY: `force` and `best` only choose a path the CPU supports.
@@ -120,7 +120,7 @@ macro_rules! simd_dispatch {
                 $crate::integrate::simd::SimdPath::Avx512 => unsafe { avx512($($arg),*) },
                 #[cfg(target_arch = "x86_64")]
                 $crate::integrate::simd::SimdPath::Avx2 => unsafe { avx2($($arg),*) },
-                _ => $body::<{ $crate::integrate::simd::GROUP_BASELINE }>($($arg),*),
+                _ => $body::<{ $crate::integrate::simd::STICK_GROUP_BASELINE }>($($arg),*),
             }
         }
     };

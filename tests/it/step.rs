@@ -214,14 +214,14 @@ fn the_lane_arrays_start_on_cache_line_boundaries() {
     use std::mem::{align_of, offset_of};
     use stickslip::classify::LANES;
     use stickslip::integrate::event::EventLanes;
-    use stickslip::integrate::simd::GROUP_AVX2;
+    use stickslip::integrate::simd::STICK_GROUP_AVX2;
     use stickslip::integrate::{Aligned, Batch, PaperLanes};
     assert_eq!(align_of::<Aligned<[f64; LANES]>>(), 64);
     assert_eq!(align_of::<Batch<'static, LANES>>(), 64);
     assert_eq!(offset_of!(Batch<'static, LANES>, v_star) % 64, 0);
     assert_eq!(offset_of!(Batch<'static, LANES>, gamma) % 64, 0);
     assert_eq!(align_of::<PaperLanes<LANES>>(), 64);
-    assert_eq!(align_of::<EventLanes<LANES, GROUP_AVX2>>(), 64);
+    assert_eq!(align_of::<EventLanes<LANES, STICK_GROUP_AVX2>>(), 64);
     // Every row of a vector of lanes, as the observed window is kept.
     let rows = vec![Aligned([0.0f64; LANES]); 3];
     for r in &rows {

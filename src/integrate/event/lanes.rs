@@ -17,7 +17,7 @@ type Tangent<'a, const L: usize> = (
 
 /// `L` lanes under the event integrator: the [`Lanes`] of `rk4-event`, whose stick test
 /// ([`EventLanes::settle`]) takes or skips `G` lanes together (one vector register of the
-/// path, `crate::integrate::simd::GROUP_AVX512` and its siblings).
+/// path, `crate::integrate::simd::STICK_GROUP_AVX512` and its siblings).
 ///
 /// The modes are kept as three arrays of `f64` (side, and where and when the stick began)
 /// and the per-step check ([`EventLanes::settle`]) works on `f64` lanes only, with selects
