@@ -206,13 +206,7 @@ pub fn read_traced(
         for (topic, n) in part.counts {
             *counts.entry(topic).or_insert(0) += n;
         }
-        for (id, part) in part.traces.out {
-            let t: &mut Trace = traces.entry(id).or_default();
-            t.samples.extend(part.samples);
-            t.strobes.extend(part.strobes);
-            t.plotted.extend(part.plotted);
-            t.plotted_x.extend(part.plotted_x);
-        }
+        part.traces.append_to(&mut traces);
     }
     points.sort_by_key(|p| p.point);
     let n = config.grid.v_star.n * config.grid.gamma.n;
@@ -427,14 +421,19 @@ pub fn point_trace(bytes: &[u8], point: u64) -> Result<Trace> {
         .unwrap_or_default())
 }
 
-/// [`point_trace`] of several points in one pass over the file.
+/// [`point_trace`] of several points in one pass over the file, its chunks decoded in
+/// parallel as [`read`] decodes them.
 pub fn point_traces(bytes: &[u8], points: &BTreeSet<u64>) -> Result<BTreeMap<u64, Trace>> {
-    let mut traces = Traces::new(points);
-    for m in mcap::MessageStream::new(bytes)? {
-        let m = m?;
-        traces.visit(&m.channel.topic, &m.data)?;
+    let parts = fold_messages(
+        bytes,
+        || Traces::new(points),
+        |part, topic, data| part.visit(topic, data),
+    )?;
+    let mut traces = BTreeMap::new();
+    for part in parts {
+        part.append_to(&mut traces);
     }
-    Ok(traces.out)
+    Ok(traces)
 }
 
 /// The trajectory and stroboscopic messages of some points, gathered message by message.
@@ -450,6 +449,18 @@ impl<'a> Traces<'a> {
         Traces {
             points,
             out: BTreeMap::new(),
+        }
+    }
+
+    /// This part's messages after those already in `traces` (the parts of a file are
+    /// appended in file order, so each point's messages stay in time order).
+    fn append_to(self, traces: &mut BTreeMap<u64, Trace>) {
+        for (id, part) in self.out {
+            let t = traces.entry(id).or_default();
+            t.samples.extend(part.samples);
+            t.strobes.extend(part.strobes);
+            t.plotted.extend(part.plotted);
+            t.plotted_x.extend(part.plotted_x);
         }
     }
 
