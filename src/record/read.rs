@@ -161,8 +161,9 @@ pub fn read(bytes: &[u8]) -> Result<Recorded> {
     Ok(read_traced(bytes, &BTreeSet::new())?.0)
 }
 
-/// [`read`], and in the same pass [`point_traces`] of `traced` (for `verify`, which would
-/// otherwise decompress the whole file twice).
+/// [`read`], and in the same pass [`point_traces`] of `traced`. A map's `verify` does not
+/// use it yet: it draws its sample after reading the record, so it reads the sampled points'
+/// messages in a second pass ([`point_traces`]), beside the recomputation.
 pub fn read_traced(
     bytes: &[u8],
     traced: &BTreeSet<u64>,
